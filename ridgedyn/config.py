@@ -95,9 +95,11 @@ class GeometryConfig(_Section):
     ridge_width: float = _p(INCH / 64, "m", "ridge period / print width pwd (thesis 1/64 in)", lo=0, lo_open=True, hi=0.01)
     ridge_height: float = _p(INCH / 128, "m", "ridge height pht (thesis 1/128 in)", lo=0, lo_open=True, hi=0.01)
     skin_thickness: float = _p(INCH / 16, "m", "slab thickness sth below the ridges (thesis 1/16 in)", lo=0, lo_open=True, hi=0.1)
-    ridge_profile: str = _p("triangle", "-", "ridge shape: triangle (thesis), rounded (filleted apex), flat (smooth skin)",
-                            choices=("triangle", "rounded", "flat"))
+    ridge_profile: str = _p("triangle", "-", "ridge shape: triangle (thesis), rounded (filleted apex), trapezoid "
+                            "(flat summit of top_width), flat (smooth skin)", choices=("triangle", "rounded", "trapezoid", "flat"))
     tip_radius: float = _p(40e-6, "m", "apex fillet radius of the rounded profile", lo=0, lo_open=True, hi=0.01)
+    top_width: float = _p(INCH / 128, "m", "width of the flat summit of the trapezoid profile (< ridge_width)",
+                          lo=0, lo_open=True, hi=0.01)
 
 
 @dataclass(frozen=True)
@@ -105,7 +107,7 @@ class MeshConfig(_Section):
     _name = "mesh"
     size: float = _p(INCH / 256, "m", "target element size in the slab (uniform refinement of the ridge_width/2 grid until below it)",
                      lo=0, lo_open=True, hi=0.01)
-    tip_refinement: int = _p(2, "-", "passes of local refinement around each ridge apex", lo=0, hi=10)
+    tip_refinement: int = _p(2, "-", "passes of local refinement around each ridge apex (trapezoid: each summit edge)", lo=0, hi=10)
     tip_refinement_radius: float = _p(100e-6, "m", "radius of the first local refinement pass (halved each pass)",
                                       lo=0, lo_open=True, hi=0.01)
 
@@ -306,6 +308,9 @@ def _cross_checks(c: Config) -> None:
             limit = g.tip_radius * 0.9 * g.ridge_height / drop
             raise ConfigError(f"geometry.tip_radius must be in (0, {limit:.3g}) for the fillet to fit the ridge, "
                               f"got {g.tip_radius!r}")
+    if c.geometry.ridge_profile == "trapezoid" and c.geometry.top_width >= c.geometry.ridge_width:
+        raise ConfigError(f"geometry.top_width must be in (0, geometry.ridge_width={c.geometry.ridge_width:g}) for the "
+                          f"trapezoid profile, got {c.geometry.top_width!r}")
     if c.spectrum.band_low >= c.spectrum.band_high:
         raise ConfigError(f"spectrum.band_low must be in [0, spectrum.band_high={c.spectrum.band_high:g}), "
                           f"got {c.spectrum.band_low!r}")

@@ -49,9 +49,11 @@ class RidgeGeometry:
     ridge_width, ridge_height, skin_thickness : float
         Metres.
     profile : str
-        ``"triangle"``, ``"rounded"`` or ``"flat"``.
+        ``"triangle"``, ``"rounded"``, ``"trapezoid"`` (flat-topped ridge) or ``"flat"``.
     tip_radius : float
         Fillet radius of the rounded profile (m).
+    top_width : float
+        Width of the flat summit of the trapezoid profile (m), ``< ridge_width``.
     """
 
     n_ridges: int = 20
@@ -60,10 +62,12 @@ class RidgeGeometry:
     skin_thickness: float = 0.0254 / 16
     profile: str = "triangle"
     tip_radius: float = 40e-6
+    top_width: float = 0.0254 / 128
 
     @classmethod
     def from_config(cls, g: GeometryConfig) -> "RidgeGeometry":
-        return cls(g.n_ridges, g.ridge_width, g.ridge_height, g.skin_thickness, g.ridge_profile, g.tip_radius)
+        return cls(g.n_ridges, g.ridge_width, g.ridge_height, g.skin_thickness, g.ridge_profile, g.tip_radius,
+                   g.top_width)
 
     @property
     def width(self) -> float:
@@ -95,6 +99,9 @@ class RidgeGeometry:
         tri = h * np.clip(1 - xi / (w / 2), 0.0, 1.0)
         if self.profile == "triangle":
             return tri
+        if self.profile == "trapezoid":
+            a = self.top_width / 2
+            return h * np.clip((w / 2 - xi) / (w / 2 - a), 0.0, 1.0)
         xt, yt_drop, _ = fillet_drop(w, h, self.tip_radius)
         a = math.atan2(w / 2, h)
         yc = h - self.tip_radius / math.sin(a)      # fillet centre height above the slab

@@ -8,7 +8,10 @@ is two right triangles on top of it, the mesh is refined uniformly down to
 adaptive refinement, and finally mirrored about the centre line. Mirror
 symmetry is therefore exact, and every apex is a mesh vertex by construction.
 The ``rounded`` profile is obtained by mapping the ridge nodes vertically onto
-the filleted profile after refinement.
+the filleted profile after refinement. The ``trapezoid`` profile first maps x
+piecewise linearly within each half ridge so that the vertex line nearest the
+summit edge lands on it (the corner is a vertex at every refinement level),
+then maps the ridge nodes vertically onto the flat-topped profile.
 """
 from __future__ import annotations
 
@@ -18,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from skfem import MeshTri
 
-from .config import MeshConfig
+from .config import ConfigError, MeshConfig
 from .geometry import RidgeGeometry
 
 
@@ -135,6 +138,67 @@ def _mirror_join(m: MeshTri) -> MeshTri:
     return MeshTri(np.hstack([m.p, pr]), np.hstack([m.t, t_right]))
 
 
+def _summit_grid_line(g: RidgeGeometry, spacing: float) -> float:
+    """Distance (m) from the apex axis of the vertex line that :func:`summit_edge_map` moves onto the summit edge."""
+    half = g.ridge_width / 2
+    n = round(half / spacing)
+    if n < 2:
+        raise ConfigError(f"mesh.size must be in (0, {half:.4g}) (ridge_width/2) for the trapezoid profile, "
+                          f"got a grid spacing of {spacing:.4g}")
+    if g.top_width < spacing * (1 - 1e-9):
+        raise ConfigError(f"geometry.top_width must be in [{spacing:.4g}, {g.ridge_width:.4g}) (at least one element "
+                          f"at this mesh.size), got {g.top_width!r}")
+    return min(max(round(g.top_width / 2 / spacing), 1), n - 1) * spacing
+
+
+def _refinement_centres(g: RidgeGeometry, spacing: float) -> np.ndarray:
+    """Points (2, n) of the left-half mesh, before any profile map, around which ``mesh.tip_refinement`` refines.
+
+    The apexes (where a point load is singular), or for the trapezoid profile the two summit
+    edges of each ridge (where the contact-edge singularity sits).
+    """
+    apex_x = g.apex_x[: (g.n_ridges + 1) // 2]
+    top = g.skin_thickness + (0.0 if g.profile == "flat" else g.ridge_height)
+    if g.profile != "trapezoid":
+        return np.vstack([apex_x, np.full_like(apex_x, top)])
+    xg = _summit_grid_line(g, spacing)
+    x = np.concatenate([apex_x - xg, apex_x + xg])
+    return np.vstack([x, np.full_like(x, top - g.ridge_height * xg / (g.ridge_width / 2))])
+
+
+def summit_edge_map(x: np.ndarray, g: RidgeGeometry, spacing: float) -> np.ndarray:
+    """Move the vertex line nearest each summit edge of the trapezoid profile onto it.
+
+    Within each half ridge ``0 <= xi <= w/2`` (``xi`` the distance from the apex axis) the map
+    is piecewise linear: ``[0, x_g] -> [0, a]`` and ``[x_g, w/2] -> [a, w/2]``, with
+    ``a = top_width/2`` and ``x_g`` the multiple of the grid ``spacing`` nearest ``a``. Apexes,
+    ridge roots and the section's edges stay put, so the map is continuous and keeps the mesh
+    conforming and mirror-symmetric.
+
+    Parameters
+    ----------
+    x : ndarray
+        Node abscissae (m), any shape.
+    g : RidgeGeometry
+        A ``trapezoid`` profile.
+    spacing : float
+        Vertex spacing (m) of the uniformly refined grid.
+
+    Raises
+    ------
+    ConfigError
+        The grid has no interior vertex line in a half ridge (``mesh.size >= ridge_width/2``) or the
+        summit is narrower than one grid spacing.
+    """
+    w, a = g.ridge_width, g.top_width / 2
+    half = w / 2
+    xg = _summit_grid_line(g, spacing)
+    axis = (np.floor(x / w) + 0.5) * w
+    xi = np.abs(x - axis)
+    mapped = np.where(xi <= xg, xi * (a / xg), a + (xi - xg) * (half - a) / (half - xg))
+    return axis + np.sign(x - axis) * mapped
+
+
 def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> SkinMesh:
     """Build the ridged-skin mesh.
 
@@ -144,7 +208,8 @@ def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> Ski
     config : MeshConfig, optional
         ``size`` (m): uniform refinement until the grid spacing is at most this;
         ``tip_refinement`` passes of local refinement of the elements touching a
-        disc of radius ``tip_refinement_radius / 2**pass`` around each apex.
+        disc of radius ``tip_refinement_radius / 2**pass`` around each apex (for the
+        ``trapezoid`` profile: around each summit edge).
 
     Returns
     -------
@@ -156,19 +221,21 @@ def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> Ski
     levels = max(0, math.ceil(math.log2((g.ridge_width / 2) / config.size) - 1e-9))
     if levels:
         m = m.refined(levels)
-    apex_x = g.apex_x[: (g.n_ridges + 1) // 2]
-    y_apex = g.skin_thickness + (0.0 if g.profile == "flat" else g.ridge_height)
+    spacing = (g.ridge_width / 2) / 2 ** levels
+    centres = _refinement_centres(g, spacing)
     for k in range(config.tip_refinement):
         r = config.tip_refinement_radius / 2 ** k
-        d = np.min(np.hypot(m.p[0][:, None] - apex_x[None, :], m.p[1][:, None] - y_apex), axis=1)
+        d = np.min(np.hypot(m.p[0][:, None] - centres[0][None, :], m.p[1][:, None] - centres[1][None, :]), axis=1)
         marked = np.nonzero(np.any(d[m.t] < r, axis=0))[0]
         if marked.size:
             m = m.refined(marked)
     full = _mirror_join(m)
     p = full.p.copy()
-    if g.profile == "rounded":
+    if g.profile in ("rounded", "trapezoid"):
         ridge = p[1] > g.skin_thickness
         tri = RidgeGeometry(g.n_ridges, g.ridge_width, g.ridge_height, g.skin_thickness, "triangle").top_height(p[0, ridge])
+        if g.profile == "trapezoid":
+            p[0] = summit_edge_map(p[0], g, spacing)
         p[1, ridge] = g.skin_thickness + (p[1, ridge] - g.skin_thickness) * g.top_height(p[0, ridge]) / tri
     full = MeshTri(p, full.t)
     tol = 1e-9 * g.width

@@ -4,7 +4,7 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ridgedyn.config import Config, load_config
+from ridgedyn.config import INCH, Config, ConfigError, load_config
 from ridgedyn.fe import condense, natural_frequencies, reaction
 from ridgedyn.geometry import RidgeGeometry, fillet_drop
 from ridgedyn.model import build_model
@@ -15,13 +15,14 @@ def default_model():
     return build_model(Config())
 
 
-@pytest.mark.parametrize("profile", ["triangle", "rounded", "flat"])
-def test_mesh_quality_sets_and_exact_symmetry(profile):
+@pytest.mark.parametrize("profile, min_angle", [("triangle", 30.0), ("rounded", 30.0), ("flat", 30.0),
+                                                ("trapezoid", 20.0)])  # the summit map stretches the flanks
+def test_mesh_quality_sets_and_exact_symmetry(profile, min_angle):
     cfg = load_config(overrides={"geometry.ridge_profile": profile, "geometry.n_ridges": 5})
     m = build_model(cfg)
     sk = m.skin
     g = m.geometry
-    assert sk.min_angle > 30.0
+    assert sk.min_angle > min_angle
     # apexes are mesh vertices at the exact apex coordinates, left to right
     np.testing.assert_allclose(sk.mesh.p[0, sk.apex_nodes], g.apex_x, atol=1e-15)
     np.testing.assert_allclose(sk.mesh.p[1, sk.apex_nodes], g.apex_y, atol=1e-15)
@@ -50,6 +51,67 @@ def test_rounded_profile_geometry():
     tri = RidgeGeometry(profile="triangle")
     assert g.top_height(np.array([xc + xt]))[0] == pytest.approx(tri.top_height(np.array([xc + xt]))[0], rel=1e-9)
     assert g.top_height(np.array([xc]))[0] == pytest.approx(g.ridge_height - drop, rel=1e-12)
+
+
+@pytest.mark.parametrize("top_width", [INCH / 128, 150e-6, 260e-6])
+@pytest.mark.parametrize("size", [INCH / 256, INCH / 512])
+def test_trapezoid_summit_edges_are_vertices(top_width, size):
+    """Every summit is flat over exactly top_width, its two edges are vertices, at any mesh size."""
+    cfg = load_config(overrides={"geometry.ridge_profile": "trapezoid", "geometry.top_width": top_width,
+                                 "geometry.n_ridges": 3, "mesh.size": size, "mesh.tip_refinement": 0})
+    m = build_model(cfg)
+    g, p = m.geometry, m.skin.mesh.p
+    for xa in g.apex_x:
+        on = np.abs(p[1] - g.apex_y) < 1e-15
+        xs = p[0, on & (np.abs(p[0] - xa) < g.ridge_width / 2)]
+        assert xs.min() == pytest.approx(xa - top_width / 2, abs=1e-15)
+        assert xs.max() == pytest.approx(xa + top_width / 2, abs=1e-15)
+    assert m.geometry.top_height(g.apex_x + top_width / 2)[0] == pytest.approx(g.ridge_height, rel=1e-12)
+
+
+@pytest.mark.parametrize("overrides, field", [
+    ({"geometry.top_width": INCH / 64}, "geometry.top_width"),            # as wide as the ridge
+    ({"geometry.top_width": 20e-6}, "geometry.top_width"),                 # narrower than one element
+    ({"mesh.size": INCH / 100}, "mesh.size"),                              # no vertex line inside a half ridge
+])
+def test_trapezoid_bad_input_names_the_field(overrides, field):
+    with pytest.raises(ConfigError, match=field.replace(".", r"\.")):
+        build_model(load_config(overrides={"geometry.ridge_profile": "trapezoid", **overrides}))
+
+
+def _summit_stiffness(profile, level):
+    """Normal and tangential stiffness (N/m per ridge) of the bonded summit: plateau nodes (or the apex) moved rigidly."""
+    cfg = load_config(overrides={"geometry.ridge_profile": profile, "geometry.n_ridges": 4, "mesh.tip_refinement": 0,
+                                 "mesh.size": INCH / 256 / 2 ** level})
+    m = build_model(cfg)
+    K, g = m.fe.K.tocsr(), m.geometry
+    y = m.fe.basis.doflocs[1, m.top[:, 0]]
+    summit = m.top[y > g.apex_y - 1e-12]
+    fixed = np.concatenate([m.base, summit.ravel()])
+    free = np.setdiff1d(np.arange(K.shape[0]), fixed)
+    lu = spla.splu(K[free][:, free].tocsc())
+    out = []
+    for comp in (1, 0):
+        u = np.zeros(K.shape[0])
+        u[summit[:, comp]] = 1e-6
+        u[free] = lu.solve(-(K[free][:, fixed] @ u[fixed]))
+        out.append((K @ u)[summit[:, comp]].sum() / 1e-6 / g.n_ridges)
+    return np.array(out)
+
+
+def test_flat_summit_stiffness_converges_where_a_sharp_apex_does_not():
+    """The load path into a flat summit has an integrable edge singularity: its stiffness converges at
+    rate ~1 in h. A point load at a sharp apex has a log singularity: the stiffness falls by a near-constant
+    amount per halving of h and never converges (this is why sharp-apex dynamics is not mesh-converged)."""
+    trap = np.array([_summit_stiffness("trapezoid", k) for k in range(3)])
+    tri = np.array([_summit_stiffness("triangle", k) for k in range(3)])
+    d = np.abs(np.diff(trap, axis=0))
+    rate = np.log2(d[0] / d[1])
+    assert np.all(rate > 0.7)
+    assert np.all(d[1] / trap[2] < 0.005)
+    drop = -np.diff(tri, axis=0) / tri[:-1]
+    assert np.all(drop > 0.05)
+    assert np.all(drop[1] > 0.8 * drop[0])  # no sign of convergence
 
 
 def test_uniform_indentation_is_mirror_symmetric(default_model):
