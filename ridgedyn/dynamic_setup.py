@@ -1,6 +1,7 @@
 """Dynamic set-up: the explicit system (operator, masses, damping, time step, contact, sensors) built from a Config, and the in-loop sampler."""
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import equinox as eqx
@@ -16,7 +17,7 @@ from .integrator import (ElementOperator, ExplicitSystem, State)
 from .model import SkinModel, build_model
 from .probes import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
 from .scan import make_load, make_scan
-from .surfaces import make_surface
+from .surfaces import make_surface, shortest_wavelength
 
 jax.config.update("jax_enable_x64", True)
 
@@ -109,6 +110,54 @@ def contact_dofs(model: SkinModel, nodes: str) -> np.ndarray:
     return d[np.argsort(model.fe.basis.doflocs[0, d[:, 0]])]
 
 
+#: contact nodes per shortest surface wavelength below which :class:`SurfaceSamplingWarning` is issued
+MIN_NODES_PER_WAVELENGTH = 8
+
+
+class SurfaceSamplingWarning(UserWarning):
+    """The contact nodes sample the surface too coarsely for mesh-converged spectra."""
+
+
+def summit_node_spacing(model: SkinModel, cd: np.ndarray) -> float | None:
+    """Largest gap (m) between neighbouring contact nodes on the same summit, or None for point contacts.
+
+    Parameters
+    ----------
+    model : SkinModel
+    cd : int array (nc, 2)
+        Contact (x, y) DOFs.
+    """
+    g = model.geometry
+    x, y = model.fe.basis.doflocs[0, cd[:, 0]], model.fe.basis.doflocs[1, cd[:, 1]]
+    on = y >= g.apex_y - 1e-9 * g.ridge_height
+    ridge = np.floor(x[on] / g.ridge_width)
+    gaps = [np.diff(np.sort(x[on][ridge == r])) for r in np.unique(ridge)]
+    gaps = np.concatenate(gaps) if gaps else np.empty(0)
+    return float(gaps.max()) if gaps.size else None
+
+
+def check_surface_sampling(cfg: Config, model: SkinModel, cd: np.ndarray) -> float | None:
+    """Contact nodes per shortest surface wavelength (None when not applicable); warns below the minimum.
+
+    Node-based contact on a flat summit (or smooth skin) samples the surface at the contact
+    nodes, so the summit's net force is a quadrature of the profile over the summit: below two
+    nodes per wavelength it aliases (smooth skin then shows a spurious line at v/(2h)). The
+    60-500 Hz band was verified mesh-converged at :data:`MIN_NODES_PER_WAVELENGTH` (README,
+    slow study), which is the resolution asked for. Point contacts (sharp apexes) sample one
+    point per ridge and are not checked.
+    """
+    lam, h = shortest_wavelength(cfg.surface), summit_node_spacing(model, cd)
+    if lam is None or h is None:
+        return None
+    n = lam / h
+    if n < MIN_NODES_PER_WAVELENGTH * (1 - 1e-6):
+        warnings.warn(f"the surface's shortest wavelength ({lam * 1e6:.4g} um) spans {n:.1f} contact-node spacings "
+                      f"({h * 1e6:.4g} um); mesh convergence was verified from {MIN_NODES_PER_WAVELENGTH}: lower "
+                      f"mesh.size or raise the wavelength (surface.wavelength / surface.lambda_min)",
+                      SurfaceSamplingWarning, stacklevel=3)
+    return n
+
+
 def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     """Assemble the explicit system of ``cfg`` (mesh, masses, damping, time step, contact, sensors).
 
@@ -125,6 +174,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     fe = model.fe
     dyn = cfg.dynamic
     cd = contact_dofs(model, cfg.contact.nodes)
+    check_surface_sampling(cfg, model, cd)
     m = np.array(fe.M_lumped, dtype=float)
     m[cd.ravel()] *= dyn.mass_scaling
     alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)

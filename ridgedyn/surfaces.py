@@ -148,6 +148,15 @@ def from_file(path: str | Path) -> Surface:
     return Surface(float(x[0]), dx, jnp.asarray(np.interp(xs, x, z)), periodic=False)
 
 
+def shortest_wavelength(cfg: SurfaceConfig) -> float | None:
+    """Shortest wavelength (m) in the profile of ``cfg``: the sine's, the random surface's ``lambda_min``; else None."""
+    if cfg.kind == "sine":
+        return cfg.wavelength
+    if cfg.kind == "random":
+        return cfg.lambda_min
+    return None
+
+
 def make_surface(cfg: SurfaceConfig) -> Surface:
     """Build the surface described by the ``[surface]`` section."""
     if cfg.kind == "flat":
