@@ -14,6 +14,7 @@ import signal
 import sys
 
 from . import __version__
+from . import interrupts
 from .config import ConfigError
 from .io import OutputError
 
@@ -66,7 +67,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     old = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        return int(args.func(args) or 0)
+        with interrupts.handle_sigint():
+            status = int(args.func(args) or 0)
+            interrupts.check()  # a SIGINT swallowed by a finaliser still ends as an interrupt
+            return status
     except ConfigError as exc:
         print(f"config error: {exc}", file=sys.stderr)
         return 2

@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Sequence
 
+from . import interrupts
 from .config import Config, ConfigError
 from .io import ensure_output_dir, read_netcdf, write_netcdf
 
@@ -154,6 +155,7 @@ def run_sweep(base_cfg: Config, params: Sequence[tuple[str, list]] | Sequence[st
             try:
                 for fut, key in ex.as_completed(futures):
                     _save(key, fut)
+                    interrupts.check()  # SIGINT swallowed by a finaliser: stop here all the same
             except BaseException:  # Ctrl-C / SIGTERM: keep what has finished, stop the rest
                 for key in futures:
                     if key not in saved and ex.is_done(key):
