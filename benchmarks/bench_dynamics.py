@@ -5,8 +5,9 @@ Prints, on this machine:
 1. steps per second of our jitted loop (contact corrector and 20 kHz sampling
    included) with the ``scan`` and the ``diffrax`` drivers, side by side with a
    bare scipy-CSR central-difference loop on the same K (one ``K @ u`` per step:
-   the memory-bound reference), on the ``dynamic`` preset mesh (the default of
-   ``ridgedyn dynamic``) and on the thesis default mesh; best of ``--repeat``
+   the memory-bound reference), on the ``dynamic`` preset (the default of
+   ``ridgedyn dynamic``: flat-topped ridges, surface contact), on ``dynamic_sharp``
+   (sharp apexes, tip contact, same mesh size) and on the thesis default mesh; best of ``--repeat``
    interleaved repetitions (the machine is shared);
 2. the wall time of 0.25 s of sliding at 20 mm/s with ``run_dynamic`` on the
    dynamic preset (compile time separately);
@@ -123,7 +124,7 @@ def main():
     ap.add_argument("--quick", action="store_true", help="dynamic preset only, no long run, no batch")
     ap.add_argument("--skip-long", action="store_true")
     a = ap.parse_args()
-    presets = ["dynamic"] if a.quick else ["dynamic", "thesis"]
+    presets = ["dynamic"] if a.quick else ["dynamic", "dynamic_sharp", "thesis"]
     print("== steps per second (contact + 20 kHz sampling included; best of %d) ==" % a.repeat)
     for p in presets:
         r = step_speed(p, a.repeat, a.samples)

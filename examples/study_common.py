@@ -1,6 +1,8 @@
 """Shared plumbing of the ``examples/study_*.py`` scripts: configs, cached dynamic runs, spectra, tables.
 
-Every study builds configurations from the ``dynamic`` preset plus its own
+Every study builds configurations from a preset (``--preset``, default
+:data:`STUDY_PRESET`: the sharp-apex ``dynamic_sharp`` the README's study numbers
+were measured with; ``--preset dynamic`` runs the mesh-converged flat-topped ridges) plus its own
 overrides, runs :func:`ridgedyn.dynamics.run_dynamic` (results cached as
 netCDF under ``OUT/runs/<config hash>.nc``, so a study can be re-analysed or
 resumed without re-simulating), analyses signals with
@@ -25,6 +27,9 @@ from ridgedyn.config import INCH, Config, load_config, parse_overrides
 from ridgedyn.io import ensure_output_dir, read_netcdf, save_figure, write_json, write_netcdf
 from ridgedyn.spectra import analyze
 
+#: Preset the README's study tables were measured with (sharp apexes in point contact).
+STUDY_PRESET = "dynamic_sharp"
+
 #: Time the loading (5 ms) and scan (2 ms) ramps take in the dynamic preset, plus 3 ms to settle.
 SETTLE = 3e-3
 
@@ -35,14 +40,16 @@ def parser(description: str, out: str) -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None, help="analysed duration per run, s (after the ramps)")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="extra override applied to every case")
+    p.add_argument("--preset", default=STUDY_PRESET, help=f"base preset (default {STUDY_PRESET})")
     p.add_argument("--tiny", action="store_true", help="tiny cases to test the pipeline (numbers are not results)")
     p.add_argument("--no-cache", action="store_true", help="re-simulate even if a cached run exists")
     p.add_argument("--cache", default="results/studies/runs", help="folder of cached runs shared by the studies")
     return p
 
 
-def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = False, analysed: float = 0.05) -> Config:
-    """``dynamic`` preset + study overrides + ``--set`` extras; duration = ramps + settle + ``analysed``.
+def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = False, analysed: float = 0.05,
+                preset: str = STUDY_PRESET) -> Config:
+    """``preset`` + study overrides + ``--set`` extras; duration = ramps + settle + ``analysed``.
 
     ``spectrum.start_time`` is set to the end of the ramps plus :data:`SETTLE`,
     so the spectra see steady sliding only.
@@ -53,7 +60,7 @@ def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = Fa
         ov["loading.ramp_time"] = 1e-3
         ov["scan.ramp_time"] = 0.5e-3
     ov.update(parse_overrides(extra or []))
-    cfg = load_config(preset="dynamic", overrides=ov)
+    cfg = load_config(preset=preset, overrides=ov)
     start = cfg.loading.ramp_time + cfg.scan.ramp_time + (SETTLE if not tiny else 0.5e-3)
     return cfg.replace(**{"dynamic.duration": start + analysed, "spectrum.start_time": start})
 

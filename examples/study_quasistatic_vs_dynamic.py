@@ -84,7 +84,7 @@ def main(argv=None) -> int:
             "loading.mode": "displacement", "loading.indentation": 2e-6,
             "friction.mu_static": 0.2, "friction.mu_kinetic": 0.2, "dynamic.sample_rate": args.sample_rate}
     band = tuple(args.band) if not args.tiny else (1000.0, min(args.band[1], args.sample_rate / 2))
-    qs_cfg = make_config(base, args.set, tiny=args.tiny)
+    qs_cfg = make_config(base, args.set, tiny=args.tiny, preset=args.preset)
     lam, lam_src = quasistatic_wavelength(qs_cfg.replace(**{"quasistatic.iterations": 60}) if args.tiny else qs_cfg)
     f_qs = args.velocity / lam
     analysed = args.duration or (0.004 if args.tiny else 0.02)
@@ -92,7 +92,7 @@ def main(argv=None) -> int:
                               "thesis_frequency": args.velocity / THESIS_LAMBDA, "runs": []}, {}
     slip_rows = []
     for zeta in args.damping:
-        cfg = make_config({**base, "dynamic.damping_ratio": zeta}, args.set, tiny=args.tiny, analysed=analysed)
+        cfg = make_config({**base, "dynamic.damping_ratio": zeta}, args.set, tiny=args.tiny, preset=args.preset, analysed=analysed)
         ds, wall = simulate(cfg, Path(args.cache), use_cache=not args.no_cache)
         for name in ("friction_force", "pressure"):
             if name not in ds:

@@ -70,7 +70,7 @@ def main(argv=None) -> int:
     for skin, level, ov in cases(args):
         if args.tiny:
             ov = {**ov, "geometry.n_ridges": 3, "loading.normal_force": 0.6 * 3 / 20}
-        cfg = make_config(ov, args.set, tiny=args.tiny, analysed=analysed)
+        cfg = make_config(ov, args.set, tiny=args.tiny, preset=args.preset, analysed=analysed)
         ds, wall = simulate(cfg, Path(args.cache), use_cache=not args.no_cache)
         from ridgedyn.model import build_model
 

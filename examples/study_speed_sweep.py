@@ -36,11 +36,11 @@ def main(argv=None) -> int:
         ov = {"geometry.n_ridges": n, "scan.velocity": v, "surface.kind": "random", "surface.rms": 0.5e-6,
               "surface.hurst": 0.8, "surface.lambda_min": 50e-6, "surface.lambda_max": 2e-3, "surface.seed": 0,
               "loading.mode": "force", "loading.normal_force": 0.6 * n / 20}
-        probe = make_config(ov, args.set, tiny=args.tiny)
+        probe = make_config(ov, args.set, tiny=args.tiny, preset=args.preset)
         analysed = max(args.duration or 0.05, args.periods * probe.geometry.ridge_width / v)
         if args.tiny:
             analysed = args.duration or 0.006
-        cfg = make_config(ov, args.set, tiny=args.tiny, analysed=analysed)
+        cfg = make_config(ov, args.set, tiny=args.tiny, preset=args.preset, analysed=analysed)
         ds, wall = simulate(cfg, Path(args.cache), use_cache=not args.no_cache)
         fr = ridge_frequency(cfg)
         fs = (ds["time"].size - 1) / float(ds["time"][-1] - ds["time"][0])

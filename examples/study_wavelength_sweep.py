@@ -41,7 +41,7 @@ def main(argv=None) -> int:
         ov = {"geometry.n_ridges": n, "scan.velocity": args.velocity, "surface.kind": "sine",
               "surface.wavelength": lam, "surface.amplitude": args.amplitude,
               "loading.mode": "force", "loading.normal_force": 0.6 * n / 20}
-        cfg = make_config(ov, args.set, tiny=args.tiny, analysed=analysed)
+        cfg = make_config(ov, args.set, tiny=args.tiny, preset=args.preset, analysed=analysed)
         ds, wall = simulate(cfg, Path(args.cache), use_cache=not args.no_cache)
         f_exp = args.velocity / lam
         for name in args.signals:

@@ -163,7 +163,8 @@ class SurfaceConfig(_Section):
     wavelength: float = _p(1e-3, "m", "sine wavelength", lo=0, lo_open=True, hi=1)
     rms: float = _p(0.5e-6, "m", "random surface rms height", lo=0, hi=1e-2)
     hurst: float = _p(0.8, "-", "Hurst exponent of the self-affine random surface", lo=0, lo_open=True, hi=1)
-    lambda_min: float = _p(50e-6, "m", "short cutoff wavelength of the random surface", lo=0, lo_open=True, hi=1)
+    lambda_min: float = _p(0.4e-3, "m", "short cutoff wavelength of the random surface (>= 8 contact-node spacings for "
+                                        "mesh-converged spectra: 0.4 mm on the default mesh)", lo=0, lo_open=True, hi=1)
     lambda_max: float = _p(2e-3, "m", "long cutoff wavelength of the random surface", lo=0, lo_open=True, hi=10)
     length: float = _p(0.02, "m", "length of the generated random profile", lo=0, lo_open=True, hi=100)
     seed: int = _p(0, "-", "random seed (reproducible surfaces)", lo=0, hi=2**32 - 1)
@@ -412,7 +413,10 @@ def load_config(path: str | Path | None = None, overrides: dict[str, Any] | list
 
 #: Named configurations. ``thesis`` is the default (empty: the defaults are the thesis);
 #: ``converged`` spreads the tip load over a rounded apex so forces converge with the mesh;
-#: ``dynamic`` is the default of dynamic texture runs (coarser tips: a usable stable time step).
+#: ``dynamic`` is the default of dynamic texture runs: flat-topped ridges in surface contact on the
+#: coarse mesh (a usable stable time step; the 60-500 Hz band is mesh-converged);
+#: ``dynamic_sharp`` keeps the thesis's sharp apexes in point contact on that mesh (not mesh-converged
+#: in amplitude: the point load's compliance grows as log(1/h)).
 PRESETS: dict[str, dict[str, Any]] = {
     "thesis": {},
     "converged": {
@@ -422,6 +426,13 @@ PRESETS: dict[str, dict[str, Any]] = {
         "mesh.tip_refinement": 4,
     },
     "dynamic": {
+        "geometry.ridge_profile": "trapezoid",
+        "geometry.top_width": INCH / 128,
+        "contact.nodes": "surface",
+        "mesh.tip_refinement": 0,
+        "quasistatic.tip_load": "constraint",
+    },
+    "dynamic_sharp": {
         "mesh.tip_refinement": 0,
         "quasistatic.tip_load": "constraint",
     },

@@ -3,7 +3,7 @@ import jax
 import numpy as np
 import pytest
 
-from ridgedyn.config import ConfigError, load_config
+from ridgedyn.config import INCH, ConfigError, load_config
 from ridgedyn.contact import STICK
 from ridgedyn.dynamics import (NumericalBlowUp, build_setup, element_operator, run_dynamic, summarize)
 from ridgedyn.fe import natural_frequencies
@@ -165,24 +165,28 @@ def _dominant_frequency(t, p, fmin, fmax):
     return f[np.argmax(amp)]
 
 
-def test_sine_grating_line_at_v_over_wavelength(small_model):
-    lam = 0.15e-3
+@pytest.mark.parametrize("ridges", [{}, {"geometry.ridge_profile": "triangle", "contact.nodes": "tips"}],
+                         ids=["flat-topped", "sharp-apex"])
+def test_sine_grating_line_at_v_over_wavelength(ridges):
+    # a grating at the ridge period: every ridge sees the same phase, each flat summit half a wavelength
+    # (a wavelength near the summit width would cancel the line over each summit)
+    lam = INCH / 64
     out = []
-    for v in (0.02, 0.04):
+    for v in (0.04, 0.08):
         cfg = _cfg(**{"surface.kind": "sine", "surface.amplitude": 1e-6, "surface.wavelength": lam,
                       "scan.velocity": v, "dynamic.duration": 0.04, "loading.ramp_time": 2e-3,
-                      "scan.ramp_time": 1e-3})
-        ds = run_dynamic(cfg, model=small_model, progress=False)
+                      "scan.ramp_time": 1e-3, **ridges})
+        ds = run_dynamic(cfg, progress=False)
         t = ds["time"].values
         w = t > 4e-3
         out.append(_dominant_frequency(t[w], ds["pressure"].values[w], 30.0, 1000.0))
-    assert out[0] == pytest.approx(0.02 / lam, rel=0.05)
+    assert out[0] == pytest.approx(0.04 / lam, rel=0.05)
     assert out[1] == pytest.approx(2 * out[0], rel=0.05)
 
 
 def test_flat_skin_needs_surface_contact():
     with pytest.raises(ConfigError, match="contact.nodes"):
-        build_setup(_cfg(**{"geometry.ridge_profile": "flat"}))
+        build_setup(_cfg(**{"geometry.ridge_profile": "flat", "contact.nodes": "tips"}))
     cfg = _cfg(**{"geometry.ridge_profile": "flat", "contact.nodes": "surface", "dynamic.duration": 3e-3,
                   "loading.ramp_time": 2e-3})
     ds = run_dynamic(cfg, progress=False)
@@ -202,3 +206,30 @@ def test_fields_and_sensors_have_the_documented_shapes(small_model):
         assert k in ds
     with pytest.raises(ConfigError, match="output.field_rate"):
         build_setup(_cfg(**{"output.field_rate": 3000.0}), small_model)
+
+
+@pytest.mark.parametrize("overrides, nodes_per_wavelength", [
+    ({"surface.wavelength": 100e-6}, 100 / (INCH / 512 * 1e6)),                    # flat summits, too coarse
+    ({"surface.wavelength": 0.8e-3}, 800 / (INCH / 512 * 1e6)),                    # resolved: no warning
+    ({"surface.kind": "random", "surface.lambda_min": 50e-6}, 50 / (INCH / 512 * 1e6)),
+    ({"surface.wavelength": 100e-6, "geometry.ridge_profile": "triangle", "contact.nodes": "tips"}, None),  # points
+])
+def test_surface_sampling_is_checked_against_the_summit_node_spacing(overrides, nodes_per_wavelength):
+    import warnings
+
+    from ridgedyn.dynamic_setup import MIN_NODES_PER_WAVELENGTH, SurfaceSamplingWarning, check_surface_sampling, contact_dofs
+
+    cfg = _cfg(**{"surface.kind": "sine", **overrides})
+    model = build_model(cfg)
+    cd = contact_dofs(model, cfg.contact.nodes)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        n = check_surface_sampling(cfg, model, cd)
+    warned = [w for w in caught if issubclass(w.category, SurfaceSamplingWarning)]
+    if nodes_per_wavelength is None:
+        assert n is None and not warned
+        return
+    assert n == pytest.approx(nodes_per_wavelength, rel=1e-9)  # P2 summit nodes every mesh.size / 2
+    assert bool(warned) == (n < MIN_NODES_PER_WAVELENGTH)
+    if warned:
+        assert "surface.wavelength" in str(warned[0].message) and "mesh.size" in str(warned[0].message)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.signal import find_peaks, welch
 
-from ridgedyn.config import load_config
+from ridgedyn.config import INCH, load_config
 from ridgedyn.contact import SLIP
 from ridgedyn.dynamics import build_setup, run_dynamic, summarize
 
@@ -32,9 +32,15 @@ GRATING = {"surface.kind": "sine", "surface.amplitude": 1e-6, "surface.wavelengt
            "loading.ramp_time": 3e-3, "scan.ramp_time": 2e-3}
 
 
+#: A grating at the ridge period (v / wavelength = 100.8 Hz): every ridge sees the same phase and each
+#: flat summit spans half a wavelength, so the pressure proxy's line is a first-order, non-cancelling
+#: signal. The default mesh puts 8 summit nodes per wavelength on it.
+COHERENT = {**GRATING, "surface.wavelength": INCH / 64, "scan.velocity": 0.04}
+
+
 def test_time_step_convergence():
     """Stick-slip over a grating at dt and dt/2: statistics and the 60-500 Hz spectrum agree."""
-    cfg = load_config(preset="dynamic", overrides={**GRATING, "geometry.n_ridges": 10})
+    cfg = load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": 10})
     su = build_setup(cfg)
     a = run_dynamic(cfg, setup=su, progress=False)
     b = run_dynamic(cfg.replace(**{"dynamic.dt": su.dt / 2}), progress=False)
@@ -53,20 +59,32 @@ def test_time_step_convergence():
 
 
 @pytest.mark.parametrize("variant", [
-    pytest.param({"geometry.n_ridges": 20}, id="sharp-apex-contact", marks=pytest.mark.xfail(
-        strict=False, reason="point contact at a sharp apex node is not mesh-converged in amplitude: the local "
-                             "compliance grows under refinement (measured: band power -21 %, peak unchanged)")),
-    pytest.param({"geometry.n_ridges": 10, "geometry.ridge_profile": "rounded", "contact.nodes": "surface"},
+    # the default: flat-topped ridges in surface contact (measured: band power -7.4 %, peak unchanged)
+    pytest.param({**COHERENT, "geometry.n_ridges": 20}, id="default-trapezoid-coherent-grating"),
+    pytest.param({**COHERENT, "geometry.n_ridges": 20, "geometry.ridge_profile": "triangle", "contact.nodes": "tips"},
+                 id="sharp-apex-coherent-grating", marks=pytest.mark.xfail(
+                     strict=False, reason="point contact at a sharp apex node: the local compliance grows as "
+                                          "log(1/h) under refinement (measured: band power -14.7 %, mean normal force -8.8 %, peak unchanged)")),
+    pytest.param({**GRATING, "geometry.n_ridges": 20, "geometry.ridge_profile": "triangle", "contact.nodes": "tips"},
+                 id="sharp-apex-contact", marks=pytest.mark.xfail(
+                     strict=False, reason="point contact at a sharp apex node is not mesh-converged in amplitude "
+                                          "(measured: band power -21 %, peak unchanged)")),
+    pytest.param({**GRATING, "geometry.n_ridges": 10, "geometry.ridge_profile": "rounded"},
                  id="rounded-surface-contact"),
-    # the same at the thesis's 20 ridges: at this mesh size only 1-3 nodes of each 40 um fillet touch,
-    # so the contact is still nearly a point contact (measured: band power -18.1 %, peak unchanged)
-    pytest.param({"geometry.n_ridges": 20, "geometry.ridge_profile": "rounded", "contact.nodes": "surface"},
+    # at the thesis's 20 ridges only 1-3 nodes of each 40 um fillet touch at this mesh size:
+    # still nearly a point contact (measured: band power -18.1 %, peak unchanged)
+    pytest.param({**GRATING, "geometry.n_ridges": 20, "geometry.ridge_profile": "rounded"},
                  id="rounded-surface-contact-20-ridges", marks=pytest.mark.xfail(
                      strict=False, reason="20 rounded ridges with surface contact: band power -18 % under refinement")),
+    # a grating of the summit's width: each summit integrates a whole wavelength, the first-order line
+    # cancels and what is left is the node quadrature of that cancellation (measured: -22 %)
+    pytest.param({**GRATING, "geometry.n_ridges": 20}, id="trapezoid-summit-cancelling-grating",
+                 marks=pytest.mark.xfail(strict=False, reason="the summit-integrated line cancels to first order: "
+                                                              "band power -22 % under refinement")),
 ])
 def test_mesh_convergence_of_the_band_of_interest(variant):
     """Dynamic preset mesh vs one uniform refinement: 60-500 Hz band power and peak frequencies within 10 %."""
-    cfg = load_config(preset="dynamic", overrides={**GRATING, **variant})
+    cfg = load_config(preset="dynamic", overrides=variant)
     fine = cfg.replace(**{"mesh.size": cfg.mesh.size / 2})
     a = run_dynamic(cfg, progress=False)
     b = run_dynamic(fine, progress=False)
@@ -86,10 +104,10 @@ def test_slow_speed_limit_matches_quasistatic_coulomb():
 
     n, travel, v = 6, 30e-6, 2e-4
     common = {"geometry.n_ridges": n, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2}
-    cq = load_config(preset="dynamic", overrides={**common, "friction.law": "coulomb", "quasistatic.method": "event",
+    cq = load_config(preset="dynamic_sharp", overrides={**common, "friction.law": "coulomb", "quasistatic.method": "event",
                                                   "quasistatic.iterations": 400, "quasistatic.step": travel / 400})
     dq = qs.run(cq)
-    cd = load_config(preset="dynamic", overrides={
+    cd = load_config(preset="dynamic_sharp", overrides={
         **common, "scan.velocity": v, "dynamic.duration": 5e-3 + travel / v, "loading.ramp_time": 3e-3,
         "scan.ramp_time": 2e-3, "dynamic.damping_ratio": 0.3, "dynamic.damping_f1": 300.0, "dynamic.damping_f2": 1e5})
     ds = run_dynamic(cd, progress=False)

@@ -3,7 +3,8 @@
 Quasi-static examples run in full; dynamic examples run their first 10 ms (the same
 configuration with ``dynamic.duration = 0.01``, on the ``dynamic`` preset the
 ``ridgedyn dynamic`` command uses). The pinned numbers were produced by this code
-(2026-12-13, x86-64, float64); a change here means the physics or numerics changed:
+(2026-12-13, x86-64, float64; dynamic ones re-pinned when the ``dynamic`` preset
+became flat-topped ridges in surface contact); a change here means the physics or numerics changed:
 find out why before re-pinning. Re-pin with ``python tests/test_examples.py``.
 """
 from pathlib import Path
@@ -25,12 +26,12 @@ QUASISTATIC = {
 }
 
 DYNAMIC = {
-    "dynamic_force.toml": dict(mean_normal_force=0.5172279125259418, stick_fraction=0.6505190311418685, slip_events=125),
-    "dynamic_grating.toml": dict(mean_normal_force=0.7020274294405264, stick_fraction=0.0, slip_events=46),
-    "dynamic_random.toml": dict(mean_normal_force=0.7005694867431351, stick_fraction=0.38095238095238093, slip_events=436),
-    "dynamic_reversal.toml": dict(mean_normal_force=0.6908398425974506, stick_fraction=0.0, slip_events=22),
-    "dynamic_smooth.toml": dict(mean_normal_force=1.3514658074839359, stick_fraction=0.0, slip_events=861),
-    "dynamic_vshape.toml": dict(mean_normal_force=0.8773340296377559, stick_fraction=0.26916666666666667, slip_events=111),
+    "dynamic_force.toml": dict(mean_normal_force=0.4732256122385762, stick_fraction=0.5972093023255814, slip_events=461),
+    "dynamic_grating.toml": dict(mean_normal_force=1.1542159983030096, stick_fraction=0.012688614540466393, slip_events=483),
+    "dynamic_random.toml": dict(mean_normal_force=1.0481150321171653, stick_fraction=0.1141834095882236, slip_events=1175),
+    "dynamic_reversal.toml": dict(mean_normal_force=1.0455860142937492, stick_fraction=0.0015057721264848587, slip_events=167),
+    "dynamic_smooth.toml": dict(mean_normal_force=1.3303878952759358, stick_fraction=0.0, slip_events=1029),
+    "dynamic_vshape.toml": dict(mean_normal_force=1.360947241775903, stick_fraction=0.18562681276184337, slip_events=594),
 }
 
 

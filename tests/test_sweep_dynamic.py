@@ -38,7 +38,9 @@ def test_batched_dynamic_sweep_equals_unbatched(tmp_path):
     da = xr.open_dataset(a.path, engine="h5netcdf").load()
     db = xr.open_dataset(b.path, engine="h5netcdf").load()
     for v in ("normal_force", "friction_force", "pressure", "mean_normal_force"):
-        np.testing.assert_allclose(db[v].values, da[v].values, rtol=1e-9, atol=1e-15)
+        # sums over mirror-symmetric contact nodes cancel to round-off early in the ramp, and vmap may
+        # order them differently: the absolute floor scales with the variable
+        np.testing.assert_allclose(db[v].values, da[v].values, rtol=1e-9, atol=1e-9 * np.abs(da["normal_force"].values).max())
     np.testing.assert_array_equal(db["contact_state"].values, da["contact_state"].values)
     # a re-run resumes: nothing left to do
     assert run_sweep(base, params, "dynamic", tmp_path / "batch", batch=True, progress=False).skipped == 4
