@@ -339,7 +339,8 @@ def summarize(ds: xr.Dataset) -> dict:
         ``D_impact = W_ext - D_fric - W_body`` (``W_body``: centred work of the contact and core
         forces on the body) the balance reduces to the discrete energy identity of central
         difference, ``E + D_damp = W_body + E0``, which holds to round-off when the integrator,
-        the energies and the contact forces are consistent; energies (J); ``max_penetration`` (m); ``dt``, ``dt_stable`` (s),
+        the energies and the contact forces are consistent; energies (J); ``max_penetration`` (m, after
+        the first step) and ``initial_overlap`` (m, of the undeformed skin with the surface at t = 0); ``dt``, ``dt_stable`` (s),
         ``steps``, ``samples``, ``complete``.
     """
     t = ds["time"].values
@@ -351,6 +352,7 @@ def summarize(ds: xr.Dataset) -> dict:
     stick_fraction = float((st[steady] == STICK).sum() / inc.sum()) if inc.sum() else float("nan")
     slip_events = int(((st[:-1] != SLIP) & (st[1:] == SLIP)).sum()) if st.shape[0] > 1 else 0
     e0 = float(ds.attrs.get("initial_energy", 0.0))
+    pen = ds["penetration"].values
     d_impact = ds["impact_dissipated"].values
     bal = ds["kinetic"].values + ds["strain"].values + ds["damping_dissipated"].values \
         + ds["friction_dissipated"].values + d_impact - ds["external_work"].values - e0
@@ -368,7 +370,11 @@ def summarize(ds: xr.Dataset) -> dict:
         damping_dissipated=float(ds["damping_dissipated"].values[-1]),
         friction_dissipated=float(ds["friction_dissipated"].values[-1]),
         min_friction_dissipation_increment=float(np.min(np.diff(ds["friction_dissipated"].values))) if t.size > 1 else 0.0,
-        max_penetration=float(ds["penetration"].values.max()),
+        # the undeformed summits may overlap the surface's bumps at t = 0 (the surface's reference
+        # line starts at the apex height); the first step's corrector removes that overlap (booked
+        # as impact work), after which no node is inside the surface
+        max_penetration=float(pen[t > 0].max()) if (t > 0).any() else 0.0,
+        initial_overlap=float(pen[0]) if t[0] == 0 else 0.0,
         dt=float(ds.attrs["dt"]), dt_stable=float(ds.attrs["dt_stable"]), steps=int(ds.attrs["steps"]),
         samples=int(t.size), complete=bool(ds.attrs.get("complete", 1)),
     )

@@ -233,3 +233,13 @@ def test_surface_sampling_is_checked_against_the_summit_node_spacing(overrides, 
     assert bool(warned) == (n < MIN_NODES_PER_WAVELENGTH)
     if warned:
         assert "surface.wavelength" in str(warned[0].message) and "mesh.size" in str(warned[0].message)
+
+
+def test_initial_overlap_with_the_bumps_is_removed_in_the_first_step():
+    """At t = 0 the undeformed flat summits overlap the random surface's bumps; after the first step no node
+    is inside the surface (the kinematic corrector puts every touching node exactly on it)."""
+    cfg = _cfg(**{"surface.kind": "random", "dynamic.duration": 2e-3, "loading.ramp_time": 1e-3})
+    ds = run_dynamic(cfg, progress=False)
+    s = summarize(ds)
+    assert s["initial_overlap"] > 0.1 * cfg.surface.rms
+    assert s["max_penetration"] == 0.0
