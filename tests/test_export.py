@@ -1,7 +1,6 @@
 """ParaView export and animation, on a synthetic run built from a static solve (no dynamic solver needed)."""
 import contextlib
 import io
-import json
 
 import meshio
 import numpy as np

@@ -3,7 +3,7 @@ lumped mass, analytic natural frequencies."""
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
-from skfem import Basis, ElementTriP2, ElementVector, Functional, LinearForm, MeshTri, asm, condense as skcondense, solve
+from skfem import Basis, ElementVector, Functional, LinearForm, MeshTri, asm, condense as skcondense, solve
 from skfem.helpers import dot, ddot, grad, sym_grad
 
 from ridgedyn.fe import assemble_elasticity, hrz_lumping, natural_frequencies, plane_lame
