@@ -3,10 +3,10 @@ lumped mass, analytic natural frequencies."""
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
-from skfem import Basis, ElementVector, Functional, LinearForm, MeshTri, asm, condense as skcondense, solve
-from skfem.helpers import dot, ddot, grad, sym_grad
+from skfem import Basis, Functional, LinearForm, MeshTri, asm, condense as skcondense, solve
+from skfem.helpers import dot, ddot, sym_grad
 
-from ridgedyn.fe import assemble_elasticity, hrz_lumping, natural_frequencies, plane_lame
+from ridgedyn.fe import assemble_elasticity, natural_frequencies, plane_lame
 
 E, NU = 1.0, 0.3
 

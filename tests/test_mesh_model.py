@@ -1,7 +1,6 @@
 """The ridged-skin mesh, its named sets, condensation, symmetry and the skin's modal convergence."""
 import numpy as np
 import pytest
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ridgedyn.config import INCH, Config, ConfigError, load_config
