@@ -12,9 +12,9 @@ import argparse
 import importlib
 import signal
 import sys
+import warnings
 
-from . import __version__
-from . import interrupts
+from . import __version__, interrupts
 from .config import ConfigError
 from .io import OutputError
 
@@ -49,6 +49,11 @@ def _on_sigterm(signum, frame):
     raise _Terminated()
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings on the command line: one line, no source path."""
+    print(f"warning: {message}", file=sys.stderr if file is None else file)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="ridgedyn", description="Fingerprint-ridged skin sliding over textures (FE).")
     parser.add_argument("--version", action="version", version=f"ridgedyn {__version__}")
@@ -67,7 +72,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     old = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        with interrupts.handle_sigint():
+        with interrupts.handle_sigint(), warnings.catch_warnings():
+            warnings.showwarning = _show_warning
             status = int(args.func(args) or 0)
             interrupts.check()  # a SIGINT swallowed by a finaliser still ends as an interrupt
             return status

@@ -40,6 +40,16 @@ def test_cli_refuses_unstable_dt(tmp_path, capsys):
     assert rc == 2 and "dynamic.dt" in err and len(err.strip().splitlines()) == 1
 
 
+def test_cli_warnings_are_one_line_without_source_paths(tmp_path, capsys):
+    # an under-sampled grating warns while the set-up is built; the too-large dt then stops the run at once
+    rc = main(["dynamic", *SMALL, "--set", "surface.kind=sine", "--set", "surface.wavelength=1e-4",
+               "--set", "dynamic.dt=1e-3", "-o", str(tmp_path)])
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(lines) == 2
+    assert lines[0].startswith("warning: the surface's shortest wavelength") and ".py" not in lines[0]
+    assert lines[1].startswith("config error: dynamic.dt")
+
+
 @pytest.mark.parametrize("name", sorted(p.name for p in EXAMPLES.glob("dynamic_*.toml")))
 def test_examples_are_valid(name):
     cfg = load_config(EXAMPLES / name, preset="dynamic", overrides={"geometry.n_ridges": 3})
