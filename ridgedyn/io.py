@@ -72,9 +72,16 @@ def ensure_output_dir(path: str | Path, min_free_bytes: int = 0) -> Path:
 def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
     """Call ``write(tmp_path)`` and rename the result onto ``path`` atomically.
 
-    On any failure the temporary file is removed and the final name untouched.
+    On any failure the temporary file is removed and the final name untouched. A SIGINT
+    arriving during the write is held until the file is in place (:func:`ridgedyn.interrupts.deferred`).
     """
-    path = Path(path)
+    from .interrupts import deferred
+
+    with deferred():
+        return _atomic_write(Path(path), write)
+
+
+def _atomic_write(path: Path, write: Callable[[Path], None]) -> Path:
     try:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     except OSError as exc:  # missing / unwritable folder, full disk: say so, no traceback

@@ -24,6 +24,16 @@ def _run(x_pred, y_pred, x_prev, law, surf=None, level=0.0, shift=0.0, dshift=0.
 LAW = FrictionLaw(0.4, 0.2)
 
 
+def _ftz(v):
+    """XLA on CPU flushes subnormal results to zero (|v| < 2.2e-308 m): compare against that."""
+    return 0.0 if abs(v) < np.finfo(float).tiny else v
+
+
+def _floats(lo, hi):
+    """Inputs in [lo, hi] without subnormals (XLA treats subnormal inputs as zero)."""
+    return st.floats(lo, hi, allow_subnormal=False)
+
+
 def test_separated_node_is_untouched():
     x, y, fn, ft, s, _ = _run(1.0, -1e-9, 1.0, LAW)
     assert (x[0], y[0], fn[0], ft[0], s[0]) == (1.0, -1e-9, 0.0, 0.0, SEPARATED)
@@ -61,9 +71,9 @@ def test_slip_caps_force_at_kinetic_limit_and_weakening():
 
 
 @settings(max_examples=300, deadline=None)
-@given(xp=st.floats(-2e-3, 2e-3), dy=st.floats(-5e-8, 5e-8), dx=st.floats(-5e-8, 5e-8),
-       ds=st.floats(-5e-8, 5e-8), level=st.floats(-2e-6, 2e-6), shift=st.floats(-1e-3, 1e-3),
-       prev=st.sampled_from([SEPARATED, STICK, SLIP]), rate=st.floats(0, 0.1))
+@given(xp=_floats(-2e-3, 2e-3), dy=_floats(-5e-8, 5e-8), dx=_floats(-5e-8, 5e-8),
+       ds=_floats(-5e-8, 5e-8), level=_floats(-2e-6, 2e-6), shift=_floats(-1e-3, 1e-3),
+       prev=st.sampled_from([SEPARATED, STICK, SLIP]), rate=_floats(0, 0.1))
 def test_invariants_on_a_sine_surface(xp, dy, dx, ds, level, shift, prev, rate):
     surf = sine(1e-6, 0.4e-3)
     law = FrictionLaw(0.5, 0.3, weakening_velocity=0.01)
@@ -75,6 +85,6 @@ def test_invariants_on_a_sine_surface(xp, dy, dx, ds, level, shift, prev, rate):
     assert abs(ft[0]) <= 0.5 * fn[0] * (1 + 1e-12)        # Coulomb cone (static is the largest)
     assert -ft[0] * (x[0] - xp - ds) >= -abs(ft[0]) * 4e-16 * (abs(xp) + abs(ds) + 1e-12)  # never feeds energy
     if s[0] == STICK:
-        assert x[0] == xp + ds
+        assert x[0] == _ftz(xp + ds)
     if s[0] == SEPARATED:
-        assert fn[0] == 0 and ft[0] == 0 and x[0] == xp + dx
+        assert fn[0] == 0 and ft[0] == 0 and x[0] == _ftz(xp + dx)

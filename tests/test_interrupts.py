@@ -30,3 +30,30 @@ def test_check_is_silent_without_a_signal():
     with interrupts.handle_sigint():
         interrupts.check()
         assert not interrupts.requested()
+
+
+def test_sigint_during_an_atomic_write_is_held_until_the_file_is_in_place(tmp_path):
+    from ridgedyn.io import atomic_write
+
+    target = tmp_path / "r.txt"
+    seen = []
+
+    def write(p):
+        os.kill(os.getpid(), signal.SIGINT)      # arrives mid-write
+        seen.append("after-signal")              # ... and the write goes on
+        p.write_text("complete")
+
+    with interrupts.handle_sigint():
+        with pytest.raises(KeyboardInterrupt):
+            atomic_write(target, write)
+        assert interrupts.requested()
+    assert seen == ["after-signal"] and target.read_text() == "complete"
+    assert not list(tmp_path.glob(".*.tmp"))
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_deferred_is_transparent_without_a_signal_and_when_nested():
+    with interrupts.deferred():
+        with interrupts.deferred():
+            x = 1
+    assert x == 1 and signal.getsignal(signal.SIGINT) is signal.default_int_handler
