@@ -34,7 +34,8 @@ _LAZY = {
     "run_batch": "dynamics", "run_dynamic": "dynamics", "summarize": "dynamics",
     "ScanProtocol": "scan", "make_scan": "scan", "Surface": "surfaces", "make_surface": "surfaces",
     "shortest_wavelength": "surfaces", "SurfaceSamplingWarning": "dynamic_setup",
-    "check_surface_sampling": "dynamic_setup",
+    "check_surface_sampling": "dynamic_setup", "MassScaling": "mass_scaling",
+    "scale_to_time_step": "mass_scaling", "element_frequencies": "mass_scaling",
     # spectra
     "FFTEngineWarning": "fft", "active_engine": "fft", "fft_engine": "fft", "PacinianCurve": "pacinian",
     "SensorSpec": "sensor_model", "apply_sensor": "sensor_model", "Signal": "signals", "load_signal": "signals",

@@ -205,7 +205,8 @@ class DynamicConfig(_Section):
     damping_f1: float = _p(100.0, "Hz", "first Rayleigh anchor frequency", lo=0, lo_open=True, hi=1e9)
     damping_f2: float = _p(20000.0, "Hz", "second Rayleigh anchor frequency (high: stiffness damping shrinks the explicit dt)",
                            lo=0, lo_open=True, hi=1e9)
-    mass_scaling: float = _p(1.0, "-", "factor on the lumped mass of contact nodes (1 = none)", lo=1, hi=1e6)
+    mass_scaling_dt: float = _p(0.0, "s", "selective mass scaling: target undamped stable step; only the elements that "
+                                "limit it get density (0 = off; see ridgedyn.mass_scaling)", lo=0, hi=1e-3)
     driver: str = _p("scan", "-", "time loop: scan (jax.lax.scan, chunked) or diffrax (diffeqsolve, custom solver)",
                      choices=("scan", "diffrax"))
     chunk_samples: int = _p(200, "-", "samples per jitted chunk (checkpoint / interrupt granularity)", lo=1, hi=10_000_000)

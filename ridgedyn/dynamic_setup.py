@@ -13,6 +13,7 @@ from .config import Config, ConfigError
 from .contact import FrictionLaw
 from .damping import choose_time_step, rayleigh_coefficients, stable_time_step
 from .fe import max_angular_frequency
+from .mass_scaling import MassScaling, scale_to_time_step
 from .integrator import (ElementOperator, ExplicitSystem, State)
 from .model import SkinModel, build_model
 from .probes import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
@@ -46,6 +47,8 @@ class DynamicSetup:
     patch : BasePatch
     field_every : int
         Samples between full-field snapshots (0: none).
+    mass_scaling : MassScaling or None
+        Selective mass scaling applied (``dynamic.mass_scaling_dt > 0``).
     """
 
     config: Config
@@ -64,6 +67,7 @@ class DynamicSetup:
     probes: StressProbes
     patch: BasePatch
     field_every: int
+    mass_scaling: MassScaling | None = None
 
     @property
     def sample_period(self) -> float:
@@ -175,10 +179,14 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     dyn = cfg.dynamic
     cd = contact_dofs(model, cfg.contact.nodes)
     check_surface_sampling(cfg, model, cd)
-    m = np.array(fe.M_lumped, dtype=float)
-    m[cd.ravel()] *= dyn.mass_scaling
     alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)
-    omega_max = max_angular_frequency(fe.K, m, model.free)
+    if dyn.mass_scaling_dt > 0:
+        scaling = scale_to_time_step(fe, model.free, dyn.mass_scaling_dt)
+        m, omega_max = scaling.m, scaling.omega_max
+    else:
+        scaling = None
+        m = np.array(fe.M_lumped, dtype=float)
+        omega_max = max_angular_frequency(fe.K, m, model.free)
     dt_stable = stable_time_step(omega_max, alpha, beta)
     T = 1.0 / dyn.sample_rate
     dt, n_sub = choose_time_step(dyn.dt, dt_stable, dyn.safety, T)
@@ -219,7 +227,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     return DynamicSetup(cfg, system, model, cd, dt, dt_stable, omega_max, alpha, beta, n_sub, n_samples,
-                        base_y, width * fe.depth, probes, patch, field_every)
+                        base_y, width * fe.depth, probes, patch, field_every, scaling)
 
 
 class Sampler(eqx.Module):

@@ -105,7 +105,9 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  contact_nodes=cfg.contact.nodes, surface_kind=cfg.surface.kind, seed=cfg.surface.seed,
                  initial_energy=float(final.e0) if final is not None else 0.0,
                  core_area=setup.core_area, patch_area=setup.patch.area, patch_centre=setup.patch.centre,
-                 patch_width=setup.patch.width, ndof=int(setup.model.fe.ndof))
+                 patch_width=setup.patch.width, ndof=int(setup.model.fe.ndof),
+                 added_mass_fraction=setup.mass_scaling.added_mass_fraction if setup.mass_scaling else 0.0,
+                 mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0)
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -341,7 +343,7 @@ def summarize(ds: xr.Dataset) -> dict:
         difference, ``E + D_damp = W_body + E0``, which holds to round-off when the integrator,
         the energies and the contact forces are consistent; energies (J); ``max_penetration`` (m, after
         the first step) and ``initial_overlap`` (m, of the undeformed skin with the surface at t = 0); ``dt``, ``dt_stable`` (s),
-        ``steps``, ``samples``, ``complete``.
+        ``steps``, ``samples``, ``complete``; ``added_mass_fraction`` (selective mass scaling, 0 when off).
     """
     t = ds["time"].values
     steady = t >= float(ds.attrs.get("steady_from", 0.0))
@@ -377,6 +379,7 @@ def summarize(ds: xr.Dataset) -> dict:
         initial_overlap=float(pen[0]) if t[0] == 0 else 0.0,
         dt=float(ds.attrs["dt"]), dt_stable=float(ds.attrs["dt_stable"]), steps=int(ds.attrs["steps"]),
         samples=int(t.size), complete=bool(ds.attrs.get("complete", 1)),
+        added_mass_fraction=float(ds.attrs.get("added_mass_fraction", 0.0)),
     )
 
 

@@ -1,8 +1,10 @@
 """Long verification studies of the dynamic solver (issue 4), deselected by default: ``pytest -m slow``.
 
-Time-step convergence, mesh convergence of the band of interest, and the slow-speed limit against the
-quasi-static kinetic-Coulomb cascade. Each prints the numbers it checks (run with ``-s`` to see them).
+Time-step convergence, mesh convergence of the band of interest, the slow-speed limit against the
+quasi-static kinetic-Coulomb cascade, and what selective mass scaling does to the band of interest. Each prints the numbers it checks (run with ``-s`` to see them).
 """
+import functools
+
 import numpy as np
 import pytest
 from scipy.signal import find_peaks, welch
@@ -126,3 +128,40 @@ def test_slow_speed_limit_matches_quasistatic_coulomb():
           f"{lam_q * 1e6:.3f} / {lam_d * 1e6:.3f} um ({lam_d / lam_q - 1:+.1%}); robust median wavelength "
           f"{wq * 1e6:.3f} / {wd * 1e6:.3f} um")
     assert lam_d == pytest.approx(lam_q, rel=0.10)
+
+
+
+@functools.lru_cache(maxsize=1)
+def _thesis_mesh_reference():
+    cfg = load_config(preset="thesis", overrides={**COHERENT, "geometry.n_ridges": 10})
+    su = build_setup(cfg)
+    ds = run_dynamic(cfg, setup=su, progress=False)
+    return cfg, su.dt, _band(ds)[:2], summarize(ds)
+
+
+@pytest.mark.parametrize("target", [
+    # measured: 320 elements, +1.16 % mass, dt 0.180 -> 0.299 us; band power -1.7 %, normal force +0.2 %
+    pytest.param(0.8e-6, id="0.8us"),
+    pytest.param(1.0e-6, id="1us", marks=pytest.mark.xfail(
+        strict=False, reason="+2.9 % mass in the tip elements, which carry 6-20 % of the low modes' kinetic "
+                             "energy: band power -11 %, mean normal force +5 % (the same at the unscaled dt)")),
+])
+def test_selective_mass_scaling_and_the_band_of_interest(target):
+    """The thesis mesh (refined sharp tips, 0.18 us damped step) with and without selective mass scaling:
+    60-500 Hz band power and peaks of the pressure proxy within 10 %, mean normal force within 1 %."""
+    cfg, dt_a, (pa, fa), sa = _thesis_mesh_reference()
+    scaled = cfg.replace(**{"dynamic.mass_scaling_dt": target})
+    su_b = build_setup(scaled)
+    b = run_dynamic(scaled, setup=su_b, progress=False)
+    pb, fb, *_ = _band(b)
+    sb = summarize(b)
+    ms = su_b.mass_scaling
+    print(f"\nthesis mesh, dt {dt_a:.4g} s vs mass-scaled to {target:g} s: dt {su_b.dt:.4g} s ({ms.n_scaled} "
+          f"elements, +{ms.added_mass_fraction:.2%} mass): band power {pa:.4g} / {pb:.4g} ({pb / pa - 1:+.1%}), "
+          f"peaks {fa} / {fb} Hz, normal force {sa['mean_normal_force']:.5g} / {sb['mean_normal_force']:.5g} N, "
+          f"stick fraction {sa['stick_fraction']:.3f} / {sb['stick_fraction']:.3f}")
+    assert su_b.dt > 1.5 * dt_a
+    for x, y in zip(fa, fb):
+        assert y == pytest.approx(x, rel=0.10)
+    assert pb == pytest.approx(pa, rel=0.10)
+    assert sb["mean_normal_force"] == pytest.approx(sa["mean_normal_force"], rel=0.01)

@@ -51,6 +51,10 @@ def run(args) -> int:
     print(f"dynamic: {setup.model.fe.ndof} dofs, {setup.contact_dofs.shape[0]} contact nodes, dt = {setup.dt:.4g} s "
           f"(stable {setup.dt_stable:.4g} s), {setup.n_samples * setup.n_sub} steps, "
           f"{setup.n_samples} samples at {1 / setup.sample_period:g} Hz", file=sys.stderr)
+    if setup.mass_scaling is not None and setup.mass_scaling.n_scaled:
+        ms = setup.mass_scaling
+        print(f"dynamic: selective mass scaling: {ms.n_scaled} elements, added mass {100 * ms.added_mass_fraction:.3g} % "
+              f"(undamped stable step {ms.dt_stable_undamped:.4g} s)", file=sys.stderr)
     t0 = time.perf_counter()
     try:
         ds = run_dynamic(cfg, setup=setup, progress=not args.no_progress, checkpoint_path=ckpt, resume=args.resume)
