@@ -117,6 +117,23 @@ def batch_speedup(n: int = 4, duration: float = 0.01):
     return dict(n=n, batch_s=tb, serial_s=ts, speedup=ts / tb)
 
 
+def mass_scaling_speedup(target: float = 0.8e-6, duration: float = 0.01):
+    """Thesis mesh (refined tips), same run with and without selective mass scaling to ``target``."""
+    cfg = load_config(preset="thesis", overrides={"dynamic.duration": duration, "friction.mu_static": 0.4})
+    model = build_model(cfg)
+    res = {}
+    for name, c in (("plain", cfg), ("scaled", cfg.replace(**{"dynamic.mass_scaling_dt": target}))):
+        t = time.perf_counter()
+        su = build_setup(c, model)
+        t_setup = time.perf_counter() - t
+        t = time.perf_counter()
+        ds = run_dynamic(c, setup=su, model=model, progress=False)
+        res[name] = dict(setup_s=t_setup, run_s=time.perf_counter() - t, steps=int(ds.attrs["steps"]), dt=su.dt,
+                         added=su.mass_scaling.added_mass_fraction if su.mass_scaling else 0.0)
+    res["speedup"] = res["plain"]["run_s"] / res["scaled"]["run_s"]
+    return res
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
@@ -145,6 +162,13 @@ def main():
               f"{r['setup_s']:.1f} s, run_dynamic {r['run_s']:.1f} s wall incl. compile ({r['steps_per_s']:.0f} "
               f"steps/s) (target <= 60 s)")
     if not a.quick:
+        print("== selective mass scaling, thesis mesh, 10 ms (dynamic.mass_scaling_dt = 0.8 us) ==")
+        r = mass_scaling_speedup()
+        for k in ("plain", "scaled"):
+            q = r[k]
+            print(f"{k:6s}: dt {q['dt'] * 1e6:.4f} us, {q['steps']} steps, added mass {100 * q['added']:.2f} %, "
+                  f"setup {q['setup_s']:.2f} s, run {q['run_s']:.1f} s wall incl. compile")
+        print(f"speed-up {r['speedup']:.2f}x (band-power cost: see the slow mass-scaling study)")
         print("== run_batch (jax.vmap) vs one by one, dynamic preset, 10 ms each ==")
         r = batch_speedup()
         print(f"{r['n']} configs: batch {r['batch_s']:.2f} s, one by one {r['serial_s']:.2f} s, "
