@@ -139,6 +139,8 @@ class FrictionConfig(_Section):
                   choices=("thesis", "coulomb"))
     weakening_velocity: float = _p(0.0, "m/s", "v_c of mu(v)=mu_k+(mu_s-mu_k)exp(-|v|/v_c); 0 = off", lo=0, hi=100)
     pressure_exponent: float = _p(1.0, "-", "m in friction ~ Fn^m (1 = Coulomb; <1 sub-linear, Wandersman 2011)", lo=0, lo_open=True, hi=1)
+    reference_pressure: float = _p(100.0, "Pa", "p0 of the sub-linear law: local friction stress = mu*p0*(p/p0)^m, p = node force / "
+                                   "tributary area (dynamics)", lo=0, lo_open=True, hi=1e9)
 
 
 @dataclass(frozen=True)
@@ -210,7 +212,6 @@ class DynamicConfig(_Section):
     driver: str = _p("scan", "-", "time loop: scan (jax.lax.scan, chunked) or diffrax (diffeqsolve, custom solver)",
                      choices=("scan", "diffrax"))
     chunk_samples: int = _p(200, "-", "samples per jitted chunk (checkpoint / interrupt granularity)", lo=1, hi=10_000_000)
-    friction_reference_force: float = _p(0.03, "N", "F0 of the sub-linear law: limit = mu*F0*(Fn/F0)^m", lo=0, lo_open=True, hi=1e4)
     probe_depth: float = _p(0.2e-3, "m", "depth below the ridge roots of the stress probes (one under each apex)",
                             lo=0, hi=0.1)
     sensor_x: float = _p(0.5, "-", "centre of the base pressure patch, fraction of the section width", lo=0, hi=1)

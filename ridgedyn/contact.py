@@ -19,7 +19,10 @@ exactly within the step, ``f = m (x_{n+1} - x*) / dt^2``:
 * on a sloped profile the surface height under the node depends on where it ends up, so
   ``Fn`` is re-evaluated at the corrected abscissa ``x_{n+1}`` (a few fixed-point passes):
   the node ends exactly on the surface, ``y_{n+1} = y_s(x_{n+1})``, and ``|Ft| <= limit(Fn)``;
-* ``limit = mu * F0 * (Fn / F0)^m``, ``mu = mu_s`` for a node not slipping in the previous
+* ``limit = mu * F0 * (Fn / F0)^m``, with ``F0 = p0 * a`` per node (``a`` its tributary contact
+  area, ``p0`` the reference pressure), i.e. a local friction stress ``mu p0 (p / p0)^m`` in the
+  node's contact pressure ``p = Fn / a``: a law in pressure, so a refined mesh, whose nodes carry
+  less force each, gives the same total friction; ``mu = mu_s`` for a node not slipping in the previous
   step, ``mu(v) = mu_k + (mu_s - mu_k) exp(-|v| / v_c)`` (or ``mu_k`` when ``v_c = 0``) for a
   slipping one, ``v`` its slip rate in the previous step.
 
@@ -44,15 +47,16 @@ class FrictionLaw(eqx.Module):
         ``v_c`` (m/s); 0 = a plain static/kinetic switch.
     pressure_exponent : float
         ``m`` in ``(0, 1]``; 1 = Coulomb.
-    reference_force : float
-        ``F0`` (N) of the sub-linear law.
+    reference_force : float or array (nc,)
+        ``F0`` (N) of the sub-linear law, per node: ``p0 * a`` (reference pressure times the
+        node's tributary area, see :func:`ridgedyn.dynamic_setup.contact_areas`).
     """
 
     mu_static: jnp.ndarray = eqx.field(converter=jnp.asarray)
     mu_kinetic: jnp.ndarray = eqx.field(converter=jnp.asarray)
     weakening_velocity: float = eqx.field(static=True, default=0.0)
     pressure_exponent: float = eqx.field(static=True, default=1.0)
-    reference_force: float = eqx.field(static=True, default=1.0)
+    reference_force: jnp.ndarray = eqx.field(converter=jnp.asarray, default=1.0)
 
     def mu_slip(self, slip_rate):
         """Friction coefficient of a slipping node at slip rate ``slip_rate`` (m/s)."""

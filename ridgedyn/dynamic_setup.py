@@ -114,6 +114,28 @@ def contact_dofs(model: SkinModel, nodes: str) -> np.ndarray:
     return d[np.argsort(model.fe.basis.doflocs[0, d[:, 0]])]
 
 
+def contact_areas(model: SkinModel, cd: np.ndarray, nodes: str) -> np.ndarray:
+    """Tributary contact area (m^2) of each contact node, shape (nc,): the node's share of a uniform pressure.
+
+    ``"surface"``: the consistent load weights of a uniform vertical pressure on the top,
+    ``depth * integral of N_i |n_y| ds`` over the top facets (P2: 1/6, 2/3, 1/6 of each facet's
+    horizontal projection), which sum to the section width times the depth. ``"tips"``: each
+    ridge's period times the depth, shared equally by the nodes of its apex patch (the tip
+    carries its ridge's load, so ``p`` is the ridge-average pressure).
+    """
+    fe = model.fe
+    if nodes == "surface":
+        from skfem import ElementTriP2, ElementVector, FacetBasis, LinearForm, asm
+
+        fb = FacetBasis(fe.mesh, ElementVector(ElementTriP2()), facets=fe.mesh.boundaries["top"])
+        w = asm(LinearForm(lambda v, p: v[1] * abs(p.n[1])), fb)
+        return fe.depth * np.asarray(w)[cd[:, 1]]
+    g = model.geometry
+    ridge = np.floor(fe.basis.doflocs[0, cd[:, 0]] / g.ridge_width)
+    share = np.array([np.count_nonzero(ridge == r) for r in ridge], dtype=float)
+    return fe.depth * g.ridge_width / share
+
+
 #: contact nodes per shortest surface wavelength below which :class:`SurfaceSamplingWarning` is issued
 MIN_NODES_PER_WAVELENGTH = 8
 
@@ -202,8 +224,9 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
         core_mass = cfg.loading.core_mass + float(m[base_y].sum())
     geo = model.geometry
     locs = fe.basis.doflocs
-    law = FrictionLaw(cfg.friction.mu_static, cfg.friction.mu_kinetic, cfg.friction.weakening_velocity,
-                      cfg.friction.pressure_exponent, dyn.friction_reference_force)
+    fr = cfg.friction
+    f0 = fr.reference_pressure * contact_areas(model, cd, cfg.contact.nodes) if fr.pressure_exponent != 1.0 else 1.0
+    law = FrictionLaw(fr.mu_static, fr.mu_kinetic, fr.weakening_velocity, fr.pressure_exponent, f0)
     system = ExplicitSystem(
         element_operator(fe), jnp.asarray(m), jnp.asarray(minv), jnp.asarray(core), float(core_mass),
         float(cfg.loading.core_mass), float(alpha), float(beta), float(dt),

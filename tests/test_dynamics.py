@@ -243,3 +243,50 @@ def test_initial_overlap_with_the_bumps_is_removed_in_the_first_step():
     s = summarize(ds)
     assert s["initial_overlap"] > 0.1 * cfg.surface.rms
     assert s["max_penetration"] == 0.0
+
+
+@pytest.mark.parametrize("overrides", [{}, {"geometry.ridge_profile": "flat"}, {"contact.nodes": "tips",
+                                        "geometry.ridge_profile": "triangle"}])
+def test_contact_areas_tile_the_section(overrides):
+    from ridgedyn.dynamic_setup import contact_areas, contact_dofs
+
+    for level in (0, 1):
+        cfg = _cfg(**overrides)
+        cfg = cfg.replace(**{"mesh.size": cfg.mesh.size / 2 ** level})
+        m = build_model(cfg)
+        cd = contact_dofs(m, cfg.contact.nodes)
+        a = contact_areas(m, cd, cfg.contact.nodes)
+        assert a.shape == (cd.shape[0],) and (a > 0).all()
+        assert a.sum() == pytest.approx(m.geometry.width * m.fe.depth, rel=1e-12)
+
+
+def test_sublinear_friction_is_a_law_in_pressure_so_refinement_keeps_the_total():
+    """Smooth skin sliding on a flat surface (mu_s = mu_k: steady full slip) under the sub-linear law
+    (m = 0.6): the total friction is the same on the default and a refined mesh, although each node of
+    the refined mesh carries about half the force. By Jensen's inequality (x^m concave) it cannot exceed
+    the uniform-pressure value mu p0 A (Fn / (p0 A))^m. A law in nodal force with a fixed F0 would change
+    the total by about 2^(1 - m) under refinement (measured +31 % on the same nodal forces)."""
+    from ridgedyn.contact import SLIP
+
+    m_exp, mu = 0.6, 0.3
+    base = {"geometry.ridge_profile": "flat", "friction.mu_static": mu, "friction.mu_kinetic": mu,
+            "friction.pressure_exponent": m_exp, "dynamic.duration": 0.012, "loading.ramp_time": 2e-3,
+            "scan.ramp_time": 2e-3, "scan.velocity": 0.02}
+    res = []
+    for level in (0, 1):
+        cfg = _cfg(**base)
+        cfg = cfg.replace(**{"mesh.size": cfg.mesh.size / 2 ** level})
+        su = build_setup(cfg)
+        ds = run_dynamic(cfg, setup=su, progress=False)
+        w = ds["time"].values > 8e-3
+        fn, ft = ds["normal_force"].values[w], ds["friction_force"].values[w]
+        area = su.model.geometry.width * su.model.fe.depth
+        p0 = cfg.friction.reference_pressure
+        uniform = mu * p0 * area * (fn / (p0 * area)) ** m_exp
+        assert (np.abs(ft) <= uniform * (1 + 1e-9)).all()
+        assert (ds["contact_state"].values[w] == SLIP).mean() > 0.9
+        res.append((fn.mean(), np.abs(ft).mean(), su.contact_dofs.shape[0]))
+    (fn0, ft0, n0), (fn1, ft1, n1) = res
+    assert n1 > 1.9 * n0
+    assert fn1 == pytest.approx(fn0, rel=0.005)
+    assert ft1 == pytest.approx(ft0, rel=0.01)
