@@ -136,6 +136,10 @@ def contact_areas(model: SkinModel, cd: np.ndarray, nodes: str) -> np.ndarray:
     return fe.depth * g.ridge_width / share
 
 
+#: largest added-mass fraction that selective mass scaling may bring (beyond it the skin is another body)
+MAX_ADDED_MASS = 0.25
+
+
 #: contact nodes per shortest surface wavelength below which :class:`SurfaceSamplingWarning` is issued
 MIN_NODES_PER_WAVELENGTH = 8
 
@@ -204,6 +208,12 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)
     if dyn.mass_scaling_dt > 0:
         scaling = scale_to_time_step(fe, model.free, dyn.mass_scaling_dt)
+        if scaling.added_mass_fraction > MAX_ADDED_MASS:
+            dt0 = 2.0 / max_angular_frequency(fe.K, fe.M_lumped, model.free)
+            raise ConfigError(
+                f"dynamic.mass_scaling_dt = {dyn.mass_scaling_dt:.4g} s would add {scaling.added_mass_fraction:.0%} "
+                f"to the skin's mass (allowed: up to {MAX_ADDED_MASS:.0%}); choose a value in [0, a few x "
+                f"{dt0:.3g} s] (this mesh's undamped stable step) and check the band of interest")
         m, omega_max = scaling.m, scaling.omega_max
     else:
         scaling = None

@@ -99,3 +99,27 @@ def test_dynamic_setup_applies_and_reports_it(thesis_model):
     np.testing.assert_allclose(np.asarray(scaled.system.m), scaled.mass_scaling.m)
     with pytest.raises(ConfigError, match=r"dynamic\.mass_scaling_dt"):
         load_config(preset="thesis", overrides={"dynamic.mass_scaling_dt": -1e-6})
+
+
+def test_cli_refuses_a_target_that_would_make_the_skin_another_body(tmp_path, capsys):
+    from ridgedyn.cli import main
+
+    rc = main(["dynamic", "--preset", "thesis", "--set", "geometry.n_ridges=4", "--set", "dynamic.mass_scaling_dt=3e-6",
+               "--set", "dynamic.duration=1e-3", "--no-progress", "-o", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1
+    assert err[0].startswith("config error: dynamic.mass_scaling_dt = 3e-06 s would add") and "up to 25%" in err[0]
+
+
+def test_cli_run_with_mass_scaling_reports_it(tmp_path, capsys):
+    import json
+
+    from ridgedyn.cli import main
+
+    out = tmp_path / "o"
+    rc = main(["dynamic", "--preset", "thesis", "--set", "geometry.n_ridges=4", "--set", "dynamic.mass_scaling_dt=0.8e-6",
+               "--set", "dynamic.duration=2e-3", "--set", "output.figures=false", "--no-progress", "-o", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 0 and "selective mass scaling: 128 elements" in err
+    s = json.loads((out / "summary.json").read_text())
+    assert 0.005 < s["added_mass_fraction"] < 0.02 and s["dt_stable"] > 0.25e-6
