@@ -92,7 +92,7 @@ class MassScaling:
 
 
 def scale_to_time_step(fe, free: np.ndarray, dt_target: float, iterations: int = 8) -> MassScaling:
-    """Smallest-threshold-search selective mass scaling so that ``2 / omega_max >= dt_target``.
+    """Selective mass scaling with the least added mass such that ``2 / omega_max >= dt_target``.
 
     Parameters
     ----------
@@ -132,9 +132,7 @@ def scale_to_time_step(fe, free: np.ndarray, dt_target: float, iterations: int =
         ratio = w_target / best[2]   # > 1: room to raise the threshold
         if ratio < 1 + 1e-3:
             break
-        cand = lo * ratio if hi is None else np.sqrt(lo * hi)
-        if hi is not None:
-            cand = min(cand, np.sqrt(lo * hi))
+        cand = lo * ratio if hi is None else min(lo * ratio, np.sqrt(lo * hi))  # secant, else bisect
         res = trial(cand)
         if res[2] <= w_target:
             lo, best = cand, res
