@@ -12,7 +12,7 @@ import numpy as np
 from .config import Config, ConfigError
 from .contact import FrictionLaw
 from .damping import choose_time_step, rayleigh_coefficients, stable_time_step
-from .fe import max_angular_frequency
+from .fe import element_stiffness, max_angular_frequency
 from .mass_scaling import MassScaling, scale_to_time_step
 from .integrator import (ElementOperator, ExplicitSystem, State)
 from .model import SkinModel, build_model
@@ -94,15 +94,7 @@ class DynamicSetup:
 
 def element_operator(fe) -> ElementOperator:
     """Element stiffness matrices of ``fe`` (same form and Lame parameters as ``fe.K``)."""
-    from skfem.models.elasticity import linear_elasticity
-
-    from .fe import plane_lame
-
-    lam, mu = plane_lame(fe.E, fe.nu, fe.plane)
-    Ke = fe.depth * linear_elasticity(lam, mu).elemental(fe.basis).tolocal()
-    if Ke.shape[0] != fe.basis.nelems:
-        Ke = np.moveaxis(Ke, -1, 0)
-    return ElementOperator.from_elements(Ke, fe.basis.element_dofs.T.astype(np.int64))
+    return ElementOperator.from_elements(element_stiffness(fe), fe.basis.element_dofs.T.astype(np.int64))
 
 
 def contact_dofs(model: SkinModel, nodes: str) -> np.ndarray:

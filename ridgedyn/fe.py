@@ -141,6 +141,22 @@ def assemble_elasticity(mesh: MeshTri, *, E: float, nu: float, rho: float, depth
     return FEModel(K, M, hrz_lumping(M), basis, E, nu, rho, depth, plane)
 
 
+def _element_local(form, basis, **kw) -> np.ndarray:
+    a = form.elemental(basis, **kw).tolocal()
+    return a if a.shape[0] == basis.nelems else np.moveaxis(a, -1, 0)
+
+
+def element_stiffness(fe: FEModel) -> np.ndarray:
+    """Element stiffness matrices (N/m) of ``fe``, shape (nelems, 12, 12), ordered as ``fe.basis.element_dofs``."""
+    lam, mu = plane_lame(fe.E, fe.nu, fe.plane)
+    return fe.depth * _element_local(linear_elasticity(lam, mu), fe.basis)
+
+
+def element_mass(fe: FEModel) -> np.ndarray:
+    """Consistent element mass matrices (kg) of ``fe``, shape (nelems, 12, 12)."""
+    return fe.depth * _element_local(_mass, fe.basis, rho=fe.rho)
+
+
 def reaction(K: sp.spmatrix, u: np.ndarray, dofs: np.ndarray, f: np.ndarray | None = None) -> np.ndarray:
     """Reaction force (N) on ``dofs``: ``(K u - f)[dofs]``; the force the supports exert on the body."""
     r = K @ u

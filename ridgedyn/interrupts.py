@@ -15,7 +15,8 @@ import signal
 import threading
 from contextlib import contextmanager
 
-_requested = False
+_requested = False   # SIGINT seen since handle_sigint() was entered
+_pending = False     # SIGINT seen inside the current deferred() block
 
 
 def _on_sigint(signum, frame):
@@ -28,9 +29,6 @@ def _record_only(signum, frame):
     global _requested, _pending
     _requested = True
     _pending = True
-
-
-_pending = False
 
 
 def requested() -> bool:

@@ -25,12 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fe import _mass, max_angular_frequency, plane_lame
-
-
-def _local(form, basis, **kw) -> np.ndarray:
-    a = form.elemental(basis, **kw).tolocal()
-    return a if a.shape[0] == basis.nelems else np.moveaxis(a, -1, 0)
+from .fe import element_mass, element_stiffness, max_angular_frequency
 
 
 def element_lumped_masses(fe) -> np.ndarray:
@@ -38,17 +33,14 @@ def element_lumped_masses(fe) -> np.ndarray:
 
     Scattered over ``element_dofs`` they sum to ``fe.M_lumped``.
     """
-    Me = fe.depth * _local(_mass, fe.basis, rho=fe.rho)
+    Me = element_mass(fe)
     d = np.einsum("eii->ei", Me)
     return d * (Me.sum(axis=(1, 2)) / d.sum(axis=1))[:, None]
 
 
 def element_frequencies(fe) -> np.ndarray:
     """Top angular frequency (rad/s) of each element with its HRZ-lumped mass, shape (nelems,)."""
-    from skfem.models.elasticity import linear_elasticity
-
-    lam, mu = plane_lame(fe.E, fe.nu, fe.plane)
-    Ke = fe.depth * _local(linear_elasticity(lam, mu), fe.basis)
+    Ke = element_stiffness(fe)
     s = 1.0 / np.sqrt(element_lumped_masses(fe))
     A = Ke * s[:, :, None] * s[:, None, :]
     return np.sqrt(np.linalg.eigvalsh(A)[:, -1])
