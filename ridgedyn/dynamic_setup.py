@@ -201,7 +201,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     if dyn.mass_scaling_dt > 0:
         scaling = scale_to_time_step(fe, model.free, dyn.mass_scaling_dt)
         if scaling.added_mass_fraction > MAX_ADDED_MASS:
-            dt0 = 2.0 / max_angular_frequency(fe.K, fe.M_lumped, model.free)
+            dt0 = 2.0 / scaling.omega_unscaled
             raise ConfigError(
                 f"dynamic.mass_scaling_dt = {dyn.mass_scaling_dt:.4g} s would add {scaling.added_mass_fraction:.0%} "
                 f"to the skin's mass (allowed: up to {MAX_ADDED_MASS:.0%}); choose a value in [0, a few x "

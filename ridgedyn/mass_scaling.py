@@ -70,6 +70,8 @@ class MassScaling:
         Added mass / original mass of the whole section.
     n_scaled : int
         Number of scaled elements.
+    omega_unscaled : float
+        Top angular frequency (rad/s) of the unscaled ``M_lumped^-1 K``.
     """
 
     m: np.ndarray
@@ -77,6 +79,7 @@ class MassScaling:
     omega_max: float
     added_mass_fraction: float
     n_scaled: int
+    omega_unscaled: float
 
     @property
     def dt_stable_undamped(self) -> float:
@@ -115,7 +118,7 @@ def scale_to_time_step(fe, free: np.ndarray, dt_target: float, iterations: int =
     ones = np.ones_like(we)
     w0 = max_angular_frequency(fe.K, fe.M_lumped, free)
     if 2.0 / w0 >= dt_target:
-        return MassScaling(np.array(fe.M_lumped, dtype=float), ones, w0, 0.0, 0)
+        return MassScaling(np.array(fe.M_lumped, dtype=float), ones, w0, 0.0, 0, w0)
     w_target = 2.0 / dt_target
     lo = w_target                    # feasible by the element bound
     best = trial(lo)
@@ -131,4 +134,4 @@ def scale_to_time_step(fe, free: np.ndarray, dt_target: float, iterations: int =
         else:
             hi = cand
     f, m, w = best
-    return MassScaling(m, f, float(w), float(((f - 1.0)[:, None] * me).sum() / total), int((f > 1).sum()))
+    return MassScaling(m, f, float(w), float(((f - 1.0)[:, None] * me).sum() / total), int((f > 1).sum()), w0)
