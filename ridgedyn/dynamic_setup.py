@@ -124,7 +124,8 @@ def contact_areas(model: SkinModel, cd: np.ndarray, nodes: str) -> np.ndarray:
         return fe.depth * np.asarray(w)[cd[:, 1]]
     g = model.geometry
     ridge = np.floor(fe.basis.doflocs[0, cd[:, 0]] / g.ridge_width)
-    share = np.array([np.count_nonzero(ridge == r) for r in ridge], dtype=float)
+    _, which, counts = np.unique(ridge, return_inverse=True, return_counts=True)
+    share = counts[which].astype(float)
     return fe.depth * g.ridge_width / share
 
 
