@@ -23,8 +23,8 @@ import time
 import numpy as np
 
 from ridgedyn.config import load_config
-from ridgedyn.dynamics import build_setup, make_runner, run_batch, run_dynamic
-from ridgedyn.model import build_model
+from ridgedyn.solvers.run import build_setup, make_runner, run_batch, run_dynamic
+from ridgedyn.fem.model import build_model
 
 
 def scipy_loop(K, minv, dt, n):

@@ -14,9 +14,9 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from ridgedyn.config import Config
-from ridgedyn.fe import assemble_elasticity, condense, natural_frequencies
-from ridgedyn.geometry import RidgeGeometry
-from ridgedyn.mesh import build_mesh
+from ridgedyn.fem.assembly import assemble_elasticity, condense, natural_frequencies
+from ridgedyn.fem.geometry import RidgeGeometry
+from ridgedyn.fem.mesh import build_mesh
 
 
 def timed(fn, repeat=3):

@@ -24,7 +24,7 @@ def main(argv=None) -> None:
     t0 = time.perf_counter()
     import quasistatic as qs
     from ridgedyn.config import Config
-    from ridgedyn.model import build_model
+    from ridgedyn.fem.model import build_model
     from quasistatic.cascade import tip_states
     t_import = time.perf_counter() - t0
 

@@ -14,7 +14,7 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
-from ridgedyn.fft import fft_engine, pyfftw_available
+from ridgedyn.analysis.fft import fft_engine, pyfftw_available
 
 
 def _time(fn, repeat):

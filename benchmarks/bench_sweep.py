@@ -48,8 +48,8 @@ def _timed(fn):
 
 def main():
     from ridgedyn.config import load_config
-    from ridgedyn.executors import default_workers
-    from ridgedyn.sweep import run_sweep
+    from ridgedyn.apps.sweep.executors import default_workers
+    from ridgedyn.apps.sweep import run_sweep
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--points", type=int, default=16)
@@ -73,9 +73,9 @@ def main():
               f"sweep {dt2:5.2f} s")
     if a.dynamic:
         try:
-            import ridgedyn.dynamics  # noqa: F401
+            import ridgedyn.solvers.run  # noqa: F401
         except ImportError:
-            print("[2] skipped: ridgedyn.dynamics not available")
+            print("[2] skipped: ridgedyn.solvers.run not available")
         else:
             dyn = load_config(preset="dynamic", overrides={"geometry.n_ridges": 3, "dynamic.duration": 2e-3,
                                                             "friction.mu_kinetic": 0.05, "output.figures": False})

@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from test_dynamics_slow import COHERENT, _band  # noqa: E402
 
 from ridgedyn.config import load_config  # noqa: E402
-from ridgedyn.dynamics import build_setup, run_dynamic, summarize  # noqa: E402
+from ridgedyn.solvers.run import build_setup, run_dynamic, summarize  # noqa: E402
 
 
 def richardson(q0: float, q1: float, q2: float) -> tuple[float, float]:

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.signal import welch
 
 from ridgedyn.config import load_config
-from ridgedyn.dynamics import run_dynamic, summarize
+from ridgedyn.solvers.run import run_dynamic, summarize
 
 HERE = Path(__file__).parent
 

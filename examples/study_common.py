@@ -3,10 +3,10 @@
 Every study builds configurations from a preset (``--preset``, default
 :data:`STUDY_PRESET`: the sharp-apex ``dynamic_sharp`` the README's study numbers
 were measured with; ``--preset dynamic`` runs the mesh-converged flat-topped ridges) plus its own
-overrides, runs :func:`ridgedyn.dynamics.run_dynamic` (results cached as
+overrides, runs :func:`ridgedyn.solvers.run.run_dynamic` (results cached as
 netCDF under ``OUT/runs/<config hash>.nc``, so a study can be re-analysed or
 resumed without re-simulating), analyses signals with
-:func:`ridgedyn.spectra.analyze` and writes a Markdown table, a JSON file
+:func:`ridgedyn.analysis.spectra.analyze` and writes a Markdown table, a JSON file
 and figures into ``OUT``.
 
 ``--tiny`` shrinks every case (3 ridges, a few ms) to exercise the pipeline
@@ -24,8 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from ridgedyn.config import INCH, Config, load_config, parse_overrides
-from ridgedyn.io import ensure_output_dir, read_netcdf, save_figure, write_json, write_netcdf
-from ridgedyn.spectra import analyze
+from ridgedyn.files import ensure_output_dir, write_json
+from ridgedyn.results.io import read_netcdf, save_figure, write_netcdf
+from ridgedyn.analysis.spectra import analyze
 
 #: Preset the README's study tables were measured with (sharp apexes in point contact).
 STUDY_PRESET = "dynamic_sharp"
@@ -86,7 +87,7 @@ def solver_version() -> str:
 
 def simulate(cfg: Config, cache: Path, use_cache: bool = True):
     """Run (or load the cached ``cache/<hash>.nc``) dynamic simulation of ``cfg``; returns (Dataset, wall s or None)."""
-    from ridgedyn.dynamics import run_dynamic
+    from ridgedyn.solvers.run import run_dynamic
 
     runs = ensure_output_dir(cache)
     path = runs / f"{cfg.hash()}-{solver_version()}.nc"
@@ -115,7 +116,7 @@ def signal_of(ds, name: str):
 
 
 def spectrum_of(ds, cfg: Config, name: str, band=None, ridge_f: float | None = None) -> dict:
-    """:func:`ridgedyn.spectra.analyze` of signal ``name`` of a run (PSD arrays included) plus its mean normal force."""
+    """:func:`ridgedyn.analysis.spectra.analyze` of signal ``name`` of a run (PSD arrays included) plus its mean normal force."""
     x, fs = signal_of(ds, name)
     sc = cfg.spectrum
     if band is not None:
@@ -133,7 +134,7 @@ def spectrum_of(ds, cfg: Config, name: str, band=None, ridge_f: float | None = N
 
 def line_power(res: dict, f0: float, rel: float = 0.1) -> float:
     """Power (unit^2) within +-max(rel f0, 2.5 df) of ``f0`` from an analyze() result with PSD arrays."""
-    from ridgedyn.spectra import band_power
+    from ridgedyn.analysis.spectra import band_power
 
     f, P = res["frequency"], res["psd"]
     hw = max(rel * f0, 2.5 * res["df"])

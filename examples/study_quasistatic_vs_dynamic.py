@@ -7,7 +7,7 @@ displacement loading, flat rigid surface, 20 mm/s) is run
 
 * quasi-statically (``quasistatic.results.run``; its steady slip wavelength gives
   v / lambda), if that package is importable, and
-* dynamically (``ridgedyn.dynamics.run_dynamic``) for several Rayleigh damping
+* dynamically (``ridgedyn.solvers.run.run_dynamic``) for several Rayleigh damping
   ratios, sampled at ``--sample-rate`` (default 100 kHz, Nyquist 50 kHz).
 
 For the dynamic runs the friction force and the pressure proxy are analysed in
@@ -75,8 +75,8 @@ def main(argv=None) -> int:
     p.add_argument("--band", type=float, nargs=2, default=[1000.0, 40000.0], help="Hz")
     p.add_argument("--n-ridges", type=int, default=20)
     args = p.parse_args(argv)
-    from ridgedyn.io import ensure_output_dir
-    from ridgedyn.plots.spectrum import plot_compare
+    from ridgedyn.files import ensure_output_dir
+    from ridgedyn.apps.plots.spectrum import plot_compare
 
     out = ensure_output_dir(args.output)
     n = 3 if args.tiny else args.n_ridges

@@ -29,8 +29,8 @@ def main(argv=None) -> int:
     p.add_argument("--n-ridges", type=int, default=8)
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args(argv)
-    from ridgedyn.io import ensure_output_dir
-    from ridgedyn.plots.spectrum import plot_compare
+    from ridgedyn.files import ensure_output_dir
+    from ridgedyn.apps.plots.spectrum import plot_compare
 
     out = ensure_output_dir(args.output)
     analysed = args.duration or (0.006 if args.tiny else 0.05)

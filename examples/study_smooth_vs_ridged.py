@@ -62,7 +62,7 @@ def main(argv=None) -> int:
     p.add_argument("--n-ridges", type=int, default=8)
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args(argv)
-    from ridgedyn.io import ensure_output_dir
+    from ridgedyn.files import ensure_output_dir
 
     out = ensure_output_dir(args.output)
     analysed = args.duration or (0.006 if args.tiny else 0.05)
@@ -72,7 +72,7 @@ def main(argv=None) -> int:
             ov = {**ov, "geometry.n_ridges": 3, "loading.normal_force": 0.6 * 3 / 20}
         cfg = make_config(ov, args.set, tiny=args.tiny, preset=args.preset, analysed=analysed)
         ds, wall = simulate(cfg, Path(args.cache), use_cache=not args.no_cache)
-        from ridgedyn.model import build_model
+        from ridgedyn.fem.model import build_model
 
         model = build_model(cfg)
         import numpy as np
@@ -135,7 +135,7 @@ def main(argv=None) -> int:
         notes.append(msg)
         data[name] = {"smooth_band_power": bp, "relative_changes": changes, "converged": converged,
                       "ratio_band": ratio, "ratio_ridge_line": ratio_line}
-        from ridgedyn.plots.spectrum import plot_compare
+        from ridgedyn.apps.plots.spectrum import plot_compare
 
         curves = {f"{r['skin']} h={r['h_node'] * 1e6:.0f} um": (r["signals"][name]["frequency"],
                                                                  r["signals"][name]["psd"]) for r in sm + rd}

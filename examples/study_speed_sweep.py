@@ -25,9 +25,9 @@ def main(argv=None) -> int:
     p.add_argument("--n-ridges", type=int, default=8)
     p.add_argument("--signals", nargs="+", default=["pressure", "base_patch_pressure"])
     args = p.parse_args(argv)
-    from ridgedyn.io import ensure_output_dir
-    from ridgedyn.plots.spectrum import plot_compare
-    from ridgedyn.spectra import analyze
+    from ridgedyn.files import ensure_output_dir
+    from ridgedyn.apps.plots.spectrum import plot_compare
+    from ridgedyn.analysis.spectra import analyze
 
     out = ensure_output_dir(args.output)
     n = 3 if args.tiny else args.n_ridges

@@ -27,15 +27,15 @@ def main(argv=None) -> int:
     p.add_argument("--n-ridges", type=int, default=8)
     p.add_argument("--signals", nargs="+", default=["pressure", "base_patch_pressure", "friction_force"])
     args = p.parse_args(argv)
-    from ridgedyn.io import ensure_output_dir
-    from ridgedyn.plots.spectrum import plot_compare
+    from ridgedyn.files import ensure_output_dir
+    from ridgedyn.apps.plots.spectrum import plot_compare
 
     out = ensure_output_dir(args.output)
     analysed = args.duration or (0.006 if args.tiny else 0.05)
     n = 3 if args.tiny else args.n_ridges
     rows, data, curves = [], {"runs": []}, {}
     expected, measured = {}, {}
-    from ridgedyn.spectra import harmonics
+    from ridgedyn.analysis.spectra import harmonics
 
     for lam in args.wavelengths:
         ov = {"geometry.n_ridges": n, "scan.velocity": args.velocity, "surface.kind": "sine",

@@ -9,18 +9,18 @@ summary(ds) -> dict
 simulate, to_dataset
     The same in two halves (raw :class:`History`, reuse of a prebuilt model / tip system).
 build_tip_system, TipSystem
-    Condensed or full tip response of a :class:`ridgedyn.model.SkinModel`.
+    Condensed or full tip response of a :class:`ridgedyn.fem.model.SkinModel`.
 indentation_profile
     Curvature rules (flat, thesis, geometric).
 run_stepping, run_events, FrictionRule, History
     The two algorithms on a tip system.
 """
-from .cascade import FrictionRule, History, run_stepping
-from .events import crossing_travel, run_events
-from .loading import indentation_profile
-from .metrics import cascade_wavelength, pattern_period, slip_events, slip_wavelength
-from .results import friction_rule, run, simulate, summary, tip_indentation, tip_system, to_dataset
-from .tipsystem import TipSystem, build_tip_system, patch_transformation
+from quasistatic.cascade import FrictionRule, History, run_stepping
+from quasistatic.events import crossing_travel, run_events
+from quasistatic.loading import indentation_profile
+from quasistatic.metrics import cascade_wavelength, pattern_period, slip_events, slip_wavelength
+from quasistatic.results import friction_rule, run, simulate, summary, tip_indentation, tip_system, to_dataset
+from quasistatic.tipsystem import TipSystem, build_tip_system, patch_transformation
 
 __all__ = [
     "run", "summary", "simulate", "to_dataset", "tip_system", "tip_indentation", "friction_rule",

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .tipsystem import FREE, HELD, RELATION, TipSystem
+from quasistatic.tipsystem import FREE, HELD, RELATION, TipSystem
 
 
 @dataclass(frozen=True)

@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .cascade import FrictionRule, History, _Recorder, force_ratio, solve_state, tip_states
-from .tipsystem import TipSystem
+from quasistatic.cascade import FrictionRule, History, _Recorder, force_ratio, solve_state, tip_states
+from quasistatic.tipsystem import TipSystem
 
 
 def crossing_travel(f0: np.ndarray, g: np.ndarray, mu: float, tmin: float = 0.0) -> np.ndarray:

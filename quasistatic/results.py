@@ -5,12 +5,12 @@ import numpy as np
 import xarray as xr
 
 from ridgedyn.config import Config, ConfigError
-from ridgedyn.io import provenance
+from ridgedyn.files import provenance
 
-from .cascade import FrictionRule, History, run_stepping
-from .events import run_events
-from .loading import indentation_profile
-from .tipsystem import TipSystem, build_tip_system
+from quasistatic.cascade import FrictionRule, History, run_stepping
+from quasistatic.events import run_events
+from quasistatic.loading import indentation_profile
+from quasistatic.tipsystem import TipSystem, build_tip_system
 
 
 def friction_rule(cfg: Config) -> FrictionRule:
@@ -38,7 +38,7 @@ def tip_indentation(cfg: Config, model) -> tuple[np.ndarray, np.ndarray]:
 def simulate(cfg: Config, model=None, system: TipSystem | None = None) -> History:
     """Run the cascade of ``cfg`` and return the raw :class:`~quasistatic.cascade.History`.
 
-    ``model`` (a :class:`ridgedyn.model.SkinModel`) and ``system`` may be passed to reuse them
+    ``model`` (a :class:`ridgedyn.fem.model.SkinModel`) and ``system`` may be passed to reuse them
     across runs that share the mesh (they must match ``cfg``'s geometry, mesh and material).
     """
     if cfg.contact.nodes != "tips":
@@ -47,7 +47,7 @@ def simulate(cfg: Config, model=None, system: TipSystem | None = None) -> Histor
         raise ConfigError("geometry.ridge_profile must be 'triangle' or 'rounded' for the quasi-static cascade "
                           "(the flat profile has no ridge tips), got 'flat'")
     if model is None:
-        from ridgedyn.model import build_model
+        from ridgedyn.fem.model import build_model
         model = build_model(cfg)
     if system is None:
         system = tip_system(cfg, model)
@@ -123,7 +123,7 @@ def run(cfg: Config | None = None, model=None) -> xr.Dataset:
     """
     cfg = cfg or Config()
     if model is None:
-        from ridgedyn.model import build_model
+        from ridgedyn.fem.model import build_model
         model = build_model(cfg)
     h = simulate(cfg, model)
     return to_dataset(h, cfg, model.tip_x)
@@ -162,7 +162,7 @@ def summary(ds: xr.Dataset) -> dict:
     iterations, slip_events : int
     surface_travel (m)
     """
-    from .metrics import cascade_wavelength, slip_events, slip_wavelength
+    from quasistatic.metrics import cascade_wavelength, slip_events, slip_wavelength
 
     cfg = _config_of(ds)
     q = cfg.get("quasistatic", {})

@@ -22,7 +22,7 @@ Two backends give the same answer:
 
 ``condensed``
     ``S = K_tt - K_ti K_ii^-1 K_it`` (one sparse factorisation,
-    :func:`ridgedyn.fe.condense`), then each solve is a dense
+    :func:`ridgedyn.fem.assembly.condense`), then each solve is a dense
     ``(2n, 2n)`` system.
 ``full``
     every solve assembles and factorises the whole sparse system with the
@@ -43,7 +43,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ridgedyn.fe import condense
+from ridgedyn.fem.assembly import condense
 
 HELD, RELATION, FREE = 0, 1, 2
 
@@ -191,7 +191,7 @@ class TipSystem:
 
 def build_tip_system(model, backend: str = "condensed", tip_load: str = "spring",
                      spring_stiffness: float = 1e10) -> TipSystem:
-    """Prepare the tip response of a :class:`ridgedyn.model.SkinModel`.
+    """Prepare the tip response of a :class:`ridgedyn.fem.model.SkinModel`.
 
     Parameters
     ----------

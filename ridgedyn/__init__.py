@@ -1,67 +1,72 @@
 """ridgedyn: finite element simulation of fingerprint-ridged skin sliding over textures.
 
-The shared core (configuration, geometry, mesh, P2 elasticity) is imported
-eagerly; the heavier parts (JAX dynamics, spectra, sweeps) are re-exported
-lazily (PEP 562), so ``import ridgedyn`` and the CLI start fast. The thesis
-cascade lives in the sibling package :mod:`quasistatic`.
+The package is layered; each layer imports only from the layers above it in this list
+(an import-linter contract in the test suite enforces it):
+
+1. foundation: :mod:`ridgedyn.errors`, :mod:`ridgedyn.interrupts`, :mod:`ridgedyn.files`, :mod:`ridgedyn.config`
+2. :mod:`ridgedyn.fem`: geometry, mesh, P2 assembly, the skin model
+3. :mod:`ridgedyn.physics`: contact and friction laws, damping, surfaces, scans, sensors
+4. solvers: the top-level package :mod:`quasistatic` (the thesis cascade) and :mod:`ridgedyn.solvers`
+5. :mod:`ridgedyn.results`: netCDF datasets, export
+6. :mod:`ridgedyn.analysis`: spectra, Pacinian weighting, the BioTac-like channel
+7. :mod:`ridgedyn.apps` (sweeps, plots, the thesis reproduction) and :mod:`ridgedyn.cli`
+
+The foundation is imported eagerly; the other public names below are re-exported lazily
+(PEP 562), so ``import ridgedyn`` and the command line start fast.
 """
 from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
+from ridgedyn._version import __version__
+from ridgedyn.config import PRESETS, Config, load_config
+from ridgedyn.errors import ConfigError, NumericalBlowUp, OutputError, RunInterrupted, UsageError
 
-from .config import PRESETS, Config, ConfigError, load_config  # noqa: E402
-from .fe import (  # noqa: E402
-    Condensed,
-    FEModel,
-    assemble_elasticity,
-    condense,
-    hrz_lumping,
-    max_angular_frequency,
-    natural_frequencies,
-    reaction,
-)
-from .geometry import RidgeGeometry  # noqa: E402
-from .mesh import SkinMesh, build_mesh  # noqa: E402
-from .model import SkinModel, build_model  # noqa: E402
-
-#: Lazily re-exported public names: name -> defining module.
+#: Lazily re-exported public names, grouped by layer: name -> defining module.
 _LAZY = {
-    # dynamics
-    "FrictionLaw": "contact", "rayleigh_coefficients": "damping", "stable_time_step": "damping",
-    "NumericalBlowUp": "dynamics", "RunInterrupted": "dynamics", "build_setup": "dynamics",
-    "run_batch": "dynamics", "run_dynamic": "dynamics", "summarize": "dynamics",
-    "ScanProtocol": "scan", "make_scan": "scan", "Surface": "surfaces", "make_surface": "surfaces",
-    "shortest_wavelength": "surfaces", "SurfaceSamplingWarning": "dynamic_setup",
-    "check_surface_sampling": "dynamic_setup", "MassScaling": "mass_scaling",
-    "scale_to_time_step": "mass_scaling", "element_frequencies": "mass_scaling",
-    # spectra
-    "FFTEngineWarning": "fft", "active_engine": "fft", "fft_engine": "fft", "PacinianCurve": "pacinian",
-    "SensorSpec": "sensor_model", "apply_sensor": "sensor_model", "Signal": "signals", "load_signal": "signals",
-    "BANDS": "spectra", "analyze": "spectra", "band_power": "spectra", "find_peaks": "spectra",
-    "harmonics": "spectra", "pacinian_weighted_power": "spectra", "psd": "spectra",
-    "spectral_centroid": "spectra", "spectrogram": "spectra", "total_power": "spectra",
-    # sweeps and export
-    "animate_run": "animate", "make_executor": "executors", "export_run": "export", "load_run": "export",
-    "stress_operators": "export", "RUNNERS": "sweep", "SweepPoint": "sweep", "SweepResult": "sweep",
-    "build_points": "sweep", "combine_points": "sweep", "parse_param": "sweep", "register_runner": "sweep",
-    "run_sweep": "sweep",
+    # fem
+    "RidgeGeometry": "ridgedyn.fem.geometry",
+    "SkinMesh": "ridgedyn.fem.mesh", "build_mesh": "ridgedyn.fem.mesh",
+    "FEModel": "ridgedyn.fem.assembly", "Condensed": "ridgedyn.fem.assembly",
+    "assemble_elasticity": "ridgedyn.fem.assembly", "condense": "ridgedyn.fem.assembly",
+    "hrz_lumping": "ridgedyn.fem.assembly", "natural_frequencies": "ridgedyn.fem.assembly",
+    "max_angular_frequency": "ridgedyn.fem.assembly", "reaction": "ridgedyn.fem.assembly",
+    "SkinModel": "ridgedyn.fem.model", "build_model": "ridgedyn.fem.model",
+    # physics
+    "FrictionLaw": "ridgedyn.physics.contact",
+    "rayleigh_coefficients": "ridgedyn.physics.damping", "stable_time_step": "ridgedyn.physics.damping",
+    "ScanProtocol": "ridgedyn.physics.scan", "make_scan": "ridgedyn.physics.scan",
+    "Surface": "ridgedyn.physics.surfaces", "make_surface": "ridgedyn.physics.surfaces",
+    # solvers
+    "build_setup": "ridgedyn.solvers.run", "run_dynamic": "ridgedyn.solvers.run",
+    "run_batch": "ridgedyn.solvers.run", "summarize_run": "ridgedyn.solvers.run",
+    "SurfaceSamplingWarning": "ridgedyn.solvers.explicit.setup",
+    "MassScaling": "ridgedyn.solvers.explicit.mass_scaling",
+    "scale_to_time_step": "ridgedyn.solvers.explicit.mass_scaling",
+    # results
+    "write_netcdf": "ridgedyn.results.io", "read_netcdf": "ridgedyn.results.io",
+    "export_run": "ridgedyn.results.export",
+    # analysis
+    "PacinianCurve": "ridgedyn.analysis.pacinian", "SensorSpec": "ridgedyn.analysis.sensor_model",
+    "analyze_spectrum": "ridgedyn.analysis.spectra", "load_signal": "ridgedyn.analysis.signals",
+    "BANDS": "ridgedyn.analysis.spectra",
+    # apps
+    "run_sweep": "ridgedyn.apps.sweep", "SweepResult": "ridgedyn.apps.sweep",
 }
 
+#: names whose defining module calls them differently
+_RENAMED = {"summarize_run": "summarize", "analyze_spectrum": "analyze"}
+
 __all__ = [
-    "__version__",
-    "Config", "ConfigError", "PRESETS", "load_config",
-    "RidgeGeometry", "SkinMesh", "build_mesh", "SkinModel", "build_model",
-    "FEModel", "Condensed", "assemble_elasticity", "condense", "hrz_lumping",
-    "natural_frequencies", "max_angular_frequency", "reaction",
+    "__version__", "Config", "PRESETS", "load_config",
+    "ConfigError", "UsageError", "OutputError", "NumericalBlowUp", "RunInterrupted",
     *_LAZY,
 ]
 
 
 def __getattr__(name: str):
     if name in _LAZY:
-        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        value = getattr(importlib.import_module(_LAZY[name]), _RENAMED.get(name, name))
         globals()[name] = value
         return value
     raise AttributeError(f"module 'ridgedyn' has no attribute {name!r}")

@@ -15,7 +15,9 @@ import xarray as xr
 
 from ridgedyn.cli import main
 from ridgedyn.config import Config
-from ridgedyn.io import OutputError, atomic_write, ensure_output_dir, read_netcdf, write_json, write_netcdf
+from ridgedyn.errors import OutputError
+from ridgedyn.files import atomic_write, ensure_output_dir, write_json
+from ridgedyn.results.io import read_netcdf, write_netcdf
 
 
 def _leftovers(d: Path):
@@ -52,7 +54,7 @@ def test_disk_full_during_write_is_an_output_error(tmp_path):
 
 def test_sigkill_during_write_leaves_no_file_under_the_final_name(tmp_path):
     target = tmp_path / "run.nc"
-    code = ("import os, signal; from ridgedyn.io import atomic_write\n"
+    code = ("import os, signal; from ridgedyn.results.io import atomic_write\n"
             "def w(p):\n"
             "    with open(p, 'wb') as fh:\n"
             "        fh.write(b'x' * 65536); fh.flush(); os.fsync(fh.fileno())\n"

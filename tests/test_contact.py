@@ -5,8 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ridgedyn.contact import SEPARATED, SLIP, STICK, FrictionLaw, correct
-from ridgedyn.surfaces import flat, sine
+from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw, correct
+from ridgedyn.physics.surfaces import flat, sine
 
 DT = 1e-6
 M = 1e-9

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from ridgedyn.config import INCH, ConfigError, load_config
-from ridgedyn.contact import STICK
-from ridgedyn.dynamics import (NumericalBlowUp, build_setup, element_operator, run_dynamic, summarize)
-from ridgedyn.fe import natural_frequencies
-from ridgedyn.model import build_model
+from ridgedyn.physics.contact import STICK
+from ridgedyn.solvers.run import (NumericalBlowUp, build_setup, element_operator, run_dynamic, summarize)
+from ridgedyn.fem.assembly import natural_frequencies
+from ridgedyn.fem.model import build_model
 
 SMALL = {"geometry.n_ridges": 4}
 
@@ -217,7 +217,7 @@ def test_fields_and_sensors_have_the_documented_shapes(small_model):
 def test_surface_sampling_is_checked_against_the_summit_node_spacing(overrides, nodes_per_wavelength):
     import warnings
 
-    from ridgedyn.dynamic_setup import MIN_NODES_PER_WAVELENGTH, SurfaceSamplingWarning, check_surface_sampling, contact_dofs
+    from ridgedyn.solvers.explicit.setup import MIN_NODES_PER_WAVELENGTH, SurfaceSamplingWarning, check_surface_sampling, contact_dofs
 
     cfg = _cfg(**{"surface.kind": "sine", **overrides})
     model = build_model(cfg)
@@ -248,7 +248,7 @@ def test_initial_overlap_with_the_bumps_is_removed_in_the_first_step():
 @pytest.mark.parametrize("overrides", [{}, {"geometry.ridge_profile": "flat"}, {"contact.nodes": "tips",
                                         "geometry.ridge_profile": "triangle"}])
 def test_contact_areas_tile_the_section(overrides):
-    from ridgedyn.dynamic_setup import contact_areas, contact_dofs
+    from ridgedyn.solvers.explicit.setup import contact_areas, contact_dofs
 
     for level in (0, 1):
         cfg = _cfg(**overrides)
@@ -266,7 +266,7 @@ def test_sublinear_friction_is_a_law_in_pressure_so_refinement_keeps_the_total()
     the refined mesh carries about half the force. By Jensen's inequality (x^m concave) it cannot exceed
     the uniform-pressure value mu p0 A (Fn / (p0 A))^m. A law in nodal force with a fixed F0 would change
     the total by about 2^(1 - m) under refinement (measured +31 % on the same nodal forces)."""
-    from ridgedyn.contact import SLIP
+    from ridgedyn.physics.contact import SLIP
 
     m_exp, mu = 0.6, 0.3
     base = {"geometry.ridge_profile": "flat", "friction.mu_static": mu, "friction.mu_kinetic": mu,

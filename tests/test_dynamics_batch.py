@@ -2,8 +2,8 @@
 import numpy as np
 
 from ridgedyn.config import load_config
-from ridgedyn.dynamics import _batch_key, build_setup, run_batch, run_dynamic
-from ridgedyn.model import build_model
+from ridgedyn.solvers.run import _batch_key, build_setup, run_batch, run_dynamic
+from ridgedyn.fem.model import build_model
 
 BASE = {"geometry.n_ridges": 2, "dynamic.duration": 1.5e-3, "loading.ramp_time": 5e-4, "scan.ramp_time": 2e-4,
         "scan.velocity": 0.05}

@@ -10,8 +10,8 @@ import pytest
 
 from ridgedyn.cli import main
 from ridgedyn.config import load_config
-from ridgedyn.dynamics import build_setup
-from ridgedyn.io import read_netcdf
+from ridgedyn.solvers.run import build_setup
+from ridgedyn.results.io import read_netcdf
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SMALL = ["--set", "geometry.n_ridges=3", "--no-progress"]
@@ -27,7 +27,7 @@ def test_cli_writes_dataset_summary_and_figures(tmp_path):
     for k in ("mean_normal_force", "stick_fraction", "slip_events", "energy_balance_error", "dt", "steps"):
         assert k in s
     ds = read_netcdf(tmp_path / "dynamic.nc")
-    from ridgedyn.commands.dynamic import DEFAULT_PRESET
+    from ridgedyn.cli.commands.dynamic import DEFAULT_PRESET
     su = build_setup(load_config(preset=DEFAULT_PRESET, overrides={"geometry.n_ridges": 3}))
     assert ds.sizes["time"] == 40 and ds.sizes["contact"] == su.contact_dofs.shape[0]
     assert "config_hash" in ds.attrs

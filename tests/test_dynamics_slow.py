@@ -10,8 +10,8 @@ import pytest
 from scipy.signal import find_peaks, welch
 
 from ridgedyn.config import INCH, load_config
-from ridgedyn.contact import SLIP
-from ridgedyn.dynamics import build_setup, run_dynamic, summarize
+from ridgedyn.physics.contact import SLIP
+from ridgedyn.solvers.run import build_setup, run_dynamic, summarize
 
 pytestmark = pytest.mark.slow
 

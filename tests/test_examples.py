@@ -43,7 +43,7 @@ def _quasistatic(name):
 
 
 def _dynamic(name):
-    from ridgedyn.dynamics import run_dynamic, summarize
+    from ridgedyn.solvers.run import run_dynamic, summarize
 
     cfg = load_config(EXAMPLES / name, overrides={"dynamic.duration": 0.01}, preset="dynamic")
     s = summarize(run_dynamic(cfg, progress=False))

@@ -10,10 +10,10 @@ from skfem import condense, solve
 
 from ridgedyn.cli import main
 from ridgedyn.config import Config
-from ridgedyn.export import STRESS_FIELDS, export_run, node_maps, stress_operators
-from ridgedyn.fe import plane_lame
-from ridgedyn.io import write_netcdf
-from ridgedyn.model import build_model
+from ridgedyn.results.export import STRESS_FIELDS, export_run, node_maps, stress_operators
+from ridgedyn.fem.assembly import plane_lame
+from ridgedyn.results.io import write_netcdf
+from ridgedyn.fem.model import build_model
 
 CFG = Config().replace(**{"geometry.n_ridges": 3, "mesh.tip_refinement": 0})
 TIMES = np.linspace(0.0, 4e-3, 5)
@@ -145,8 +145,8 @@ def test_export_bad_input_is_one_line_exit_2(tmp_path, case, static_u):
 
 def test_export_of_a_real_dynamic_run(tmp_path):
     """The dynamic solver's own output (fields at output.field_rate) goes through export and animation."""
-    dynamics = pytest.importorskip("ridgedyn.dynamics", reason="dynamic solver not written yet")
-    from ridgedyn.animate import contact_states
+    dynamics = pytest.importorskip("ridgedyn.solvers.run", reason="dynamic solver not written yet")
+    from ridgedyn.apps.animate import contact_states
     from ridgedyn.config import load_config
 
     cfg = load_config(preset="dynamic", overrides={"geometry.n_ridges": 3, "dynamic.duration": 1e-3,

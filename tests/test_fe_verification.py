@@ -6,7 +6,7 @@ import scipy.sparse.linalg as spla
 from skfem import Basis, Functional, LinearForm, MeshTri, asm, condense as skcondense, solve
 from skfem.helpers import dot, ddot, sym_grad
 
-from ridgedyn.fe import assemble_elasticity, natural_frequencies, plane_lame
+from ridgedyn.fem.assembly import assemble_elasticity, natural_frequencies, plane_lame
 
 E, NU = 1.0, 0.3
 

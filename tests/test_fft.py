@@ -4,8 +4,8 @@ import pytest
 import scipy.fft
 import scipy.signal
 
-from ridgedyn import fft as rfft_mod
-from ridgedyn import spectra
+from ridgedyn.analysis import fft as rfft_mod
+from ridgedyn.analysis import spectra
 from ridgedyn.config import ConfigError
 
 pyfftw_if = pytest.importorskip("pyfftw.interfaces.scipy_fft")

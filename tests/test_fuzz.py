@@ -20,7 +20,7 @@ from hypothesis import HealthCheck, event, given, settings, strategies as st
 
 from ridgedyn.cli import main
 from ridgedyn.config import PRESETS, SECTIONS, ConfigError, load_config
-from ridgedyn.sweep import build_points, parse_param
+from ridgedyn.apps.sweep import build_points, parse_param
 
 KNOWN = {f"{s}.{f.name}": f for s, cls in SECTIONS.items() for f in fields(cls)}
 SECTION_NAMES = list(SECTIONS)

@@ -33,7 +33,7 @@ def test_check_is_silent_without_a_signal():
 
 
 def test_sigint_during_an_atomic_write_is_held_until_the_file_is_in_place(tmp_path):
-    from ridgedyn.io import atomic_write
+    from ridgedyn.files import atomic_write
 
     target = tmp_path / "r.txt"
     seen = []

@@ -1,12 +1,12 @@
-"""Selective mass scaling (ridgedyn.mass_scaling): element bound, target step, what it leaves alone."""
+"""Selective mass scaling (ridgedyn.solvers.explicit.mass_scaling): element bound, target step, what it leaves alone."""
 import numpy as np
 import pytest
 
 from ridgedyn.config import ConfigError, load_config
-from ridgedyn.dynamics import build_setup
-from ridgedyn.fe import max_angular_frequency, natural_frequencies
-from ridgedyn.mass_scaling import assemble_lumped, element_frequencies, element_lumped_masses, scale_to_time_step
-from ridgedyn.model import build_model
+from ridgedyn.solvers.run import build_setup
+from ridgedyn.fem.assembly import max_angular_frequency, natural_frequencies
+from ridgedyn.solvers.explicit.mass_scaling import assemble_lumped, element_frequencies, element_lumped_masses, scale_to_time_step
+from ridgedyn.fem.model import build_model
 
 SMALL = {"geometry.n_ridges": 4}
 

@@ -4,9 +4,9 @@ import pytest
 import scipy.sparse.linalg as spla
 
 from ridgedyn.config import INCH, Config, ConfigError, load_config
-from ridgedyn.fe import condense, natural_frequencies, reaction
-from ridgedyn.geometry import RidgeGeometry, fillet_drop
-from ridgedyn.model import build_model
+from ridgedyn.fem.assembly import condense, natural_frequencies, reaction
+from ridgedyn.fem.geometry import RidgeGeometry, fillet_drop
+from ridgedyn.fem.model import build_model
 
 
 @pytest.fixture(scope="module")
@@ -165,7 +165,7 @@ def test_skin_lowest_frequency_converges_under_refinement():
 def test_bring_your_own_mesh():
     """assemble_elasticity takes any scikit-fem MeshTri."""
     from skfem import MeshTri
-    from ridgedyn.fe import assemble_elasticity
+    from ridgedyn.fem.assembly import assemble_elasticity
     m = MeshTri.init_circle(2)
     model = assemble_elasticity(m, E=1e5, nu=0.45, rho=1000.0, depth=0.01, plane="stress")
     assert model.K.shape == (model.ndof, model.ndof)

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from ridgedyn.config import Config
-from ridgedyn.model import build_model
+from ridgedyn.fem.model import build_model
 import quasistatic as qs
 from quasistatic.metrics import cascades, slip_events
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from ridgedyn.cli import main
-from ridgedyn.io import read_netcdf
+from ridgedyn.results.io import read_netcdf
 
 SMALL = ["--set", "geometry.n_ridges=4", "--set", "mesh.tip_refinement=0", "--set", "quasistatic.iterations=40"]
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from ridgedyn.config import Config, load_config
-from ridgedyn.model import build_model
+from ridgedyn.fem.model import build_model
 from quasistatic import build_tip_system, patch_transformation, run_stepping, tip_indentation, friction_rule
 from quasistatic.tipsystem import FREE, HELD, RELATION, TipSystem
 

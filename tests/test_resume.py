@@ -1,7 +1,7 @@
 """Interrupt-and-resume equality for a short dynamic run (issue 6).
 
 Written against the dynamic solver's announced API,
-``ridgedyn.dynamics.run_dynamic(cfg, checkpoint_path=..., resume=...) -> xarray.Dataset``:
+``ridgedyn.solvers.run.run_dynamic(cfg, checkpoint_path=..., resume=...) -> xarray.Dataset``:
 a run in a subprocess is interrupted with SIGINT once its first checkpoint exists; resuming from that
 checkpoint must give the same numbers, bit for bit, as an uninterrupted run. Skipped (with the reason)
 while that API is not there yet.
@@ -16,7 +16,7 @@ import pytest
 
 from ridgedyn.config import load_config
 
-dynamics = pytest.importorskip("ridgedyn.dynamics", reason="ridgedyn.dynamics (dynamic solver) not written yet")
+dynamics = pytest.importorskip("ridgedyn.solvers.run", reason="ridgedyn.solvers.run (dynamic solver) not written yet")
 
 # 80 samples in 8 jitted chunks of 10: checkpoints (every 1 ms of wall time) between chunks
 OVERRIDES = {"geometry.n_ridges": 3, "dynamic.duration": 4e-3, "dynamic.chunk_samples": 10,
@@ -26,7 +26,7 @@ OVERRIDES = {"geometry.n_ridges": 3, "dynamic.duration": 4e-3, "dynamic.chunk_sa
 def _require_api():
     fn = getattr(dynamics, "run_dynamic", None)
     if fn is None:
-        pytest.skip("ridgedyn.dynamics.run_dynamic does not exist yet")
+        pytest.skip("ridgedyn.solvers.run.run_dynamic does not exist yet")
     params = inspect.signature(fn).parameters
     if not {"checkpoint_path", "resume"} <= set(params):
         pytest.skip("run_dynamic has no checkpoint_path/resume arguments yet")
@@ -49,8 +49,8 @@ def test_interrupted_then_resumed_equals_uninterrupted(tmp_path, interrupt_once)
     cfg = load_config(preset="dynamic", overrides=OVERRIDES)
     ckpt = tmp_path / "run.ckpt"
     partial = tmp_path / "partial.nc"
-    code = ("import sys; from ridgedyn.config import load_config; from ridgedyn.io import write_netcdf\n"
-            "from ridgedyn.dynamics import run_dynamic, RunInterrupted\n"
+    code = ("import sys; from ridgedyn.config import load_config; from ridgedyn.results.io import write_netcdf\n"
+            "from ridgedyn.solvers.run import run_dynamic, RunInterrupted\n"
             f"cfg = load_config(preset='dynamic', overrides={OVERRIDES!r})\n"
             "try:\n"
             f"    run_dynamic(cfg, checkpoint_path={str(ckpt)!r}, progress=False)\n"
@@ -67,7 +67,7 @@ def test_interrupted_then_resumed_equals_uninterrupted(tmp_path, interrupt_once)
     full = run_dynamic(cfg, progress=False)
     _assert_bitwise_equal(resumed, full)
     # the results flushed at the interrupt are a readable prefix of the full run
-    from ridgedyn.io import read_netcdf
+    from ridgedyn.results.io import read_netcdf
     part = read_netcdf(partial)
     n = part.sizes["time"]
     assert 0 < n <= full.sizes["time"]

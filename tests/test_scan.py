@@ -4,7 +4,7 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 
 from ridgedyn.config import ConfigError, load_config
-from ridgedyn.scan import ScanProtocol, make_load, make_scan, smooth_ramp
+from ridgedyn.physics.scan import ScanProtocol, make_load, make_scan, smooth_ramp
 
 
 def _cfg(**kw):

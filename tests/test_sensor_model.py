@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from ridgedyn import spectra
+from ridgedyn.analysis import spectra
 from ridgedyn.config import ConfigError, load_config
-from ridgedyn.sensor_model import SensorSpec, apply_sensor
+from ridgedyn.analysis.sensor_model import SensorSpec, apply_sensor
 
 FS = 20000.0
 

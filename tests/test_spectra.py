@@ -4,7 +4,7 @@ import pytest
 import scipy.signal
 from hypothesis import given, settings, strategies as st
 
-from ridgedyn import pacinian, spectra
+from ridgedyn.analysis import pacinian, spectra
 from ridgedyn.config import ConfigError, load_config
 
 FS = 20000.0
@@ -175,7 +175,7 @@ def test_bad_inputs_raise():
         spectra.psd(tone(100), FS, window="kaiser")
     with pytest.raises(ConfigError, match="one-dimensional"):
         spectra.psd(np.zeros((10, 2)), FS)
-    from ridgedyn.cli import UsageError
+    from ridgedyn.errors import UsageError
     with pytest.raises(UsageError, match="NaN"):
         spectra.psd(np.array([1.0, np.nan] * 10), FS)
     with pytest.raises(UsageError, match="at least 8"):

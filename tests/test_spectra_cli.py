@@ -5,10 +5,11 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from ridgedyn import cli, spectra
+from ridgedyn import cli
+from ridgedyn.analysis import spectra
 from ridgedyn.config import Config, load_config
-from ridgedyn.io import write_netcdf
-from ridgedyn.signals import load_signal
+from ridgedyn.results.io import write_netcdf
+from ridgedyn.analysis.signals import load_signal
 
 FS = 20000.0
 
@@ -54,7 +55,7 @@ def test_spectrum_command_writes_outputs(runfile, tmp_path, capsys):
 def test_write_spectrum_api_matches_analyze(tmp_path):
     ds = _dataset()
     cfg = load_config(overrides={"output.figures": False})
-    res = __import__("ridgedyn.commands.spectrum", fromlist=["x"]).write_spectrum(ds, "pressure", tmp_path / "o", cfg)
+    res = __import__("ridgedyn.apps.spectrum_report", fromlist=["x"]).write_spectrum(ds, "pressure", tmp_path / "o", cfg)
     direct = spectra.analyze(ds["pressure"].values, FS, cfg.spectrum)
     assert res["band_power"] == pytest.approx(direct["band_power"], rel=1e-12)
     assert (tmp_path / "o" / "spectrum.json").is_file() and not (tmp_path / "o" / "spectrum.png").exists()

@@ -1,6 +1,6 @@
 """The study scripts' analysis pipeline, end to end on SYNTHETIC runs (not physics).
 
-``ridgedyn.dynamics.run_dynamic`` is replaced by a generator of signals with
+``ridgedyn.solvers.run.run_dynamic`` is replaced by a generator of signals with
 known lines (v/Lambda on gratings, v/ridge_width on ridged skin, a broadband
 floor on smooth skin), so these tests check that each study runs, caches,
 finds the lines that are there, applies the smooth-skin convergence rule and
@@ -39,9 +39,9 @@ def synthetic_run(cfg, **_):
 
 @pytest.fixture
 def fake_solver(monkeypatch):
-    mod = types.ModuleType("ridgedyn.dynamics")
+    mod = types.ModuleType("ridgedyn.solvers.run")
     mod.run_dynamic = synthetic_run
-    monkeypatch.setitem(sys.modules, "ridgedyn.dynamics", mod)
+    monkeypatch.setitem(sys.modules, "ridgedyn.solvers.run", mod)
     import ridgedyn
     monkeypatch.setattr(ridgedyn, "dynamics", mod, raising=False)
     monkeypatch.syspath_prepend(str(EXAMPLES))

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from ridgedyn.config import ConfigError, SurfaceConfig
-from ridgedyn.surfaces import flat, from_file, make_surface, random_selfaffine, sine
+from ridgedyn.physics.surfaces import flat, from_file, make_surface, random_selfaffine, sine
 
 
 def test_flat_is_zero():

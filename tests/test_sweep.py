@@ -14,7 +14,7 @@ import xarray as xr
 
 from ridgedyn.cli import main
 from ridgedyn.config import Config, ConfigError, from_dict
-from ridgedyn.sweep import (RUNNERS, build_points, combine_points, parse_param, point_path, register_runner,
+from ridgedyn.apps.sweep import (RUNNERS, build_points, combine_points, parse_param, point_path, register_runner,
                             run_sweep)
 
 HERE = Path(__file__).resolve().parent
@@ -143,7 +143,7 @@ def test_unreadable_point_file_is_run_again(tmp_path):
 def test_killed_sweep_resumes(tmp_path):
     """SIGKILL in the middle of a sweep: finished points survive, a re-run completes the rest."""
     out = tmp_path / "s"
-    code = ("from ridgedyn.sweep import run_sweep; from ridgedyn.config import Config; "
+    code = ("from ridgedyn.apps.sweep import run_sweep; from ridgedyn.config import Config; "
             f"run_sweep(Config().replace(**{{'friction.mu_kinetic': 0.1}}), {PARAMS!r}, 'test_sweep:killer_runner', "
             f"{str(out)!r}, workers=1, progress=False)")
     env = dict(os.environ, PYTHONPATH=f"{HERE}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")

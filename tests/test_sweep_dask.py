@@ -10,7 +10,7 @@ distributed = pytest.importorskip("distributed", reason="dask[distributed] is no
 cloudpickle = pytest.importorskip("cloudpickle", reason="cloudpickle (a dask dependency) is not installed")
 
 from ridgedyn.config import Config  # noqa: E402
-from ridgedyn.sweep import run_sweep  # noqa: E402
+from ridgedyn.apps.sweep import run_sweep  # noqa: E402
 
 BASE = Config().replace(**{"friction.mu_kinetic": 0.1, "quasistatic.iterations": 10})
 LIMIT_S = 180
@@ -61,8 +61,8 @@ def test_dask_sweep_on_loopback(tmp_path, time_limit):
 
 
 def test_unreachable_scheduler_is_a_usage_error(time_limit):
-    from ridgedyn.cli import UsageError
-    from ridgedyn.executors import DaskExecutor
+    from ridgedyn.errors import UsageError
+    from ridgedyn.apps.sweep.executors import DaskExecutor
 
     with pytest.raises(UsageError, match="--scheduler"):
         DaskExecutor("tcp://127.0.0.1:9", timeout=2)

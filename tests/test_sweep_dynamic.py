@@ -4,9 +4,9 @@ import pytest
 import xarray as xr
 
 from ridgedyn.config import load_config
-from ridgedyn.sweep import load_point, run_sweep
+from ridgedyn.apps.sweep import load_point, run_sweep
 
-dynamics = pytest.importorskip("ridgedyn.dynamics", reason="dynamic solver not written yet")
+dynamics = pytest.importorskip("ridgedyn.solvers.run", reason="dynamic solver not written yet")
 
 
 def test_tiny_dynamic_sweep(tmp_path):

@@ -1,0 +1,139 @@
+"""Spectrum reports of run files: analyse one signal, write spectrum.csv/.json and figures, compare runs.
+
+Used by the ``spectrum``/``compare`` commands and by the main job (``ridgedyn run``).
+"""
+from __future__ import annotations
+
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ridgedyn.config import Config, ConfigError, from_dict
+
+
+def stored_config(ds) -> Config | None:
+    """The configuration recorded in a run file's attributes, or None (absent or not valid here)."""
+    text = ds.attrs.get("config") if ds is not None else None
+    if not text:
+        return None
+    try:
+        return from_dict(json.loads(text))
+    except (ConfigError, ValueError, TypeError) as exc:
+        warnings.warn(f"the run file's stored configuration is not usable ({exc}); using the defaults", RuntimeWarning)
+        return None
+
+
+def ridge_frequency(cfg: Config | None) -> float | None:
+    """v / ridge_width (Hz) of a run's configuration; None without one or at zero speed."""
+    if cfg is None or cfg.scan.velocity <= 0:
+        return None
+    return cfg.scan.velocity / cfg.geometry.ridge_width
+
+
+def load_run_signal(path: str, name: str, select: dict):
+    """(Signal, Dataset or None) from a netCDF run file or a CSV."""
+    from ridgedyn.analysis.signals import from_dataset, load_csv, load_dataset
+
+    if Path(path).suffix.lower() in (".csv", ".txt"):
+        return load_csv(path, name=name), None
+    ds = load_dataset(path)
+    return from_dataset(ds, name, select, source=path), ds
+
+
+def _unit(sig) -> str:
+    return sig.unit if sig.unit not in ("?", "") else "unit"
+
+
+def analyze_signal(sig, cfg: Config, ridge_f: float | None, return_psd: bool = True) -> dict:
+    from ridgedyn.analysis.spectra import analyze
+
+    res = analyze(sig.values, sig.fs, cfg.spectrum, unit=_unit(sig), return_psd=return_psd, ridge_frequency=ridge_f)
+    res["signal"] = sig.name
+    res["source"] = sig.source
+    return res
+
+
+def write_spectrum_outputs(sig, res: dict, out: Path, cfg: Config, ridge_f: float | None) -> dict:
+    from ridgedyn.files import write_csv, write_json
+    from ridgedyn.results.io import save_figure
+    from ridgedyn.analysis.spectra import prepare, spectrogram
+
+    unit = _unit(sig)
+    f, P = res.pop("frequency"), res.pop("psd")
+    write_csv(out / "spectrum.csv", {"frequency_Hz": f, f"psd_{unit}2_per_Hz": P},
+              header_note=f"Welch PSD of {sig.name} from {sig.source} ({unit}^2/Hz), df = {res['df']:.6g} Hz")
+    write_json(out / "spectrum.json", res, cfg)
+    if cfg.output.figures:
+        from ridgedyn.apps.plots.spectrum import plot_psd, plot_spectrogram
+
+        marks = {f"v/ridge_width = {ridge_f:.0f} Hz": ridge_f} if ridge_f and ridge_f < f[-1] else {}
+        title = (f"{sig.name}: peak {res['peak_frequency']:.0f} Hz, band fraction {res['band_fraction']:.3f}"
+                 if np.isfinite(res["peak_frequency"]) else f"{sig.name}: no spectral line found")
+        save_figure(plot_psd(f, P, res["band"], res["peaks"], unit=unit, title=title, marks=marks), out / "spectrum.png")
+        x, fs = prepare(sig.values, sig.fs, cfg.spectrum)
+        if x.size >= 16:
+            fr, t, S = spectrogram(x, fs, engine=cfg.spectrum.engine, threads=cfg.spectrum.threads)
+            save_figure(plot_spectrogram(fr, t + cfg.spectrum.start_time, S, unit=unit, title=f"{sig.name} spectrogram",
+                                         fmax=min(fs / 2, max(4 * res["band"][1], 2000.0))), out / "spectrogram.png")
+        else:
+            warnings.warn(f"{sig.name}: {x.size} samples are too few for a spectrogram (16 needed); "
+                          "spectrogram.png not written", RuntimeWarning, stacklevel=2)
+    return res
+
+
+def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | None = None) -> dict:
+    """Analyse one signal of a run dataset and write the spectrum outputs.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Run result with a ``time`` coordinate (s) and the variable ``signal_name``.
+    signal_name : str
+        e.g. ``"pressure"`` (Pa), ``"friction_force"``, ``"normal_force"`` (N).
+    out_dir : path
+        Folder receiving ``spectrum.csv``, ``spectrum.json``, ``spectrum.png``, ``spectrogram.png``.
+    cfg : Config
+        Its ``[spectrum]`` section sets the analysis; ``scan.velocity`` /
+        ``geometry.ridge_width`` mark the ridge frequency.
+
+    Returns
+    -------
+    dict
+        The contents of ``spectrum.json`` (see :func:`ridgedyn.analysis.spectra.analyze`).
+    """
+    from ridgedyn.files import ensure_output_dir
+    from ridgedyn.analysis.signals import from_dataset
+
+    out = ensure_output_dir(out_dir)
+    sig = from_dataset(ds, signal_name, select, source="run")
+    rf = ridge_frequency(cfg)
+    return write_spectrum_outputs(sig, analyze_signal(sig, cfg, rf), out, cfg, rf)
+
+
+def mean_normal_force(ds, cfg: Config, fs_hint: float) -> float | None:
+    if ds is None or "normal_force" not in ds.data_vars or ds["normal_force"].dims != ("time",):
+        return None
+    t = np.asarray(ds["time"].values, dtype=float)
+    fn = np.asarray(ds["normal_force"].values, dtype=float)
+    sel = t - t[0] >= cfg.spectrum.start_time - 0.5 / fs_hint
+    return float(np.mean(fn[sel])) if np.any(sel) else None
+
+
+def compare_runs(paths, signal_name: str, cfg: Config, select: dict | None = None) -> list[dict]:
+    """Analyse ``signal_name`` of every run with the same ``cfg.spectrum``; one dict per run (PSD included)."""
+    rows = []
+    for p in paths:
+        sig, ds = load_run_signal(str(p), signal_name, dict(select or {}))
+        rf = ridge_frequency(stored_config(ds)) if ds is not None else None
+        res = analyze_signal(sig, cfg, rf)
+        fn = mean_normal_force(ds, cfg, sig.fs)
+        res["mean_normal_force"] = fn
+        res["band_power_per_fn2"] = res["band_power"] / fn ** 2 if fn else None
+        res["total_power_per_fn2"] = res["total_power"] / fn ** 2 if fn else None
+        res["label"] = Path(p).stem if Path(p).stem != "run" else str(Path(p).parent.name or p)
+        rows.append(res)
+    return rows
+
+

@@ -1,0 +1,62 @@
+"""``ridgedyn dynamic``: explicit dynamic sliding over a texture -> DIR/dynamic.nc, summary.json, figures."""
+from __future__ import annotations
+
+import signal
+import sys
+import time
+
+from ridgedyn.apps.outputs import write_dynamic_outputs as write_outputs
+from ridgedyn.cli.commands.common import add_config_args, config_from_args
+
+
+#: Preset under a dynamic run when none is named (the thesis's tips, no tip refinement).
+DEFAULT_PRESET = "dynamic"
+
+
+def register(sub) -> None:
+    p = sub.add_parser("dynamic", help=f"explicit dynamic sliding run (default preset: {DEFAULT_PRESET})")
+    add_config_args(p)
+    p.set_defaults(preset=DEFAULT_PRESET)
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run from DIR/dynamic.ckpt.npz")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ridgedyn.solvers.run import NumericalBlowUp, RunInterrupted, build_setup, run_dynamic
+    from ridgedyn.files import ensure_output_dir
+
+    cfg = config_from_args(args)
+    out = ensure_output_dir(args.output)
+    ckpt = out / "dynamic.ckpt.npz"
+    setup = build_setup(cfg)
+    print(f"dynamic: {setup.model.fe.ndof} dofs, {setup.contact_dofs.shape[0]} contact nodes, dt = {setup.dt:.4g} s "
+          f"(stable {setup.dt_stable:.4g} s), {setup.n_samples * setup.n_sub} steps, "
+          f"{setup.n_samples} samples at {1 / setup.sample_period:g} Hz", file=sys.stderr)
+    if setup.mass_scaling is not None and setup.mass_scaling.n_scaled:
+        ms = setup.mass_scaling
+        print(f"dynamic: selective mass scaling: {ms.n_scaled} elements, added mass {100 * ms.added_mass_fraction:.3g} % "
+              f"(undamped stable step {ms.dt_stable_undamped:.4g} s)", file=sys.stderr)
+    t0 = time.perf_counter()
+    try:
+        ds = run_dynamic(cfg, setup=setup, progress=not args.no_progress, checkpoint_path=ckpt, resume=args.resume)
+    except RunInterrupted as exc:
+        write_outputs(out, exc.dataset, cfg, time.perf_counter() - t0)
+        print(f"partial results ({exc.dataset.sizes['time']} samples) in {out}/dynamic.nc; "
+              f"continue with --resume (checkpoint {ckpt})", file=sys.stderr)
+        signal.raise_signal(exc.signum)   # the CLI's handlers turn it into exit 130 / 143
+        return 130 if exc.signum == signal.SIGINT else 143  # pragma: no cover
+    except NumericalBlowUp as exc:
+        write_outputs(out, exc.dataset, cfg, time.perf_counter() - t0)
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    wall = time.perf_counter() - t0
+    s = write_outputs(out, ds, cfg, wall)
+    if ckpt.exists():
+        ckpt.unlink()
+    print(f"{s['steps']} steps in {wall:.1f} s ({s['steps'] / wall:.0f} steps/s); mean normal force "
+          f"{s['mean_normal_force']:.4g} N, stick fraction {s['stick_fraction']:.3f}, {s['slip_events']} slip events, "
+          f"energy balance error {s['energy_balance_error']:.2e}")
+    print(f"results in {out}/ (dynamic.nc, summary.json" + (", forces.png, contact_states.png, energies.png)"
+                                                          if cfg.output.figures else ")"))
+    return 0

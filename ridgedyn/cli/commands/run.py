@@ -1,0 +1,141 @@
+"""``ridgedyn run``: the main job on built-in defaults (what the README's quick start runs).
+
+Stages, each writing into its own sub-folder of ``-o DIR`` as soon as it finishes
+(a later failure never loses an earlier stage):
+
+1. ``mesh/``: the thesis mesh (figure, ParaView file) and its lowest natural frequencies;
+2. ``quasistatic/``: the thesis's stick/slip cascade on its own settings;
+3. ``dynamic/``: explicit dynamic sliding of the ridged skin over a random rough
+   surface (the ``dynamic`` command's default preset underneath your configuration;
+   the surface is ``random`` unless your configuration names one);
+4. ``spectrum/``: the spectrum of the fluid-pressure proxy of stage 3, with the
+   Pacinian band marked.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from ridgedyn.cli.commands.common import add_config_args
+from ridgedyn.cli.commands.dynamic import DEFAULT_PRESET
+
+STAGES = ("mesh", "quasistatic", "dynamic", "spectrum")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("run", help="the main job: mesh and modes, thesis cascade, dynamic texture run, spectrum")
+    add_config_args(p)
+    p.add_argument("--skip", action="append", default=[], choices=STAGES, help="skip a stage (repeatable)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def _names_surface(args) -> bool:
+    """Whether the user's file or --set chooses the surface kind."""
+    if any(s.split("=", 1)[0].strip() == "surface.kind" for s in args.set):
+        return True
+    if args.config:
+        import tomllib
+
+        try:
+            data = tomllib.loads(Path(args.config).read_text())
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+            return False  # load_config reports the problem with the field named
+        return isinstance(data.get("surface"), dict) and "kind" in data["surface"]
+    return False
+
+
+def _say(msg: str) -> None:
+    print(msg, flush=True)
+
+
+def run(args) -> int:
+    from ridgedyn.config import load_config
+    from ridgedyn.files import ensure_output_dir
+
+    # resolve (and so validate) every stage's configuration before anything runs
+    cfg_thesis = load_config(args.config, overrides=list(args.set), preset=args.preset)
+    dyn_over = list(args.set) if _names_surface(args) else ["surface.kind=random", *args.set]
+    cfg_dyn = load_config(args.config, overrides=dyn_over, preset=args.preset or DEFAULT_PRESET)
+    out = ensure_output_dir(args.output)
+    stages = [s for s in STAGES if s not in args.skip]
+    n = len(stages)
+    t_all = time.perf_counter()
+    ds_dyn = None
+    for i, stage in enumerate(stages, 1):
+        t0 = time.perf_counter()
+        sub = ensure_output_dir(out / stage)
+        if stage == "mesh":
+            line = _stage_mesh(cfg_thesis, sub)
+        elif stage == "quasistatic":
+            line = _stage_quasistatic(cfg_thesis, sub)
+        elif stage == "dynamic":
+            ds_dyn, line = _stage_dynamic(cfg_dyn, sub, progress=not args.no_progress)
+        else:
+            if ds_dyn is None:
+                from ridgedyn.results.io import read_netcdf
+
+                prev = out / "dynamic" / "dynamic.nc"
+                if not prev.exists():
+                    _say(f"[{i}/{n}] spectrum: skipped (no dynamic run in {prev})")
+                    continue
+                ds_dyn = read_netcdf(prev)
+            line = _stage_spectrum(ds_dyn, cfg_dyn, sub)
+        _say(f"[{i}/{n}] {stage} ({time.perf_counter() - t0:.1f} s): {line}")
+    _say(f"done in {time.perf_counter() - t_all:.1f} s; results in {out}/ ({', '.join(stages)})")
+    return 0
+
+
+def _stage_mesh(cfg, out: Path) -> str:
+    from ridgedyn.fem.assembly import natural_frequencies
+    from ridgedyn.fem.model import build_model
+    from ridgedyn.apps.outputs import write_mesh_outputs
+
+    model = build_model(cfg)
+    f = natural_frequencies(model.fe.K, model.fe.M, model.free, 6)
+    write_mesh_outputs(model, cfg, out, extra={"frequencies_hz": f}, name="modes.json")
+    return (f"{model.fe.ndof} dofs, min angle {model.skin.min_angle:.0f} deg; lowest natural frequencies "
+            f"{', '.join(f'{x:.0f}' for x in f[:4])} Hz")
+
+
+def _stage_quasistatic(cfg, out: Path) -> str:
+    import quasistatic
+    from ridgedyn.apps.plots.quasistatic import write_figures
+
+    from ridgedyn.files import write_json
+
+    from ridgedyn.results.io import write_netcdf
+
+    ds = quasistatic.run(cfg)
+    s = quasistatic.summary(ds)
+    write_netcdf(ds, out / "quasistatic.nc", cfg)
+    write_json(out / "summary.json", s, cfg)
+    if cfg.output.figures:
+        write_figures(ds, out, s)
+    return (f"slip wavelength {s['slip_wavelength'] * 1e6:.2f} um (thesis 2.4-2.8 um), transition "
+            f"{s['transition_distance'] * 1e6:.1f} um, sum of tip normal forces {s['sum_normal_force_initial']:.3f} N")
+
+
+def _stage_dynamic(cfg, out: Path, progress: bool):
+    from ridgedyn.solvers.run import run_dynamic
+    from ridgedyn.apps.outputs import write_dynamic_outputs as write_outputs
+
+    t0 = time.perf_counter()
+    ckpt = out / "dynamic.ckpt.npz"
+    ds = run_dynamic(cfg, progress=progress, checkpoint_path=ckpt)
+    s = write_outputs(out, ds, cfg, time.perf_counter() - t0)  # the same files as `ridgedyn dynamic`
+    if ckpt.exists():
+        ckpt.unlink()
+    print("", file=sys.stderr, flush=True)
+    return ds, (f"{cfg.dynamic.duration * 1e3:g} ms over a {cfg.surface.kind} surface at "
+                f"{cfg.scan.velocity * 1e3:g} mm/s: {s['steps']} steps, mean normal force {s['mean_normal_force']:.3f} N, "
+                f"stick fraction {s['stick_fraction']:.2f}, energy balance error {s['energy_balance_error']:.1e}")
+
+
+def _stage_spectrum(ds, cfg, out: Path) -> str:
+    from ridgedyn.apps.spectrum_report import write_spectrum
+
+    r = write_spectrum(ds, "pressure", out, cfg)
+    return (f"pressure proxy: peak {r['peak_frequency']:.0f} Hz, {cfg.spectrum.band_low:g}-{cfg.spectrum.band_high:g} Hz "
+            f"band fraction {r['band_fraction']:.3f}, spectral centroid {r['spectral_centroid']:.0f} Hz")

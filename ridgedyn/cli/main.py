@@ -1,0 +1,94 @@
+"""Command-line interface: ``ridgedyn <command> ...``.
+
+Each command lives in its own module exposing ``register(subparsers)``, which
+adds a sub-parser whose ``func(args) -> int`` runs it. Errors of the user's
+making (:class:`~ridgedyn.config.ConfigError`, :class:`~ridgedyn.results.io.OutputError`,
+:class:`UsageError`) become one line on stderr and exit status 2; an
+interrupt exits 130 (SIGINT) or 143 (SIGTERM).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import signal
+import sys
+import warnings
+
+from ridgedyn import __version__, interrupts
+from ridgedyn.errors import ConfigError, OutputError, UsageError
+
+#: Modules providing sub-commands, in the order ``--help`` lists them.
+COMMANDS = [
+    "ridgedyn.cli.commands.run",
+    "ridgedyn.cli.commands.mesh",
+    "ridgedyn.cli.commands.modes",
+    "ridgedyn.cli.commands.sweep",
+    "ridgedyn.cli.commands.export",
+    "ridgedyn.cli.commands.config",
+    "ridgedyn.cli.commands.spectrum",
+    "ridgedyn.cli.commands.quasistatic",
+    "ridgedyn.cli.commands.dynamic",
+]
+
+
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse's own convention)
+        self.exit(2, f"usage error: {message}\n")
+
+
+class _Terminated(Exception):
+    pass
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings on the command line: one line, no source path."""
+    print(f"warning: {message}", file=sys.stderr if file is None else file)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="ridgedyn", description="Fingerprint-ridged skin sliding over textures (FE).")
+    parser.add_argument("--version", action="version", version=f"ridgedyn {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in COMMANDS:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    old = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        with interrupts.handle_sigint(), warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            status = int(args.func(args) or 0)
+            interrupts.check()  # a SIGINT swallowed by a finaliser still ends as an interrupt
+            return status
+    except ConfigError as exc:
+        print(f"config error: {exc}", file=sys.stderr)
+        return 2
+    except (OutputError, UsageError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted (SIGINT): finished results were kept", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print("terminated (SIGTERM): finished results were kept", file=sys.stderr)
+        return 143
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

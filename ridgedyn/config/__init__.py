@@ -1,0 +1,37 @@
+"""Configuration: the one source of defaults, TOML loading, overrides and validation.
+
+Every key lives in a frozen dataclass per section (:mod:`ridgedyn.config.schema`), whose field
+metadata carries the unit, the allowed range and a description; presets are named overrides
+(:mod:`ridgedyn.config.presets`). All values are SI.
+"""
+from ridgedyn.config.presets import PRESETS
+from ridgedyn.config.schema import (
+    INCH,
+    SECTIONS,
+    Config,
+    ConfigError,
+    ContactConfig,
+    DynamicConfig,
+    FrictionConfig,
+    GeometryConfig,
+    LoadingConfig,
+    MaterialConfig,
+    MeshConfig,
+    OutputConfig,
+    QuasistaticConfig,
+    ScanConfig,
+    SpectrumConfig,
+    SurfaceConfig,
+    from_dict,
+    load_config,
+    parse_overrides,
+    parse_value,
+    reference_table,
+)
+
+__all__ = [
+    "Config", "ConfigError", "PRESETS", "SECTIONS", "INCH", "load_config", "from_dict", "parse_overrides",
+    "parse_value", "reference_table", "GeometryConfig", "MeshConfig", "MaterialConfig", "ContactConfig",
+    "FrictionConfig", "LoadingConfig", "SurfaceConfig", "ScanConfig", "QuasistaticConfig", "DynamicConfig",
+    "SpectrumConfig", "OutputConfig",
+]

@@ -1,0 +1,1 @@
+"""ridgedyn/fem"""

@@ -1,0 +1,110 @@
+"""Ridged-skin geometry: dimensions and ridge profiles.
+
+The section spans ``0 <= x <= n_ridges * ridge_width``; the slab occupies
+``0 <= y <= skin_thickness`` (base at ``y = 0``, fixed) and ridge ``k`` (0-based)
+is a bump on ``[k w, (k+1) w]`` with its apex at ``x = (k + 1/2) w``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ridgedyn.config import GeometryConfig
+from ridgedyn.config.derived import fillet_drop  # noqa: F401 (part of the geometry API)
+
+
+def fillet_drop(width: float, height: float, radius: float) -> tuple[float, float, float]:
+    """Geometry of a circular fillet of ``radius`` in the apex of a triangular ridge.
+
+    Parameters
+    ----------
+    width, height
+        Ridge base width and height (m).
+    radius
+        Fillet radius (m).
+
+    Returns
+    -------
+    half_tangent : float
+        Horizontal distance (m) from the apex axis to the tangent points.
+    tangent_drop : float
+        Height (m) of the apex above the tangent points.
+    apex_drop : float
+        How much lower (m) the filleted apex is than the sharp one.
+    """
+    half = width / 2
+    a = math.atan2(half, height)  # half apex angle
+    t = radius / math.tan(a)      # tangent length along the flank from the sharp apex
+    return t * math.sin(a), t * math.cos(a), radius / math.sin(a) - radius
+
+
+@dataclass(frozen=True)
+class RidgeGeometry:
+    """Dimensions of the ridged skin section (SI).
+
+    Attributes
+    ----------
+    n_ridges : int
+    ridge_width, ridge_height, skin_thickness : float
+        Metres.
+    profile : str
+        ``"triangle"``, ``"rounded"``, ``"trapezoid"`` (flat-topped ridge) or ``"flat"``.
+    tip_radius : float
+        Fillet radius of the rounded profile (m).
+    top_width : float
+        Width of the flat summit of the trapezoid profile (m), ``< ridge_width``.
+    """
+
+    n_ridges: int = 20
+    ridge_width: float = 0.0254 / 64
+    ridge_height: float = 0.0254 / 128
+    skin_thickness: float = 0.0254 / 16
+    profile: str = "triangle"
+    tip_radius: float = 40e-6
+    top_width: float = 0.0254 / 128
+
+    @classmethod
+    def from_config(cls, g: GeometryConfig) -> "RidgeGeometry":
+        return cls(g.n_ridges, g.ridge_width, g.ridge_height, g.skin_thickness, g.ridge_profile, g.tip_radius,
+                   g.top_width)
+
+    @property
+    def width(self) -> float:
+        """Total width of the section (m)."""
+        return self.n_ridges * self.ridge_width
+
+    @property
+    def apex_x(self) -> np.ndarray:
+        """x of each ridge apex, shape ``(n_ridges,)`` (m), left to right."""
+        return (np.arange(self.n_ridges) + 0.5) * self.ridge_width
+
+    @property
+    def apex_y(self) -> float:
+        """y of the apexes (m): top of the slab plus the (possibly filleted) ridge height."""
+        if self.profile == "flat":
+            return self.skin_thickness
+        if self.profile == "rounded":
+            return self.skin_thickness + self.ridge_height - fillet_drop(
+                self.ridge_width, self.ridge_height, self.tip_radius)[2]
+        return self.skin_thickness + self.ridge_height
+
+    def top_height(self, x: np.ndarray) -> np.ndarray:
+        """Height (m) of the ridge above the slab at ``x``, shape as ``x``."""
+        x = np.asarray(x, dtype=float)
+        if self.profile == "flat":
+            return np.zeros_like(x)
+        w, h = self.ridge_width, self.ridge_height
+        xi = np.abs(np.mod(x, w) - w / 2)          # distance from the nearest apex axis
+        tri = h * np.clip(1 - xi / (w / 2), 0.0, 1.0)
+        if self.profile == "triangle":
+            return tri
+        if self.profile == "trapezoid":
+            a = self.top_width / 2
+            return h * np.clip((w / 2 - xi) / (w / 2 - a), 0.0, 1.0)
+        xt, yt_drop, _ = fillet_drop(w, h, self.tip_radius)
+        a = math.atan2(w / 2, h)
+        yc = h - self.tip_radius / math.sin(a)      # fillet centre height above the slab
+        arc = yc + np.sqrt(np.maximum(self.tip_radius ** 2 - xi ** 2, 0.0))
+        return np.where(xi < xt, arc, tri)

@@ -1,0 +1,253 @@
+"""Conforming triangulation of the ridged skin, with local refinement at the apexes.
+
+The construction exploits the thesis's dimensions: the ridge half-width is a
+natural grid spacing. A coarse grid of ``ridge_width/2`` columns (rows of
+about the same height) is built for the left half of the section, each ridge
+is two right triangles on top of it, the mesh is refined uniformly down to
+``mesh.size`` and locally around each apex with scikit-fem's conforming
+adaptive refinement, and finally mirrored about the centre line. Mirror
+symmetry is therefore exact, and every apex is a mesh vertex by construction.
+The ``rounded`` profile is obtained by mapping the ridge nodes vertically onto
+the filleted profile after refinement. The ``trapezoid`` profile first maps x
+piecewise linearly within each half ridge so that the vertex line nearest the
+summit edge lands on it (the corner is a vertex at every refinement level),
+then maps the ridge nodes vertically onto the flat-topped profile.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from skfem import MeshTri
+
+from ridgedyn.config import ConfigError, MeshConfig
+from ridgedyn.fem.geometry import RidgeGeometry
+
+
+@dataclass(frozen=True)
+class SkinMesh:
+    """A ridged-skin mesh with its named sets.
+
+    Attributes
+    ----------
+    mesh : skfem.MeshTri
+        Linear triangulation; boundaries ``base``, ``left``, ``right``, ``top``.
+    geometry : RidgeGeometry
+    apex_nodes : ndarray of int, shape (n_ridges,)
+        Vertex index of each ridge apex, left to right (for flat skin: the top
+        vertex above each ridge centre).
+    """
+
+    mesh: MeshTri
+    geometry: RidgeGeometry
+    apex_nodes: np.ndarray
+
+    @property
+    def min_angle(self) -> float:
+        """Smallest interior angle over all triangles (degrees)."""
+        return float(triangle_angles(self.mesh).min())
+
+    @property
+    def h_min(self) -> float:
+        """Shortest edge (m)."""
+        return float(edge_lengths(self.mesh).min())
+
+    @property
+    def h_max(self) -> float:
+        """Longest edge (m)."""
+        return float(edge_lengths(self.mesh).max())
+
+    def quality(self) -> dict:
+        """Summary of the mesh: counts, edge lengths (m), minimum angle (deg)."""
+        return dict(vertices=int(self.mesh.nvertices), elements=int(self.mesh.nelements),
+                    h_min=self.h_min, h_max=self.h_max, min_angle_deg=self.min_angle)
+
+
+def edge_lengths(mesh: MeshTri) -> np.ndarray:
+    """Length of every edge (m), shape ``(n_edges,)``."""
+    p = mesh.p[:, mesh.facets]
+    return np.linalg.norm(p[:, 1] - p[:, 0], axis=0)
+
+
+def triangle_angles(mesh: MeshTri) -> np.ndarray:
+    """Interior angles (degrees), shape ``(3, n_elements)``."""
+    p = mesh.p[:, mesh.t]  # (2, 3, nel)
+    out = []
+    for i in range(3):
+        a = p[:, (i + 1) % 3] - p[:, i]
+        b = p[:, (i + 2) % 3] - p[:, i]
+        cos = np.sum(a * b, axis=0) / (np.linalg.norm(a, axis=0) * np.linalg.norm(b, axis=0))
+        out.append(np.degrees(np.arccos(np.clip(cos, -1, 1))))
+    return np.array(out)
+
+
+def _coarse_half(g: RidgeGeometry) -> MeshTri:
+    """Coarse grid of the left half: columns of ridge_width/2, ridges as two right triangles."""
+    nx = g.n_ridges                     # half-width = n_ridges * (w/2)
+    dx = g.ridge_width / 2
+    ny = max(1, round(g.skin_thickness / dx))
+    xs = np.arange(nx + 1) * dx
+    ys = np.linspace(0.0, g.skin_thickness, ny + 1)
+    X, Y = np.meshgrid(xs, ys, indexing="xy")
+    pts = [np.vstack([X.ravel(), Y.ravel()])]
+    idx = lambda i, j: i * (nx + 1) + j  # row i, column j
+    tris = []
+    for i in range(ny):
+        for j in range(nx):
+            a, b, c, d = idx(i, j), idx(i, j + 1), idx(i + 1, j + 1), idx(i + 1, j)
+            if (i + j) % 2 == 0:
+                tris += [(a, b, c), (a, c, d)]
+            else:
+                tris += [(a, b, d), (b, c, d)]
+    if g.profile != "flat":
+        top = ny
+        apex = []
+        for k in range((nx + 1) // 2):
+            apex.append(((2 * k + 1) * dx, g.skin_thickness + g.ridge_height))
+        base = (ny + 1) * (nx + 1)
+        pts.append(np.array(apex).T)
+        for j in range(nx):
+            k = j // 2
+            ap = base + k
+            if j % 2 == 0:
+                tris.append((idx(top, j), idx(top, j + 1), ap))
+            else:
+                tris.append((idx(top, j), idx(top, j + 1), ap))
+    p = np.hstack(pts)
+    return MeshTri(p, np.array(tris, dtype=np.int64).T)
+
+
+def _mirror_join(m: MeshTri) -> MeshTri:
+    """Join ``m`` with its mirror image about its right edge ``x = max(x)``.
+
+    skfem's ``MeshTri.__add__`` merges duplicate nodes after rounding the
+    coordinates to a fixed number of decimals, which moves micrometre-scale
+    nodes by nanometres; here the shared nodes are matched exactly instead
+    (mirroring leaves ``x = c`` bit-identical).
+    """
+    c = m.p[0].max()
+    on_line = np.nonzero(m.p[0] == c)[0]
+    n = m.nvertices
+    new_index = np.arange(n) + n
+    new_index[on_line] = on_line
+    keep = np.setdiff1d(np.arange(n), on_line)
+    new_index[keep] = n + np.arange(keep.size)
+    pr = np.vstack([2 * c - m.p[0, keep], m.p[1, keep]])
+    t_right = new_index[m.t][::-1]  # reversed vertex order keeps the orientation positive
+    return MeshTri(np.hstack([m.p, pr]), np.hstack([m.t, t_right]))
+
+
+def _summit_grid_line(g: RidgeGeometry, spacing: float) -> float:
+    """Distance (m) from the apex axis of the vertex line that :func:`summit_edge_map` moves onto the summit edge."""
+    half = g.ridge_width / 2
+    n = round(half / spacing)
+    if n < 2:
+        raise ConfigError(f"mesh.size must be in (0, {half:.4g}) (ridge_width/2) for the trapezoid profile, "
+                          f"got a grid spacing of {spacing:.4g}")
+    if g.top_width < spacing * (1 - 1e-9):
+        raise ConfigError(f"geometry.top_width must be in [{spacing:.4g}, {g.ridge_width:.4g}) (at least one element "
+                          f"at this mesh.size), got {g.top_width!r}")
+    return min(max(round(g.top_width / 2 / spacing), 1), n - 1) * spacing
+
+
+def _refinement_centres(g: RidgeGeometry, spacing: float) -> np.ndarray:
+    """Points (2, n) of the left-half mesh, before any profile map, around which ``mesh.tip_refinement`` refines.
+
+    The apexes (where a point load is singular), or for the trapezoid profile the two summit
+    edges of each ridge (where the contact-edge singularity sits).
+    """
+    apex_x = g.apex_x[: (g.n_ridges + 1) // 2]
+    top = g.skin_thickness + (0.0 if g.profile == "flat" else g.ridge_height)
+    if g.profile != "trapezoid":
+        return np.vstack([apex_x, np.full_like(apex_x, top)])
+    xg = _summit_grid_line(g, spacing)
+    x = np.concatenate([apex_x - xg, apex_x + xg])
+    return np.vstack([x, np.full_like(x, top - g.ridge_height * xg / (g.ridge_width / 2))])
+
+
+def summit_edge_map(x: np.ndarray, g: RidgeGeometry, spacing: float) -> np.ndarray:
+    """Move the vertex line nearest each summit edge of the trapezoid profile onto it.
+
+    Within each half ridge ``0 <= xi <= w/2`` (``xi`` the distance from the apex axis) the map
+    is piecewise linear: ``[0, x_g] -> [0, a]`` and ``[x_g, w/2] -> [a, w/2]``, with
+    ``a = top_width/2`` and ``x_g`` the multiple of the grid ``spacing`` nearest ``a``. Apexes,
+    ridge roots and the section's edges stay put, so the map is continuous and keeps the mesh
+    conforming and mirror-symmetric.
+
+    Parameters
+    ----------
+    x : ndarray
+        Node abscissae (m), any shape.
+    g : RidgeGeometry
+        A ``trapezoid`` profile.
+    spacing : float
+        Vertex spacing (m) of the uniformly refined grid.
+
+    Raises
+    ------
+    ConfigError
+        The grid has no interior vertex line in a half ridge (``mesh.size >= ridge_width/2``) or the
+        summit is narrower than one grid spacing.
+    """
+    w, a = g.ridge_width, g.top_width / 2
+    half = w / 2
+    xg = _summit_grid_line(g, spacing)
+    axis = (np.floor(x / w) + 0.5) * w
+    xi = np.abs(x - axis)
+    mapped = np.where(xi <= xg, xi * (a / xg), a + (xi - xg) * (half - a) / (half - xg))
+    return axis + np.sign(x - axis) * mapped
+
+
+def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> SkinMesh:
+    """Build the ridged-skin mesh.
+
+    Parameters
+    ----------
+    geometry : RidgeGeometry
+    config : MeshConfig, optional
+        ``size`` (m): uniform refinement until the grid spacing is at most this;
+        ``tip_refinement`` passes of local refinement of the elements touching a
+        disc of radius ``tip_refinement_radius / 2**pass`` around each apex (for the
+        ``trapezoid`` profile: around each summit edge).
+
+    Returns
+    -------
+    SkinMesh
+    """
+    config = config or MeshConfig()
+    g = geometry
+    m = _coarse_half(g)
+    levels = max(0, math.ceil(math.log2((g.ridge_width / 2) / config.size) - 1e-9))
+    if levels:
+        m = m.refined(levels)
+    spacing = (g.ridge_width / 2) / 2 ** levels
+    centres = _refinement_centres(g, spacing)
+    for k in range(config.tip_refinement):
+        r = config.tip_refinement_radius / 2 ** k
+        d = np.min(np.hypot(m.p[0][:, None] - centres[0][None, :], m.p[1][:, None] - centres[1][None, :]), axis=1)
+        marked = np.nonzero(np.any(d[m.t] < r, axis=0))[0]
+        if marked.size:
+            m = m.refined(marked)
+    full = _mirror_join(m)
+    p = full.p.copy()
+    if g.profile in ("rounded", "trapezoid"):
+        ridge = p[1] > g.skin_thickness
+        tri = RidgeGeometry(g.n_ridges, g.ridge_width, g.ridge_height, g.skin_thickness, "triangle").top_height(p[0, ridge])
+        if g.profile == "trapezoid":
+            p[0] = summit_edge_map(p[0], g, spacing)
+        p[1, ridge] = g.skin_thickness + (p[1, ridge] - g.skin_thickness) * g.top_height(p[0, ridge]) / tri
+    full = MeshTri(p, full.t)
+    tol = 1e-9 * g.width
+    full = full.with_boundaries({
+        "base": lambda x: np.abs(x[1]) < tol,
+        "left": lambda x: np.abs(x[0]) < tol,
+        "right": lambda x: np.abs(x[0] - g.width) < tol,
+    })
+    named = np.concatenate([full.boundaries[n] for n in ("base", "left", "right")])
+    top = np.setdiff1d(full.boundary_facets(), named)
+    full = full.with_boundaries({"top": top})
+    apex_nodes = np.array([int(np.argmin(np.hypot(full.p[0] - x, full.p[1] - g.apex_y))) for x in g.apex_x])
+    if not np.allclose(full.p[:, apex_nodes], np.vstack([g.apex_x, np.full(g.n_ridges, g.apex_y)]), atol=tol):
+        raise RuntimeError("mesh construction lost an apex node")  # pragma: no cover - construction invariant
+    return SkinMesh(full, g, apex_nodes)

@@ -1,0 +1,140 @@
+"""Files: provenance, atomic writes (JSON, CSV, any writer callback), output-directory checks.
+
+Every file is written to a temporary name in its destination folder and then
+renamed into place (``os.replace`` is atomic on POSIX), so a crash never
+leaves a half-written file under the final name.
+"""
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import json
+import os
+import platform
+import tempfile
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from ridgedyn._version import __version__
+from ridgedyn.errors import OutputError  # noqa: F401 (re-exported)
+
+
+def provenance(config=None, **extra: Any) -> dict[str, str]:
+    """Attributes recorded in every output file.
+
+    Returns
+    -------
+    dict
+        ``ridgedyn_version``, ``created`` (UTC ISO 8601), ``python``,
+        ``platform`` and, given a config, ``config`` (full resolved JSON) and
+        ``config_hash``; plus ``extra`` (stringified).
+    """
+    out = {
+        "ridgedyn_version": __version__,
+        "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+    }
+    if config is not None:
+        out["config"] = config.to_json()
+        out["config_hash"] = config.hash()
+    out.update({k: str(v) for k, v in extra.items()})
+    return out
+
+
+def ensure_output_dir(path: str | Path, min_free_bytes: int = 0) -> Path:
+    """Create ``path`` if needed and check it is writable (before a run starts).
+
+    ``min_free_bytes`` > 0 also checks the free space of its file system, so a
+    full disk is reported before the run rather than when its output is written.
+    """
+    import shutil
+
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=p, prefix=".probe-"):
+            pass
+        free = shutil.disk_usage(p).free if min_free_bytes > 0 else None
+    except OSError as exc:
+        raise OutputError(f"output directory {str(p)!r} is not writable: {exc.strerror or exc}") from None
+    if free is not None and free < min_free_bytes:
+        raise OutputError(f"output directory {str(p)!r} has {free / 2**20:.1f} MiB free, "
+                          f"the run needs about {min_free_bytes / 2**20:.1f} MiB")
+    return p
+
+
+def atomic_write(path: str | Path, write: Callable[[Path], None]) -> Path:
+    """Call ``write(tmp_path)`` and rename the result onto ``path`` atomically.
+
+    On any failure the temporary file is removed and the final name untouched. A SIGINT
+    arriving during the write is held until the file is in place (:func:`ridgedyn.interrupts.deferred`).
+    """
+    from ridgedyn.interrupts import deferred
+
+    with deferred():
+        return _atomic_write(Path(path), write)
+
+
+def _atomic_write(path: Path, write: Callable[[Path], None]) -> Path:
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as exc:  # missing / unwritable folder, full disk: say so, no traceback
+        raise OutputError(f"could not write {str(path)!r}: {exc.strerror or exc}") from None
+    os.close(fd)
+    tmp = Path(tmp)
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        if isinstance(exc, OSError):
+            raise OutputError(f"could not write {str(path)!r}: {exc.strerror or exc}") from None
+        raise
+    return path
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        x = float(x)
+        return x if np.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def write_json(path: str | Path, data: dict, config=None) -> Path:
+    """Atomically write ``data`` (plus a ``provenance`` entry) as indented JSON; NaN/inf become null."""
+    payload = dict(_jsonable(data))
+    payload["provenance"] = provenance(config)
+    text = json.dumps(payload, indent=2, sort_keys=False)
+    return atomic_write(path, lambda p: p.write_text(text))
+
+
+def write_csv(path: str | Path, columns: dict[str, np.ndarray], header_note: str = "") -> Path:
+    """Atomically write equal-length columns as CSV with a header row (SI units in the names)."""
+    names = list(columns)
+    data = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
+    header = ",".join(names)
+
+    def _w(p: Path):
+        with open(p, "w") as fh:
+            if header_note:
+                for line in header_note.splitlines():
+                    fh.write(f"# {line}\n")
+            np.savetxt(fh, data, delimiter=",", header=header, comments="")
+
+    return atomic_write(path, _w)
+
+

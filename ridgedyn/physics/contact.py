@@ -1,0 +1,144 @@
+"""Exact per-node unilateral contact with Coulomb friction (kinematic predictor/corrector, lumped mass).
+
+The rigid surface lies *above* the skin's contact nodes: its lower face is at
+``y_s(x, t) = Y(t) - z(x - s(t))`` (``Y`` the loading level, ``z`` the
+profile, ``s`` the scan position). A node at ``(x, y)`` must satisfy
+``y <= y_s(x)``. The normal is taken as ``-y`` (small-slope approximation:
+the slopes of the profiles of interest are below a few per cent).
+
+After the explicit predictor gives a node's free position ``(x*, y*)`` at
+``t_{n+1}``, the corrector (as in Abaqus/Explicit's kinematic contact) applies
+the force that the node's own lumped mass needs to meet the constraints
+exactly within the step, ``f = m (x_{n+1} - x*) / dt^2``:
+
+* normal: if ``y* > y_s(x*)`` the node is put on the surface, ``Fn = m_y (y* - y_s) / dt^2 >= 0``;
+* stick trial: the node keeps the surface material point it touched at ``t_n``,
+  ``x_t = x_n + (s_{n+1} - s_n)``, needing ``Ft_t = m_x (x_t - x*) / dt^2``;
+* if ``|Ft_t| <= limit`` it sticks (moves with the surface exactly), else it slips with
+  ``Ft = limit * sign(Ft_t)`` (radial return: maximal dissipation);
+* on a sloped profile the surface height under the node depends on where it ends up, so
+  ``Fn`` is re-evaluated at the corrected abscissa ``x_{n+1}`` (a few fixed-point passes):
+  the node ends exactly on the surface, ``y_{n+1} = y_s(x_{n+1})``, and ``|Ft| <= limit(Fn)``;
+* ``limit = mu * F0 * (Fn / F0)^m``, with ``F0 = p0 * a`` per node (``a`` its tributary contact
+  area, ``p0`` the reference pressure), i.e. a local friction stress ``mu p0 (p / p0)^m`` in the
+  node's contact pressure ``p = Fn / a``: a law in pressure, so a refined mesh, whose nodes carry
+  less force each, gives the same total friction; ``mu = mu_s`` for a node not slipping in the previous
+  step, ``mu(v) = mu_k + (mu_s - mu_k) exp(-|v| / v_c)`` (or ``mu_k`` when ``v_c = 0``) for a
+  slipping one, ``v`` its slip rate in the previous step.
+
+No penalty stiffness, no regularisation: a sticking node does not creep and the
+stable time step is the one of the free skin.
+"""
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+
+SEPARATED, STICK, SLIP = 0, 1, 2
+
+
+class FrictionLaw(eqx.Module):
+    """Coulomb friction with optional velocity weakening and sub-linear pressure dependence.
+
+    Attributes
+    ----------
+    mu_static, mu_kinetic : float
+    weakening_velocity : float
+        ``v_c`` (m/s); 0 = a plain static/kinetic switch.
+    pressure_exponent : float
+        ``m`` in ``(0, 1]``; 1 = Coulomb.
+    reference_force : float or array (nc,)
+        ``F0`` (N) of the sub-linear law, per node: ``p0 * a`` (reference pressure times the
+        node's tributary area, see :func:`ridgedyn.solvers.explicit.setup.contact_areas`).
+    """
+
+    mu_static: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    mu_kinetic: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    weakening_velocity: float = eqx.field(static=True, default=0.0)
+    pressure_exponent: float = eqx.field(static=True, default=1.0)
+    reference_force: jnp.ndarray = eqx.field(converter=jnp.asarray, default=1.0)
+
+    def mu_slip(self, slip_rate):
+        """Friction coefficient of a slipping node at slip rate ``slip_rate`` (m/s)."""
+        if self.weakening_velocity > 0:
+            return self.mu_kinetic + (self.mu_static - self.mu_kinetic) * jnp.exp(
+                -jnp.abs(slip_rate) / self.weakening_velocity)
+        return jnp.full_like(slip_rate, self.mu_kinetic)
+
+    def load_term(self, fn):
+        """``F0 (Fn / F0)^m`` (N); ``Fn`` itself when ``m = 1``."""
+        if self.pressure_exponent == 1.0:
+            return fn
+        f0 = self.reference_force
+        return f0 * jnp.power(jnp.maximum(fn, 0.0) / f0, self.pressure_exponent)
+
+
+def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, law: FrictionLaw,
+            prev_state, prev_slip_rate, n_iter: int = 8):
+    """Kinematic contact corrector for all contact nodes at once.
+
+    Parameters
+    ----------
+    x_pred, y_pred : arrays (nc,)
+        Predicted (free) node positions at ``t_{n+1}`` (m).
+    x_prev : array (nc,)
+        Node x-positions at ``t_n`` (m).
+    mx, my : arrays (nc,)
+        Lumped masses of the x and y DOFs (kg).
+    dt : float
+        Time step (s).
+    level : float
+        ``Y(t_{n+1})`` (m), the height of the surface's reference line.
+    shift, dshift : float
+        ``s(t_{n+1})`` and ``s(t_{n+1}) - s(t_n)`` (m).
+    height : callable
+        Profile ``z(xi)`` (m).
+    law : FrictionLaw
+    prev_state : int array (nc,)
+        :data:`SEPARATED`, :data:`STICK` or :data:`SLIP` in the previous step.
+    prev_slip_rate : array (nc,)
+        Slip rate (m/s) in the previous step.
+    n_iter : int
+        Fixed-point passes coupling the normal force to the slip abscissa on sloped profiles
+        (on a flat profile the first pass is exact).
+
+    Returns
+    -------
+    x_new, y_new : arrays (nc,)
+        Corrected positions (m).
+    fn : array (nc,)
+        Normal force (N, >= 0), pushing the node in ``-y``.
+    ft : array (nc,)
+        Tangential force on the node (N, along +x).
+    state : int array (nc,)
+    slip_rate : array (nc,)
+        ``|x_new - x_prev - dshift| / dt`` (m/s).
+    """
+    dt2 = dt * dt
+    ys_pred = level - height(x_pred - shift)
+    touching = y_pred > ys_pred
+    x_stick = x_prev + dshift
+    ft_trial = mx * (x_stick - x_pred) / dt2
+    mu = jnp.where(prev_state == SLIP, law.mu_slip(prev_slip_rate), law.mu_static)
+    # normal force and slip position are coupled through the surface slope under the node: a few
+    # fixed-point passes (each shrinks the mismatch by ~ mu * slope * my / mx, < 1e-2 for the
+    # profiles of interest) make Fn consistent with the final abscissa to rounding
+    ys_new = ys_pred
+    sticks = jnp.ones_like(touching)
+    ft = ft_trial
+    x_c = x_pred
+    for _ in range(n_iter):
+        fn_k = jnp.where(touching, jnp.maximum(my * (y_pred - ys_new) / dt2, 0.0), 0.0)
+        limit = mu * law.load_term(fn_k)
+        sticks = jnp.abs(ft_trial) <= limit
+        ft = jnp.where(sticks, ft_trial, jnp.sign(ft_trial) * limit)
+        x_c = jnp.where(sticks, x_stick, x_pred + ft * dt2 / mx)
+        ys_new = level - height(x_c - shift)
+    in_contact = touching & (y_pred > ys_new)
+    x_new = jnp.where(in_contact, x_c, x_pred)
+    y_new = jnp.where(in_contact, ys_new, y_pred)
+    fn = jnp.where(in_contact, my * (y_pred - ys_new) / dt2, 0.0)
+    ft = jnp.where(in_contact, ft, 0.0)
+    state = jnp.where(in_contact, jnp.where(sticks, STICK, SLIP), SEPARATED).astype(jnp.int32)
+    slip_rate = jnp.where(state == SLIP, jnp.abs(x_new - x_prev - dshift) / dt, 0.0)
+    return x_new, y_new, fn, ft, state, slip_rate

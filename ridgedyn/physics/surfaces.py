@@ -1,0 +1,172 @@
+"""Rigid surface profiles under the skin: flat, sinusoidal grating, random self-affine, measured file.
+
+A profile is a height ``z(xi)`` (m) over the surface's own material coordinate
+``xi`` (m). ``z > 0`` is a bump towards the skin. The surface translates
+rigidly: at time ``t`` its material point ``xi`` sits at ``x = xi + s(t)``
+(``s`` from :mod:`ridgedyn.physics.scan`).
+
+Every profile is tabulated on a uniform grid and evaluated by linear
+interpolation (periodically for ``sine`` and ``random``), so the same
+:class:`Surface` object is used from NumPy (tests, figures) and from JAX (the
+time loop).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+
+from ridgedyn.config import ConfigError, SurfaceConfig
+
+
+class Surface(eqx.Module):
+    """Tabulated surface height.
+
+    Attributes
+    ----------
+    x0 : float
+        Material coordinate of the first sample (m).
+    dx : float
+        Sample spacing (m).
+    z : array, shape (n,)
+        Heights (m), positive towards the skin.
+    periodic : bool
+        Wrap around with period ``n * dx`` (else clamp at the ends).
+    """
+
+    x0: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    dx: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    z: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    periodic: bool = eqx.field(static=True, default=True)
+
+    @property
+    def period(self) -> float:
+        return float(self.dx) * self.z.shape[0]
+
+    def height(self, xi):
+        """Height (m) at material coordinates ``xi`` (m), any shape; JAX-traceable."""
+        xi = jnp.asarray(xi)
+        s = (xi - self.x0) / self.dx
+        n = self.z.shape[0]
+        if self.periodic:
+            s = jnp.mod(s, n)
+            i = jnp.floor(s).astype(jnp.int32)
+            i = jnp.clip(i, 0, n - 1)
+            w = s - i
+            return (1 - w) * self.z[i] + w * self.z[(i + 1) % n]
+        s = jnp.clip(s, 0.0, n - 1.0)
+        i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 2)
+        w = s - i
+        return (1 - w) * self.z[i] + w * self.z[i + 1]
+
+    def height_np(self, xi) -> np.ndarray:
+        """NumPy version of :meth:`height`."""
+        return np.asarray(self.height(jnp.asarray(xi, dtype=jnp.float64)))
+
+
+def flat() -> Surface:
+    """A flat surface (z = 0)."""
+    return Surface(0.0, 1.0, jnp.zeros(2))
+
+
+def sine(amplitude: float, wavelength: float, points_per_wavelength: int = 1024) -> Surface:
+    """Sinusoidal grating ``z = amplitude * sin(2 pi xi / wavelength)``.
+
+    The piecewise-linear table has a relative error below
+    ``(pi / points_per_wavelength)^2 / 2`` (5e-6 at the default).
+    """
+    n = int(points_per_wavelength)
+    xi = np.arange(n) * (wavelength / n)
+    return Surface(0.0, wavelength / n, jnp.asarray(amplitude * np.sin(2 * np.pi * xi / wavelength)))
+
+
+def random_selfaffine(rms: float, hurst: float, lambda_min: float, lambda_max: float, length: float,
+                      seed: int = 0, points_per_lambda_min: int = 8) -> Surface:
+    """Gaussian, periodic, self-affine random profile.
+
+    Power spectrum ``C(q) ~ q^-(1 + 2 H)`` for ``2 pi / lambda_max <= q <= 2 pi / lambda_min``,
+    zero elsewhere (1D profile of a self-affine fractal with Hurst exponent ``H``);
+    random phases with ``numpy.random.default_rng(seed)``; scaled to the exact ``rms``.
+
+    Parameters
+    ----------
+    rms : float
+        Root-mean-square height (m).
+    hurst : float
+        Hurst exponent in (0, 1].
+    lambda_min, lambda_max : float
+        Short and long cut-off wavelengths (m), ``lambda_min < lambda_max <= length``.
+    length : float
+        Period of the profile (m).
+    seed : int
+    """
+    if not lambda_min < lambda_max:
+        raise ConfigError(f"surface.lambda_min must be in (0, surface.lambda_max={lambda_max:g}), got {lambda_min!r}")
+    if lambda_max > length:
+        raise ConfigError(f"surface.lambda_max must be in (surface.lambda_min, surface.length={length:g}], got {lambda_max!r}")
+    n = int(2 ** np.ceil(np.log2(points_per_lambda_min * length / lambda_min)))
+    dx = length / n
+    q = 2 * np.pi * np.fft.rfftfreq(n, d=dx)
+    band = (q >= 2 * np.pi / lambda_max * (1 - 1e-12)) & (q <= 2 * np.pi / lambda_min * (1 + 1e-12))
+    amp = np.zeros_like(q)
+    amp[band] = q[band] ** (-(1 + 2 * hurst) / 2)
+    rng = np.random.default_rng(seed)
+    phase = rng.uniform(0, 2 * np.pi, q.size)
+    z = np.fft.irfft(amp * np.exp(1j * phase), n)
+    z -= z.mean()
+    s = np.sqrt(np.mean(z**2))
+    z = z * (rms / s) if s > 0 else z
+    return Surface(0.0, dx, jnp.asarray(z))
+
+
+def from_file(path: str | Path) -> Surface:
+    """Measured profile: a CSV of ``x, z`` in metres (``#`` comments, optional header), resampled uniformly.
+
+    Outside the measured range the height is held at the end values.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"surface.file {str(p)!r} does not exist or is not a file")
+    try:
+        data = np.genfromtxt(p, delimiter=",", comments="#", invalid_raise=True)
+    except ValueError as exc:
+        raise ConfigError(f"surface.file {str(p)!r} is not a CSV of x,z: {exc}") from None
+    data = np.atleast_2d(data)
+    data = data[np.all(np.isfinite(data), axis=1)] if data.ndim == 2 and data.shape[1] >= 2 else data
+    if data.ndim != 2 or data.shape[1] < 2 or data.shape[0] < 2:
+        raise ConfigError(f"surface.file {str(p)!r} must hold at least two rows of x,z numbers")
+    x, z = data[:, 0], data[:, 1]
+    order = np.argsort(x)
+    x, z = x[order], z[order]
+    if np.any(np.diff(x) <= 0):
+        raise ConfigError(f"surface.file {str(p)!r}: x values must be distinct")
+    dx = float(np.min(np.diff(x)))
+    n = int(np.floor((x[-1] - x[0]) / dx)) + 1
+    xs = x[0] + dx * np.arange(n)
+    return Surface(float(x[0]), dx, jnp.asarray(np.interp(xs, x, z)), periodic=False)
+
+
+def shortest_wavelength(cfg: SurfaceConfig) -> float | None:
+    """Shortest wavelength (m) in the profile of ``cfg``: the sine's, the random surface's ``lambda_min``; else None."""
+    if cfg.kind == "sine":
+        return cfg.wavelength
+    if cfg.kind == "random":
+        return cfg.lambda_min
+    return None
+
+
+def make_surface(cfg: SurfaceConfig) -> Surface:
+    """Build the surface described by the ``[surface]`` section."""
+    if cfg.kind == "flat":
+        return flat()
+    if cfg.kind == "sine":
+        return sine(cfg.amplitude, cfg.wavelength)
+    if cfg.kind == "random":
+        return random_selfaffine(cfg.rms, cfg.hurst, cfg.lambda_min, cfg.lambda_max, cfg.length, cfg.seed)
+    if cfg.kind == "file":
+        if not cfg.file:
+            raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
+        return from_file(cfg.file)
+    raise ConfigError(f"surface.kind must be one of flat, sine, random, file, got {cfg.kind!r}")  # pragma: no cover

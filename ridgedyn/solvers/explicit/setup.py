@@ -1,0 +1,306 @@
+"""Dynamic set-up: the explicit system (operator, masses, damping, time step, contact, sensors) built from a Config, and the in-loop sampler."""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ridgedyn.config import Config, ConfigError
+from ridgedyn.physics.contact import FrictionLaw
+from ridgedyn.physics.damping import choose_time_step, rayleigh_coefficients, stable_time_step
+from ridgedyn.fem.assembly import element_stiffness, max_angular_frequency
+from ridgedyn.solvers.explicit.mass_scaling import MassScaling, scale_to_time_step
+from ridgedyn.solvers.explicit.integrator import (ElementOperator, ExplicitSystem, State)
+from ridgedyn.fem.model import SkinModel, build_model
+from ridgedyn.physics.sensors import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
+from ridgedyn.physics.scan import make_load, make_scan
+from ridgedyn.physics.surfaces import make_surface, shortest_wavelength
+
+jax.config.update("jax_enable_x64", True)
+
+
+@dataclass(frozen=True, eq=False)
+class DynamicSetup:
+    """The assembled explicit problem of one configuration.
+
+    Attributes
+    ----------
+    system : ExplicitSystem
+    model : SkinModel
+    contact_dofs : int (nc, 2)
+        (x, y) DOFs of the contact nodes, left to right.
+    dt, dt_stable : float
+        Step used and stable limit (s), damping included.
+    omega_max : float
+        Largest angular frequency of M^-1 K (rad/s).
+    n_sub : int
+        Steps per output sample; ``sample_period = n_sub * dt``.
+    n_samples : int
+        Output samples of the whole run.
+    base_y : int array
+        Vertical base DOFs; ``core_area`` (m^2) = base length x depth.
+    probes : StressProbes
+    patch : BasePatch
+    field_every : int
+        Samples between full-field snapshots (0: none).
+    mass_scaling : MassScaling or None
+        Selective mass scaling applied (``dynamic.mass_scaling_dt > 0``).
+    """
+
+    config: Config
+    system: ExplicitSystem
+    model: SkinModel
+    contact_dofs: np.ndarray
+    dt: float
+    dt_stable: float
+    omega_max: float
+    alpha: float
+    beta: float
+    n_sub: int
+    n_samples: int
+    base_y: np.ndarray
+    core_area: float
+    probes: StressProbes
+    patch: BasePatch
+    field_every: int
+    mass_scaling: MassScaling | None = None
+
+    @property
+    def sample_period(self) -> float:
+        return self.n_sub * self.dt
+
+    def with_system(self, **changes) -> "DynamicSetup":
+        """Copy with fields of the :class:`ExplicitSystem` replaced (e.g. ``dt=...``, ``apex_y=...``).
+
+        For tests and studies only: a changed ``dt`` bypasses the stability check.
+        """
+        import dataclasses
+
+        sysm = self.system
+        for k, v in changes.items():
+            sysm = eqx.tree_at(lambda s, k=k: getattr(s, k), sysm, jnp.asarray(v))
+        extra = {"dt": float(changes["dt"])} if "dt" in changes else {}
+        return dataclasses.replace(self, system=sysm, **extra)
+
+    def steady_from(self) -> float:
+        """Start (s) of the steady sliding window: after the load and the velocity ramps."""
+        c = self.config
+        return c.loading.ramp_time + c.scan.ramp_time
+
+
+def element_operator(fe) -> ElementOperator:
+    """Element stiffness matrices of ``fe`` (same form and Lame parameters as ``fe.K``)."""
+    return ElementOperator.from_elements(element_stiffness(fe), fe.basis.element_dofs.T.astype(np.int64))
+
+
+def contact_dofs(model: SkinModel, nodes: str) -> np.ndarray:
+    """(x, y) DOFs of the contact nodes: every node of the apex patches (``tips``) or of the top (``surface``)."""
+    if nodes == "surface":
+        return np.asarray(model.top, dtype=np.int64)
+    d = np.concatenate([np.asarray(p, dtype=np.int64) for p in model.tip_patches])
+    d = np.unique(d, axis=0)
+    return d[np.argsort(model.fe.basis.doflocs[0, d[:, 0]])]
+
+
+def contact_areas(model: SkinModel, cd: np.ndarray, nodes: str) -> np.ndarray:
+    """Tributary contact area (m^2) of each contact node, shape (nc,): the node's share of a uniform pressure.
+
+    ``"surface"``: the consistent load weights of a uniform vertical pressure on the top,
+    ``depth * integral of N_i |n_y| ds`` over the top facets (P2: 1/6, 2/3, 1/6 of each facet's
+    horizontal projection), which sum to the section width times the depth. ``"tips"``: each
+    ridge's period times the depth, shared equally by the nodes of its apex patch (the tip
+    carries its ridge's load, so ``p`` is the ridge-average pressure).
+    """
+    fe = model.fe
+    if nodes == "surface":
+        from skfem import ElementTriP2, ElementVector, FacetBasis, LinearForm, asm
+
+        fb = FacetBasis(fe.mesh, ElementVector(ElementTriP2()), facets=fe.mesh.boundaries["top"])
+        w = asm(LinearForm(lambda v, p: v[1] * abs(p.n[1])), fb)
+        return fe.depth * np.asarray(w)[cd[:, 1]]
+    g = model.geometry
+    ridge = np.floor(fe.basis.doflocs[0, cd[:, 0]] / g.ridge_width)
+    _, which, counts = np.unique(ridge, return_inverse=True, return_counts=True)
+    share = counts[which].astype(float)
+    return fe.depth * g.ridge_width / share
+
+
+#: largest added-mass fraction that selective mass scaling may bring (beyond it the skin is another body)
+MAX_ADDED_MASS = 0.25
+
+
+#: contact nodes per shortest surface wavelength below which :class:`SurfaceSamplingWarning` is issued
+MIN_NODES_PER_WAVELENGTH = 8
+
+
+class SurfaceSamplingWarning(UserWarning):
+    """The contact nodes sample the surface too coarsely for mesh-converged spectra."""
+
+
+def summit_node_spacing(model: SkinModel, cd: np.ndarray) -> float | None:
+    """Largest gap (m) between neighbouring contact nodes on the same summit, or None for point contacts.
+
+    Parameters
+    ----------
+    model : SkinModel
+    cd : int array (nc, 2)
+        Contact (x, y) DOFs.
+    """
+    g = model.geometry
+    x, y = model.fe.basis.doflocs[0, cd[:, 0]], model.fe.basis.doflocs[1, cd[:, 1]]
+    on = y >= g.apex_y - 1e-9 * g.ridge_height
+    ridge = np.floor(x[on] / g.ridge_width)
+    gaps = [np.diff(np.sort(x[on][ridge == r])) for r in np.unique(ridge)]
+    gaps = np.concatenate(gaps) if gaps else np.empty(0)
+    return float(gaps.max()) if gaps.size else None
+
+
+def check_surface_sampling(cfg: Config, model: SkinModel, cd: np.ndarray) -> float | None:
+    """Contact nodes per shortest surface wavelength (None when not applicable); warns below the minimum.
+
+    Node-based contact on a flat summit (or smooth skin) samples the surface at the contact
+    nodes, so the summit's net force is a quadrature of the profile over the summit: below two
+    nodes per wavelength it aliases (smooth skin then shows a spurious line at v/(2h)). The
+    60-500 Hz band was verified mesh-converged at :data:`MIN_NODES_PER_WAVELENGTH` (README,
+    slow study), which is the resolution asked for. Point contacts (sharp apexes) sample one
+    point per ridge and are not checked.
+    """
+    lam, h = shortest_wavelength(cfg.surface), summit_node_spacing(model, cd)
+    if lam is None or h is None:
+        return None
+    n = lam / h
+    if n < MIN_NODES_PER_WAVELENGTH * (1 - 1e-6):
+        warnings.warn(f"the surface's shortest wavelength ({lam * 1e6:.4g} um) spans {n:.1f} contact-node spacings "
+                      f"({h * 1e6:.4g} um); mesh convergence was verified from {MIN_NODES_PER_WAVELENGTH}: lower "
+                      f"mesh.size or raise the wavelength (surface.wavelength / surface.lambda_min)",
+                      SurfaceSamplingWarning, stacklevel=3)
+    return n
+
+
+def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
+    """Assemble the explicit system of ``cfg`` (mesh, masses, damping, time step, contact, sensors).
+
+    Raises
+    ------
+    ConfigError
+        A user ``dynamic.dt`` above the stable limit; flat skin with ``contact.nodes = 'tips'``;
+        an inconsistent ``output.field_rate``.
+    """
+    if cfg.geometry.ridge_profile == "flat" and cfg.contact.nodes == "tips":
+        raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no tips), "
+                          "got 'tips'")
+    model = model or build_model(cfg)
+    fe = model.fe
+    dyn = cfg.dynamic
+    cd = contact_dofs(model, cfg.contact.nodes)
+    check_surface_sampling(cfg, model, cd)
+    alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)
+    if dyn.mass_scaling_dt > 0:
+        scaling = scale_to_time_step(fe, model.free, dyn.mass_scaling_dt)
+        if scaling.added_mass_fraction > MAX_ADDED_MASS:
+            dt0 = 2.0 / scaling.omega_unscaled
+            raise ConfigError(
+                f"dynamic.mass_scaling_dt = {dyn.mass_scaling_dt:.4g} s would add {scaling.added_mass_fraction:.0%} "
+                f"to the skin's mass (allowed: up to {MAX_ADDED_MASS:.0%}); choose a value in [0, a few x "
+                f"{dt0:.3g} s] (this mesh's undamped stable step) and check the band of interest")
+        m, omega_max = scaling.m, scaling.omega_max
+    else:
+        scaling = None
+        m = np.array(fe.M_lumped, dtype=float)
+        omega_max = max_angular_frequency(fe.K, m, model.free)
+    dt_stable = stable_time_step(omega_max, alpha, beta)
+    T = 1.0 / dyn.sample_rate
+    dt, n_sub = choose_time_step(dyn.dt, dt_stable, dyn.safety, T)
+    n_samples = max(1, int(round(dyn.duration / T)))
+    base_y = base_y_dofs(model)
+    force = cfg.loading.mode == "force"
+    minv = np.zeros_like(m)
+    minv[model.free] = 1.0 / m[model.free]
+    core = np.zeros_like(m)
+    core_mass = 0.0
+    if force:
+        core[base_y] = 1.0
+        core_mass = cfg.loading.core_mass + float(m[base_y].sum())
+    geo = model.geometry
+    locs = fe.basis.doflocs
+    fr = cfg.friction
+    f0 = fr.reference_pressure * contact_areas(model, cd, cfg.contact.nodes) if fr.pressure_exponent != 1.0 else 1.0
+    law = FrictionLaw(fr.mu_static, fr.mu_kinetic, fr.weakening_velocity, fr.pressure_exponent, f0)
+    system = ExplicitSystem(
+        element_operator(fe), jnp.asarray(m), jnp.asarray(minv), jnp.asarray(core), float(core_mass),
+        float(cfg.loading.core_mass), float(alpha), float(beta), float(dt),
+        jnp.asarray(cd[:, 0]), jnp.asarray(cd[:, 1]), jnp.asarray(locs[0, cd[:, 0]]), jnp.asarray(locs[1, cd[:, 1]]),
+        float(geo.apex_y), make_surface(cfg.surface), make_scan(cfg), make_load(cfg), law,
+        float(dyn.blowup_factor), force)
+    width = float(geo.width)
+    probe_y = geo.skin_thickness - dyn.probe_depth
+    if not 0 < probe_y < geo.skin_thickness:
+        raise ConfigError(f"dynamic.probe_depth must be in [0, {geo.skin_thickness:g}) (inside the slab), "
+                          f"got {dyn.probe_depth!r}")
+    probe_y = min(probe_y, geo.skin_thickness * (1 - 1e-9))
+    pts = np.vstack([model.tip_x, np.full(model.n_ridges, probe_y)])
+    probes = stress_probes(fe, pts)
+    patch = base_patch(model, dyn.sensor_x * width, dyn.sensor_width)
+    fr = cfg.output.field_rate
+    field_every = 0
+    if fr > 0:
+        field_every = int(round(dyn.sample_rate / fr))
+        if field_every < 1 or abs(field_every * fr - dyn.sample_rate) > 1e-9 * dyn.sample_rate:
+            raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
+                              f"(sample_rate / k for an integer k >= 1), got {fr!r}")
+    return DynamicSetup(cfg, system, model, cd, dt, dt_stable, omega_max, alpha, beta, n_sub, n_samples,
+                        base_y, width * fe.depth, probes, patch, field_every, scaling)
+
+
+class Sampler(eqx.Module):
+    """Per-sample outputs of a state (JAX-traceable): forces, pressure proxies, energies, probes, fields.
+
+    Attributes
+    ----------
+    base_y : int (nb,) vertical base DOFs; ``area`` (m^2) base length x depth.
+    patch : int (np,) base DOFs of the pressure patch; ``patch_area`` (m^2).
+    probe_dofs, probe_W : stress probe tables (see :class:`ridgedyn.physics.sensors.StressProbes`).
+    fields : bool
+        Also return ``field_u``, ``field_v``.
+    """
+
+    base_y: jnp.ndarray
+    patch: jnp.ndarray
+    patch_area: jnp.ndarray
+    area: jnp.ndarray
+    probe_dofs: jnp.ndarray
+    probe_W: jnp.ndarray
+    fields: bool = eqx.field(static=True)
+
+    def __call__(self, sys: ExplicitSystem, st: State) -> dict:
+        t = st.n * sys.dt
+        r = sys.reaction(st)
+        kin, strain, _ = sys.energy(st)
+        x = sys.X0 + st.u[sys.cx]
+        y = sys.Y0 + st.u[sys.cy]
+        shift = sys.scan.position(t)
+        ys = sys.level(t) - sys.surface.height(x - shift)
+        sig = (self.probe_W * st.u[self.probe_dofs][:, None, :]).sum(-1)
+        out = dict(
+            pressure=jnp.sum(r[self.base_y]) / self.area,
+            base_patch_pressure=jnp.sum(r[self.patch]) / self.patch_area,
+            normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
+            contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
+            surface_position=shift, kinetic=kin, strain=strain,
+            damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
+            body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
+            penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=st.u[self.base_y[0]],
+            probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2])
+        if self.fields:
+            out.update(field_u=st.u, field_v=st.v)
+        return out
+
+
+def make_sampler(setup: DynamicSetup, fields: bool) -> Sampler:
+    """The :class:`Sampler` of ``setup``."""
+    return Sampler(jnp.asarray(setup.base_y), jnp.asarray(setup.patch.dofs), jnp.asarray(setup.patch.area),
+                   jnp.asarray(setup.core_area), jnp.asarray(setup.probes.dofs), jnp.asarray(setup.probes.W), fields)

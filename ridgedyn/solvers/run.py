@@ -1,0 +1,372 @@
+"""Dynamic sliding runs: set up the explicit system from a Config, run it in chunks, return an xarray Dataset.
+
+``run_dynamic(cfg)`` is the entry point. The time loop is jitted per chunk of
+``dynamic.chunk_samples`` output samples; between chunks (in Python, never per
+step) it updates the progress bar, checks for blow-up, writes wall-clock
+checkpoints and honours SIGINT/SIGTERM. Resuming from a checkpoint replays
+exactly the same chunks, so the output is bit-identical to an uninterrupted run.
+"""
+from __future__ import annotations
+
+import math
+import signal
+import time
+from pathlib import Path
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import xarray as xr
+
+from ridgedyn.solvers.checkpoint import load_checkpoint, save_checkpoint
+from ridgedyn.config import Config, ConfigError
+from ridgedyn.errors import NumericalBlowUp, RunInterrupted
+from ridgedyn.physics.contact import SLIP, STICK
+from ridgedyn.solvers.explicit.setup import DynamicSetup, build_setup, element_operator, make_sampler  # noqa: F401 (re-exported)
+from ridgedyn.solvers.explicit.integrator import State, make_chunk_runner, make_diffrax_runner, run_chunk_batch
+from ridgedyn.fem.model import SkinModel, build_model
+
+jax.config.update("jax_enable_x64", True)
+
+
+
+
+_STATE_FIELDS = ("n", "u", "v", "Ku", "Kv", "fn", "ft", "cstate", "slip", "w_damp", "w_fric", "w_ext",
+                 "w_contact", "e0", "bad_step")
+
+
+def _state_to_dict(st: State) -> dict:
+    return {k: np.asarray(getattr(st, k)) for k in _STATE_FIELDS}
+
+
+def _state_from_dict(d: dict) -> State:
+    return State(*(jnp.asarray(d[k]) for k in _STATE_FIELDS))
+
+
+def _concat(chunks: list[dict], n: int, field_every: int) -> dict:
+    out = {}
+    for k in chunks[0]:
+        a = np.concatenate([c[k] for c in chunks], axis=0)[:n]
+        if k.startswith("field_"):
+            a = a[::field_every]
+        out[k] = a
+    return out
+
+
+def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | None = None) -> xr.Dataset:
+    """Arrange sampled outputs into the documented Dataset (dims ``time``, ``contact``, ``probe``, ...)."""
+    n = outs["pressure"].shape[0]
+    T = setup.sample_period
+    t = np.arange(n) * T
+    locs = setup.model.fe.basis.doflocs
+    cd = setup.contact_dofs
+    units = dict(pressure="Pa", base_patch_pressure="Pa", normal_force="N", friction_force="N", contact_fn="N",
+                 contact_ft="N", contact_state="0 separated, 1 stick, 2 slip", surface_position="m", kinetic="J",
+                 strain="J", damping_dissipated="J", friction_dissipated="J", external_work="J", penetration="m",
+                 body_work="J", impact_dissipated="J",
+                 core_position="m", probe_sxx="Pa", probe_syy="Pa", probe_sxy="Pa", field_u="m", field_v="m/s")
+    data = {}
+    for k, a in outs.items():
+        if k.startswith("field_"):
+            dims = ("field_time", "dof")
+        elif k.startswith("probe_"):
+            dims = ("time", "probe")
+        elif k.startswith("contact_"):
+            dims = ("time", "contact")
+        else:
+            dims = ("time",)
+        data[k] = xr.Variable(dims, a, attrs={"units": units.get(k, "")})
+    coords = dict(time=("time", t, {"units": "s"}),
+                  contact_x=("contact", locs[0, cd[:, 0]], {"units": "m"}),
+                  contact_y=("contact", locs[1, cd[:, 1]], {"units": "m"}),
+                  probe_x=("probe", setup.probes.points[0], {"units": "m"}),
+                  probe_y=("probe", setup.probes.points[1], {"units": "m"}))
+    if "field_u" in outs:
+        coords["field_time"] = ("field_time", t[::setup.field_every], {"units": "s"})
+    cfg = setup.config
+    attrs = dict(dt=setup.dt, dt_stable=setup.dt_stable, omega_max=setup.omega_max, steps_per_sample=setup.n_sub,
+                 steps=int(n * setup.n_sub),
+                 rayleigh_alpha=setup.alpha, rayleigh_beta=setup.beta, sample_rate=1.0 / T,
+                 steady_from=setup.steady_from(), complete=int(complete), loading_mode=cfg.loading.mode,
+                 contact_nodes=cfg.contact.nodes, surface_kind=cfg.surface.kind, seed=cfg.surface.seed,
+                 initial_energy=float(final.e0) if final is not None else 0.0,
+                 core_area=setup.core_area, patch_area=setup.patch.area, patch_centre=setup.patch.centre,
+                 patch_width=setup.patch.width, ndof=int(setup.model.fe.ndof),
+                 added_mass_fraction=setup.mass_scaling.added_mass_fraction if setup.mass_scaling else 0.0,
+                 mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0)
+    return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+class _Signals:
+    """Turn SIGINT/SIGTERM into a flag checked between chunks (restored on exit)."""
+
+    def __init__(self):
+        self.signum = None
+        self._old = {}
+
+    def __enter__(self):
+        for s in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[s] = signal.signal(s, self._handler)
+            except ValueError:  # not the main thread
+                pass
+        return self
+
+    def _handler(self, signum, frame):
+        self.signum = signum
+
+    def __exit__(self, *exc):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        return False
+
+
+def make_runner(setup: DynamicSetup, progress: bool = False):
+    """The jitted chunk runner of ``setup`` (driver from ``dynamic.driver``)."""
+    sampler = make_sampler(setup, fields=setup.field_every > 0)
+    S = min(setup.config.dynamic.chunk_samples, setup.n_samples)
+    if setup.config.dynamic.driver == "diffrax":
+        return make_diffrax_runner(setup.system, sampler, setup.n_sub, S, progress), S
+    return make_chunk_runner(setup.system, sampler, setup.n_sub, S), S
+
+
+def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool = True,
+                checkpoint_path: str | Path | None = None, resume: bool = False,
+                setup: DynamicSetup | None = None, initial_state: State | None = None) -> xr.Dataset:
+    """Run a dynamic sliding simulation.
+
+    Parameters
+    ----------
+    cfg : Config
+    model : SkinModel, optional
+        Reuse an assembled model of ``cfg``.
+    progress : bool
+        Show a progress bar (simulated ms, rate, ETA) on stderr.
+    checkpoint_path : path, optional
+        Where checkpoints go (every ``output.checkpoint_interval`` s of wall time and on a signal).
+    resume : bool
+        Continue from ``checkpoint_path``.
+    setup, initial_state : optional
+        A prebuilt :class:`DynamicSetup` and a start state (tests, free vibration).
+
+    Returns
+    -------
+    xarray.Dataset
+        See :func:`to_dataset`; ``attrs["complete"] = 1``.
+
+    Raises
+    ------
+    RunInterrupted
+        On SIGINT/SIGTERM, after writing the checkpoint; carries the partial Dataset.
+    NumericalBlowUp
+        NaN or energy growth; carries the Dataset up to the last good sample.
+    """
+    setup = setup or build_setup(cfg, model)
+    runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
+    n_chunks = math.ceil(setup.n_samples / S)
+    ckpt = Path(checkpoint_path) if checkpoint_path is not None else None
+    chunks: list[dict] = []
+    start = 0
+    state = initial_state if initial_state is not None else setup.system.initial_state()
+    if resume:
+        if ckpt is None:
+            raise ConfigError("--resume needs a checkpoint path")
+        start, sd, outs = load_checkpoint(ckpt, cfg.hash())
+        state = _state_from_dict(sd)
+        if outs:
+            chunks.append(outs)
+    bar = None
+    if progress and cfg.dynamic.driver == "scan":
+        from tqdm import tqdm
+        bar = tqdm(total=round(cfg.dynamic.duration * 1e3, 6), unit="ms", desc="simulated", leave=False,
+                   bar_format="{desc}: {n:.2f}/{total:.2f} ms |{bar}| [{elapsed}<{remaining}, {rate_fmt}]")
+        bar.update(min(start * S, setup.n_samples) * setup.sample_period * 1e3)
+    last_ckpt = time.monotonic()
+
+    def outputs_so_far():
+        return {k: np.concatenate([c[k] for c in chunks], axis=0) for k in chunks[0]} if chunks else {}
+
+    def save(chunk_done):
+        if ckpt is not None:
+            save_checkpoint(ckpt, config_hash=cfg.hash(), chunk=chunk_done, state=_state_to_dict(state),
+                            outputs=outputs_so_far())
+
+    try:
+        with _Signals() as sig:
+            for c in range(start, n_chunks):
+                state, out = runner(state)
+                out = jax.device_get(out)
+                chunks.append(out)
+                bad = int(state.bad_step)
+                if bad >= 0:
+                    keep = max(0, (bad - 1) // setup.n_sub) if bad > 0 else 0
+                    allouts = outputs_so_far()
+                    partial = {k: v[:keep + 1] for k, v in allouts.items()}
+                    ds = to_dataset(setup, _concat([partial], keep + 1, max(setup.field_every, 1)), False)
+                    raise NumericalBlowUp(blowup_message(setup, bad), ds)
+                if bar is not None:
+                    bar.update(min(S, setup.n_samples - c * S) * setup.sample_period * 1e3)
+                if sig.signum is not None:
+                    save(c + 1)
+                    n_done = min((c + 1) * S, setup.n_samples)
+                    ds = to_dataset(setup, _concat(chunks, n_done, max(setup.field_every, 1)), False, state)
+                    raise RunInterrupted(ds, sig.signum, ckpt)
+                if ckpt is not None and time.monotonic() - last_ckpt >= cfg.output.checkpoint_interval:
+                    save(c + 1)
+                    last_ckpt = time.monotonic()
+    finally:
+        if bar is not None:
+            bar.close()
+    ds = to_dataset(setup, _concat(chunks, setup.n_samples, max(setup.field_every, 1)), True, state)
+    return ds
+
+
+def _batch_key(setup: DynamicSetup):
+    """Setups with equal keys can share one vmapped loop: same mesh/operator, shapes, static switches, steps."""
+    rest = eqx.tree_at(lambda s: s.K, setup.system, None, is_leaf=lambda x: x is None)
+    leaves, tree = jax.tree_util.tree_flatten(rest)
+    return (tree, tuple((np.shape(x), np.asarray(x).dtype.str) for x in leaves), setup.n_sub, setup.n_samples,
+            setup.field_every, id(setup.model), setup.config.dynamic.chunk_samples)
+
+
+def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -> list[xr.Dataset]:
+    """Run many configurations, batching with :func:`jax.vmap` those that differ only in non-shape parameters.
+
+    Configurations sharing the mesh (geometry, mesh and material sections), the contact node set, the
+    static switches (loading mode, friction-law form, surface table size, output fields) and the time
+    grid (same ``dt`` sub-stepping and sample count) run as one vmapped loop; the others run one by
+    one. Typical batchable sweeps: friction coefficients, indentation or normal force, scan velocity,
+    surface amplitude, damping ratio at fixed anchors when ``dt`` stays the same.
+
+    Parameters
+    ----------
+    cfgs : sequence of Config
+    model : SkinModel, optional
+        Shared model, valid for every configuration (same geometry/mesh/material).
+
+    Returns
+    -------
+    list of xarray.Dataset
+        In the order of ``cfgs``; each as :func:`run_dynamic` returns it.
+    """
+    cfgs = list(cfgs)
+    models: dict = {}
+
+    def model_for(c):
+        key = json_key(c)
+        if model is not None:
+            return model
+        if key not in models:
+            models[key] = build_model(c)
+        return models[key]
+
+    def json_key(c):
+        d = c.to_dict()
+        return str({k: d[k] for k in ("geometry", "mesh", "material", "contact")})
+
+    setups = [build_setup(c, model_for(c)) for c in cfgs]
+    groups: dict = {}
+    for i, su in enumerate(setups):
+        groups.setdefault(_batch_key(su), []).append(i)
+    results: list = [None] * len(cfgs)
+    for idx in groups.values():
+        if len(idx) == 1:
+            i = idx[0]
+            results[i] = run_dynamic(cfgs[i], setup=setups[i], progress=progress)
+            continue
+        sus = [setups[i] for i in idx]
+        K = sus[0].system.K
+        rest = [eqx.tree_at(lambda s: s.K, su.system, None, is_leaf=lambda x: x is None) for su in sus]
+        systems = jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *rest)
+        states = jax.tree_util.tree_map(lambda *xs: jnp.stack(xs), *[su.system.initial_state() for su in sus])
+        sampler = make_sampler(sus[0], fields=sus[0].field_every > 0)
+        S = min(sus[0].config.dynamic.chunk_samples, sus[0].n_samples)
+        chunks = []
+        for _ in range(math.ceil(sus[0].n_samples / S)):
+            states, out = run_chunk_batch(K, systems, sampler, states, sus[0].n_sub, S)
+            chunks.append(jax.device_get(out))
+        bad = np.asarray(states.bad_step)
+        for j, i in enumerate(idx):
+            own = [{k: v[j] for k, v in c.items()} for c in chunks]
+            final = jax.tree_util.tree_map(lambda a: a[j], states)
+            if bad[j] >= 0:
+                keep = max(0, (int(bad[j]) - 1) // sus[j].n_sub) + 1
+                results[i] = to_dataset(sus[j], _concat(own, keep, max(sus[j].field_every, 1)), False)
+            else:
+                results[i] = to_dataset(sus[j], _concat(own, sus[j].n_samples, max(sus[j].field_every, 1)), True,
+                                        final)
+    return results
+
+
+def blowup_message(setup: DynamicSetup, bad_step: int) -> str:
+    return (f"numerical blow-up detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s): the kinetic energy "
+            f"became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in. Likely cause: "
+            f"the time step (dt = {setup.dt:.4g} s, stable limit {setup.dt_stable:.4g} s: lower dynamic.dt or "
+            f"dynamic.safety) or a contact node driven through the surface (penetration: check loading.indentation, "
+            f"surface amplitude and friction against the mesh). Results up to t = "
+            f"{max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
+
+
+def summarize(ds: xr.Dataset) -> dict:
+    """Headline numbers of a dynamic run.
+
+    Returns
+    -------
+    dict
+        ``mean_normal_force`` (N), ``mean_friction_force`` (N), ``mean_pressure`` (Pa) and
+        ``stick_fraction`` (of in-contact node samples) over the steady window
+        (``t >= attrs['steady_from']``); ``slip_events`` (stick -> slip transitions, all
+        nodes, whole run); ``energy_balance_error`` (``|E + D_damp + D_fric + D_impact - W_ext - E0|``
+        at the end, relative to the total dissipation ``D_damp + D_fric + D_impact``) and
+        ``max_energy_balance_error`` (worst over time, same scale). ``D_impact``
+        (``impact_dissipated``) is the work of the discrete contact constraint: mostly the energy
+        the kinematic contact removes when it stops a node within one step (an inelastic impact;
+        Abaqus/Explicit books it as contact-constraint discontinuity work, ALLCCDW), plus the
+        O(dt) difference between the surface's work and the centred work on the body, so a single
+        increment may be negative; ``impact_fraction`` is its share of the dissipation. With
+        ``D_impact = W_ext - D_fric - W_body`` (``W_body``: centred work of the contact and core
+        forces on the body) the balance reduces to the discrete energy identity of central
+        difference, ``E + D_damp = W_body + E0``, which holds to round-off when the integrator,
+        the energies and the contact forces are consistent; energies (J); ``max_penetration`` (m, after
+        the first step) and ``initial_overlap`` (m, of the undeformed skin with the surface at t = 0); ``dt``, ``dt_stable`` (s),
+        ``steps``, ``samples``, ``complete``; ``added_mass_fraction`` (selective mass scaling, 0 when off).
+    """
+    t = ds["time"].values
+    steady = t >= float(ds.attrs.get("steady_from", 0.0))
+    if not steady.any():
+        steady = np.ones_like(t, bool)
+    st = ds["contact_state"].values
+    inc = st[steady] > 0
+    stick_fraction = float((st[steady] == STICK).sum() / inc.sum()) if inc.sum() else float("nan")
+    slip_events = int(((st[:-1] != SLIP) & (st[1:] == SLIP)).sum()) if st.shape[0] > 1 else 0
+    e0 = float(ds.attrs.get("initial_energy", 0.0))
+    pen = ds["penetration"].values
+    d_impact = ds["impact_dissipated"].values
+    bal = ds["kinetic"].values + ds["strain"].values + ds["damping_dissipated"].values \
+        + ds["friction_dissipated"].values + d_impact - ds["external_work"].values - e0
+    diss = ds["damping_dissipated"].values + ds["friction_dissipated"].values + d_impact
+    scale = max(float(diss[-1]), 1e-300)
+    return dict(
+        mean_normal_force=float(ds["normal_force"].values[steady].mean()),
+        mean_friction_force=float(ds["friction_force"].values[steady].mean()),
+        mean_pressure=float(ds["pressure"].values[steady].mean()),
+        stick_fraction=stick_fraction, slip_events=slip_events,
+        energy_balance_error=float(abs(bal[-1]) / scale),
+        max_energy_balance_error=float(np.max(np.abs(bal)) / scale),
+        impact_dissipated=float(d_impact[-1]), impact_fraction=float(d_impact[-1] / scale),
+        external_work=float(ds["external_work"].values[-1]),
+        damping_dissipated=float(ds["damping_dissipated"].values[-1]),
+        friction_dissipated=float(ds["friction_dissipated"].values[-1]),
+        min_friction_dissipation_increment=float(np.min(np.diff(ds["friction_dissipated"].values))) if t.size > 1 else 0.0,
+        # the undeformed summits may overlap the surface's bumps at t = 0 (the surface's reference
+        # line starts at the apex height); the first step's corrector removes that overlap (booked
+        # as impact work), after which no node is inside the surface
+        max_penetration=float(pen[t > 0].max()) if (t > 0).any() else 0.0,
+        initial_overlap=float(pen[0]) if t[0] == 0 else 0.0,
+        dt=float(ds.attrs["dt"]), dt_stable=float(ds.attrs["dt_stable"]), steps=int(ds.attrs["steps"]),
+        samples=int(t.size), complete=bool(ds.attrs.get("complete", 1)),
+        added_mass_fraction=float(ds.attrs.get("added_mass_fraction", 0.0)),
+    )
+
+
