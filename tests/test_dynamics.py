@@ -55,28 +55,44 @@ def test_stable_limit_is_sharp_and_blowup_is_caught(small_model):
 
 
 def test_free_vibration_energy_and_frequency():
-    """Undamped, frictionless, surface out of reach: lowest lumped mode, 100 periods (2-ridge section)."""
+    """Undamped, frictionless, surface out of reach: lowest lumped mode, 100 periods (2-ridge section).
+
+    Central difference conserves the discrete invariant ``E* = 1/2 v.M v - dt^2/8 v.K v + 1/2 u_bar.K u_bar``
+    exactly, and oscillates at the discrete frequency ``sin(w_d dt / 2) = w dt / 2``. Measured (x86-64,
+    float64; f1 = 342.1 Hz, w dt = 4.5e-3, 14 k steps): energy drift 5.0e-11 of E*, fitted frequency
+    -2.8e-10 off the discrete one. Bands: 10x and 36x those. What they exclude, measured on the same run:
+    the energy without the -dt^2/8 term drifts 5.0e-6 (10^4 x the band), and the continuous frequency f1
+    is 8.4e-7 away from the discrete one (84 x the band), so a wrong energy or a wrong step shows.
+    """
     small_model = build_model(_cfg(**{"geometry.n_ridges": 2}))
     f_ref, modes = natural_frequencies(small_model.fe.K, small_model.fe.M_lumped, small_model.free, 1,
                                        return_modes=True)
     f1 = float(f_ref[0])
     periods = 100
     cfg = _cfg(**{"geometry.n_ridges": 2, "dynamic.damping_ratio": 0.0, "dynamic.duration": periods / f1,
-                  "dynamic.sample_rate": 40000.0, "dynamic.chunk_samples": 2000})
+                  "dynamic.sample_rate": 40000.0, "dynamic.chunk_samples": 2000, "output.field_rate": 1000.0})
     su = build_setup(cfg, small_model)
     su = su.with_system(apex_y=su.system.apex_y + 1.0)   # surface far above
     u0 = modes[:, 0] * 1e-6 / np.abs(modes[:, 0]).max()
     ds = run_dynamic(cfg, setup=su, initial_state=su.system.initial_state(u0=u0), progress=False)
-    E = ds["kinetic"].values + ds["strain"].values
-    assert np.abs(E - E[0]).max() / E[0] < 1e-3
     assert (ds["contact_state"].values == 0).all()
-    # kinetic energy ~ sin^2(w t): frequency 2 f; rising zero crossings of (KE - mean)
+    E = ds["kinetic"].values + ds["strain"].values
+    assert np.abs(E - E[0]).max() / E[0] < 5e-10
+    # the same energy without the -dt^2/8 v.K v term (v = v_{n-1/2} of the stored fields) is not conserved
+    v = ds["field_v"].values
+    vkv = np.einsum("ti,ti->t", v, np.asarray((small_model.fe.K @ v.T).T))
+    naive = E[::su.field_every] + su.dt ** 2 / 8 * vkv
+    assert np.abs(naive - naive[0]).max() / naive[0] > 1e-6
+    # kinetic energy ~ sin^2(w t): rising zero crossings of (KE - mean) every half period; fitted period
     k = ds["kinetic"].values - ds["kinetic"].values.mean()
     t = ds["time"].values
     i = np.nonzero((k[:-1] < 0) & (k[1:] >= 0))[0]
     tc = t[i] - k[i] * (t[i + 1] - t[i]) / (k[i + 1] - k[i])
-    f_meas = 0.5 / np.mean(np.diff(tc))
-    assert f_meas == pytest.approx(f1, rel=1e-2)
+    f_meas = 0.5 / np.polyfit(np.arange(tc.size), tc, 1)[0]
+    w = 2 * np.pi * f1
+    f_discrete = 2 / su.dt * np.arcsin(w * su.dt / 2) / (2 * np.pi)
+    assert f_meas == pytest.approx(f_discrete, rel=1e-8)
+    assert abs(f_discrete / f1 - 1) > 50 * 1e-8      # the band resolves the integrator's dispersion
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,5 @@
 """``ridgedyn dynamic``: outputs, exit status 2 on bad input, SIGTERM -> 143 with a readable partial file, --resume."""
 import json
-import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -57,23 +56,28 @@ def test_examples_are_valid(name):
     assert su.n_samples > 0 and su.dt <= su.dt_stable
 
 
-def test_sigterm_flushes_partial_then_resume_is_bit_identical(tmp_path, interrupt_once):
+def test_sigterm_flushes_partial_then_resume_is_bit_identical(tmp_path):
+    """SIGTERM after chunk 4 of 12 (raised by the run loop's testing hook, so it always lands mid-run):
+    exit 143, a readable partial file of exactly 40 samples, and ``--resume`` finishes bit-identical."""
+    import os
+
+    from ridgedyn.solvers.run import TEST_SIGNAL_ENV
+
     args = ["dynamic", "--set", "geometry.n_ridges=3", "--set", "dynamic.duration=6e-3",
-            "--set", "dynamic.chunk_samples=10", "--set", "output.checkpoint_interval=1e-3",
+            "--set", "dynamic.chunk_samples=10", "--set", "output.checkpoint_interval=1e3",
             "--set", "output.figures=false", "--no-progress"]
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "ridgedyn", *args, "-o", str(out)],
-                            stderr=subprocess.PIPE, text=True)
-    rc, err = interrupt_once(proc, (out / "dynamic.ckpt.npz").exists, signal.SIGTERM)
-    if rc == 0:
-        pytest.skip("the run finished before it could be interrupted")
-    assert rc == 143, err
+    env = dict(os.environ, **{TEST_SIGNAL_ENV: "4:SIGTERM"})
+    proc = subprocess.run([sys.executable, "-m", "ridgedyn", *args, "-o", str(out)],
+                          stderr=subprocess.PIPE, text=True, env=env, timeout=300)
+    assert proc.returncode == 143, proc.stderr
+    assert (out / "dynamic.ckpt.npz").exists()
     part = read_netcdf(out / "dynamic.nc")
-    assert part.attrs["complete"] == 0 and 0 < part.sizes["time"] < 120
+    assert part.attrs["complete"] == 0 and part.sizes["time"] == 40
     assert main([*args, "--resume", "-o", str(out)]) == 0
     ref = tmp_path / "ref"
     assert main([*args, "-o", str(ref)]) == 0
     a, b = read_netcdf(out / "dynamic.nc"), read_netcdf(ref / "dynamic.nc")
-    assert a.attrs["complete"] == 1
+    assert a.attrs["complete"] == 1 and a.sizes["time"] == 120
     for v in a.data_vars:
         assert np.array_equal(a[v].values, b[v].values), v

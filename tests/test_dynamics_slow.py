@@ -1,7 +1,10 @@
-"""Long verification studies of the dynamic solver (issue 4), deselected by default: ``pytest -m slow``.
+"""The full verification studies of the dynamic solver: benchmarks, not CI (``pytest -m slow``, 1-2 h on 2 cores).
 
 Time-step convergence, mesh convergence of the band of interest, the slow-speed limit against the
-quasi-static kinetic-Coulomb cascade, and what selective mass scaling does to the band of interest. Each prints the numbers it checks (run with ``-s`` to see them).
+quasi-static kinetic-Coulomb cascade, and what selective mass scaling does to the band of interest, at
+the sizes the documentation quotes. Each prints the numbers it checks (run with ``-s`` to see them).
+CI runs the reduced configurations of the same checks in ``tests/test_verification.py`` (marker
+``verification``, see docs/verification-tier.md); these full ones are deselected by default.
 """
 import functools
 
@@ -60,32 +63,36 @@ def test_time_step_convergence():
     assert fb[-1] == pytest.approx(fa[-1], rel=0.10)
 
 
-@pytest.mark.parametrize("variant", [
+#: (variant, documented change of the 60-500 Hz band power under one uniform refinement or None, band).
+#: None: a mesh-converged configuration, |change| < band. A number: a configuration that is known not to
+#: be mesh-converged in amplitude; the test asserts the documented change within the band, so an
+#: improvement or a worsening both show (measured on x86-64, float64, at the configurations below).
+MESH_VARIANTS = [
     # the default: flat-topped ridges in surface contact (measured: band power -7.4 %, peak unchanged)
-    pytest.param({**COHERENT, "geometry.n_ridges": 20}, id="default-trapezoid-coherent-grating"),
+    pytest.param({**COHERENT, "geometry.n_ridges": 20}, None, 0.10, id="default-trapezoid-coherent-grating"),
+    # point contact at a sharp apex node: the local compliance grows as log(1/h) under refinement
+    # (measured: band power -14.7 %, mean normal force -8.8 %, peak unchanged)
     pytest.param({**COHERENT, "geometry.n_ridges": 20, "geometry.ridge_profile": "triangle", "contact.nodes": "tips"},
-                 id="sharp-apex-coherent-grating", marks=pytest.mark.xfail(
-                     strict=False, reason="point contact at a sharp apex node: the local compliance grows as "
-                                          "log(1/h) under refinement (measured: band power -14.7 %, mean normal force -8.8 %, peak unchanged)")),
+                 -0.147, 0.04, id="sharp-apex-coherent-grating"),
+    # point contact at a sharp apex node is not mesh-converged in amplitude (measured: -21 %, peak unchanged)
     pytest.param({**GRATING, "geometry.n_ridges": 20, "geometry.ridge_profile": "triangle", "contact.nodes": "tips"},
-                 id="sharp-apex-contact", marks=pytest.mark.xfail(
-                     strict=False, reason="point contact at a sharp apex node is not mesh-converged in amplitude "
-                                          "(measured: band power -21 %, peak unchanged)")),
-    pytest.param({**GRATING, "geometry.n_ridges": 10, "geometry.ridge_profile": "rounded"},
+                 -0.21, 0.04, id="sharp-apex-contact"),
+    pytest.param({**GRATING, "geometry.n_ridges": 10, "geometry.ridge_profile": "rounded"}, None, 0.10,
                  id="rounded-surface-contact"),
     # at the thesis's 20 ridges only 1-3 nodes of each 40 um fillet touch at this mesh size:
     # still nearly a point contact (measured: band power -18.1 %, peak unchanged)
-    pytest.param({**GRATING, "geometry.n_ridges": 20, "geometry.ridge_profile": "rounded"},
-                 id="rounded-surface-contact-20-ridges", marks=pytest.mark.xfail(
-                     strict=False, reason="20 rounded ridges with surface contact: band power -18 % under refinement")),
+    pytest.param({**GRATING, "geometry.n_ridges": 20, "geometry.ridge_profile": "rounded"}, -0.181, 0.04,
+                 id="rounded-surface-contact-20-ridges"),
     # a grating of the summit's width: each summit integrates a whole wavelength, the first-order line
     # cancels and what is left is the node quadrature of that cancellation (measured: -22 %)
-    pytest.param({**GRATING, "geometry.n_ridges": 20}, id="trapezoid-summit-cancelling-grating",
-                 marks=pytest.mark.xfail(strict=False, reason="the summit-integrated line cancels to first order: "
-                                                              "band power -22 % under refinement")),
-])
-def test_mesh_convergence_of_the_band_of_interest(variant):
-    """Dynamic preset mesh vs one uniform refinement: 60-500 Hz band power and peak frequencies within 10 %."""
+    pytest.param({**GRATING, "geometry.n_ridges": 20}, -0.22, 0.04, id="trapezoid-summit-cancelling-grating"),
+]
+
+
+@pytest.mark.parametrize("variant, documented, band", MESH_VARIANTS)
+def test_mesh_convergence_of_the_band_of_interest(variant, documented, band):
+    """Dynamic preset mesh vs one uniform refinement: peak frequencies within 10 %; the 60-500 Hz band
+    power within 10 % where the configuration is mesh-converged, else its documented change within the band."""
     cfg = load_config(preset="dynamic", overrides=variant)
     fine = cfg.replace(**{"mesh.size": cfg.mesh.size / 2})
     a = run_dynamic(cfg, progress=False)
@@ -96,12 +103,15 @@ def test_mesh_convergence_of_the_band_of_interest(variant):
           f"({pb / pa - 1:+.1%}), peaks {fa} / {fb} Hz")
     for x, y in zip(fa, fb):
         assert y == pytest.approx(x, rel=0.10)
-    assert pb == pytest.approx(pa, rel=0.10)
+    if documented is None:
+        assert pb == pytest.approx(pa, rel=band)
+    else:
+        assert pb / pa - 1 == pytest.approx(documented, abs=band)
 
 
 def test_slow_speed_limit_matches_quasistatic_coulomb():
     """v = 0.2 mm/s with damping: per-ridge slip intervals match the quasi-static kinetic-Coulomb cascade (10 %)."""
-    qs = pytest.importorskip("quasistatic", reason="quasi-static package not available")
+    import quasistatic as qs
     from quasistatic.metrics import slip_events, slip_wavelength
 
     n, travel, v = 6, 30e-6, 2e-4
@@ -139,16 +149,17 @@ def _thesis_mesh_reference():
     return cfg, su.dt, _band(ds)[:2], summarize(ds)
 
 
-@pytest.mark.parametrize("target", [
+@pytest.mark.parametrize("target, band_change, force_change", [
     # measured: 320 elements, +1.16 % mass, dt 0.180 -> 0.299 us; band power -1.7 %, normal force +0.2 %
-    pytest.param(0.8e-6, id="0.8us"),
-    pytest.param(1.0e-6, id="1us", marks=pytest.mark.xfail(
-        strict=False, reason="+2.9 % mass in the tip elements, which carry 6-20 % of the low modes' kinetic "
-                             "energy: band power -11 %, mean normal force +5 % (the same at the unscaled dt)")),
+    pytest.param(0.8e-6, (0.0, 0.10), (0.0, 0.01), id="0.8us"),
+    # +2.9 % mass in the tip elements, which carry 6-20 % of the low modes' kinetic energy: band power
+    # -11 %, mean normal force +5 % (the same at the unscaled dt). Asserted as documented, within bands.
+    pytest.param(1.0e-6, (-0.11, 0.03), (0.05, 0.015), id="1us"),
 ])
-def test_selective_mass_scaling_and_the_band_of_interest(target):
+def test_selective_mass_scaling_and_the_band_of_interest(target, band_change, force_change):
     """The thesis mesh (refined sharp tips, 0.18 us damped step) with and without selective mass scaling:
-    60-500 Hz band power and peaks of the pressure proxy within 10 %, mean normal force within 1 %."""
+    peaks of the pressure proxy within 10 %; the relative change of the 60-500 Hz band power and of the
+    mean normal force within ``(expected, band)`` each."""
     cfg, dt_a, (pa, fa), sa = _thesis_mesh_reference()
     scaled = cfg.replace(**{"dynamic.mass_scaling_dt": target})
     su_b = build_setup(scaled)
@@ -163,5 +174,5 @@ def test_selective_mass_scaling_and_the_band_of_interest(target):
     assert su_b.dt > 1.5 * dt_a
     for x, y in zip(fa, fb):
         assert y == pytest.approx(x, rel=0.10)
-    assert pb == pytest.approx(pa, rel=0.10)
-    assert sb["mean_normal_force"] == pytest.approx(sa["mean_normal_force"], rel=0.01)
+    assert pb / pa - 1 == pytest.approx(band_change[0], abs=band_change[1])
+    assert sb["mean_normal_force"] / sa["mean_normal_force"] - 1 == pytest.approx(force_change[0], abs=force_change[1])

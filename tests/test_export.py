@@ -145,7 +145,7 @@ def test_export_bad_input_is_one_line_exit_2(tmp_path, case, static_u):
 
 def test_export_of_a_real_dynamic_run(tmp_path):
     """The dynamic solver's own output (fields at output.field_rate) goes through export and animation."""
-    dynamics = pytest.importorskip("ridgedyn.solvers.run", reason="dynamic solver not written yet")
+    from ridgedyn.solvers import run as dynamics
     from ridgedyn.apps.animate import contact_states
     from ridgedyn.config import load_config
 

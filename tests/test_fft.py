@@ -1,5 +1,6 @@
 """FFT engine: pyfftw really runs under scipy.fft/scipy.signal, both engines agree to 1e-10, scipy fallback warns."""
 import numpy as np
+import pyfftw.interfaces.scipy_fft as pyfftw_if
 import pytest
 import scipy.fft
 import scipy.signal
@@ -7,8 +8,6 @@ import scipy.signal
 from ridgedyn.analysis import fft as rfft_mod
 from ridgedyn.analysis import spectra
 from ridgedyn.config import ConfigError
-
-pyfftw_if = pytest.importorskip("pyfftw.interfaces.scipy_fft")
 
 
 def _signal(n=6000, seed=0):

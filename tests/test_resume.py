@@ -1,36 +1,26 @@
-"""Interrupt-and-resume equality for a short dynamic run (issue 6).
+"""Interrupt-and-resume equality for a short dynamic run.
 
-Written against the dynamic solver's announced API,
-``ridgedyn.solvers.run.run_dynamic(cfg, checkpoint_path=..., resume=...) -> xarray.Dataset``:
-a run in a subprocess is interrupted with SIGINT once its first checkpoint exists; resuming from that
-checkpoint must give the same numbers, bit for bit, as an uninterrupted run. Skipped (with the reason)
-while that API is not there yet.
+A run in a subprocess is interrupted with SIGINT right after its third chunk, by the run loop's
+testing hook (``ridgedyn.solvers.run.TEST_SIGNAL_ENV``: the process raises the signal itself, so
+the interrupt always lands mid-run and the test never depends on timing). Resuming from the
+checkpoint written at the interrupt must give the same numbers, bit for bit, as an uninterrupted
+run, and the results flushed at the interrupt must be exactly the first three chunks of it.
 """
-import inspect
+import os
 import signal
 import subprocess
 import sys
 
 import numpy as np
-import pytest
 
 from ridgedyn.config import load_config
+from ridgedyn.results.io import read_netcdf
+from ridgedyn.solvers.run import TEST_SIGNAL_ENV, run_dynamic
 
-dynamics = pytest.importorskip("ridgedyn.solvers.run", reason="ridgedyn.solvers.run (dynamic solver) not written yet")
-
-# 80 samples in 8 jitted chunks of 10: checkpoints (every 1 ms of wall time) between chunks
+# 80 samples in 8 jitted chunks of 10; the hook interrupts after chunk 3 (30 samples)
 OVERRIDES = {"geometry.n_ridges": 3, "dynamic.duration": 4e-3, "dynamic.chunk_samples": 10,
-             "output.checkpoint_interval": 1e-3}
-
-
-def _require_api():
-    fn = getattr(dynamics, "run_dynamic", None)
-    if fn is None:
-        pytest.skip("ridgedyn.solvers.run.run_dynamic does not exist yet")
-    params = inspect.signature(fn).parameters
-    if not {"checkpoint_path", "resume"} <= set(params):
-        pytest.skip("run_dynamic has no checkpoint_path/resume arguments yet")
-    return fn
+             "output.checkpoint_interval": 1e3}
+STOP_AFTER = 3
 
 
 def _assert_bitwise_equal(a, b):
@@ -44,8 +34,7 @@ def _assert_bitwise_equal(a, b):
             assert np.array_equal(x, y), f"{name} differs after resume"
 
 
-def test_interrupted_then_resumed_equals_uninterrupted(tmp_path, interrupt_once):
-    run_dynamic = _require_api()
+def test_interrupted_then_resumed_equals_uninterrupted(tmp_path):
     cfg = load_config(preset="dynamic", overrides=OVERRIDES)
     ckpt = tmp_path / "run.ckpt"
     partial = tmp_path / "partial.nc"
@@ -57,26 +46,36 @@ def test_interrupted_then_resumed_equals_uninterrupted(tmp_path, interrupt_once)
             "except RunInterrupted as exc:\n"
             f"    write_netcdf(exc.dataset, {str(partial)!r}, cfg)\n"
             "    sys.exit(130)\n")
-    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
-    rc, err = interrupt_once(proc, ckpt.exists, signal.SIGINT)
-    if rc == 0:
-        pytest.skip("the run finished before it could be interrupted; lengthen dynamic.duration")
-    assert rc in (130, -signal.SIGINT), err
+    env = dict(os.environ, **{TEST_SIGNAL_ENV: f"{STOP_AFTER}:SIGINT"})
+    proc = subprocess.run([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True, env=env, timeout=300)
+    assert proc.returncode == 130, proc.stderr
+    # the checkpoint interval (1000 s) is never reached: this checkpoint is the one written at the signal
     assert ckpt.exists(), "no checkpoint after SIGINT"
     resumed = run_dynamic(cfg, checkpoint_path=ckpt, resume=True, progress=False)
     full = run_dynamic(cfg, progress=False)
     _assert_bitwise_equal(resumed, full)
-    # the results flushed at the interrupt are a readable prefix of the full run
-    from ridgedyn.results.io import read_netcdf
+    # the results flushed at the interrupt are exactly the first STOP_AFTER chunks of the full run
     part = read_netcdf(partial)
+    assert part.attrs["complete"] == 0
+    assert part.sizes["time"] == STOP_AFTER * OVERRIDES["dynamic.chunk_samples"] < full.sizes["time"]
     n = part.sizes["time"]
-    assert 0 < n <= full.sizes["time"]
     _assert_bitwise_equal(part.drop_vars([v for v in part.variables if "field_time" in part[v].dims]),
                           full.isel(time=slice(0, n)).drop_vars(
                               [v for v in full.variables if "field_time" in full[v].dims]))
 
 
+def test_the_testing_hook_is_inert_when_unset(monkeypatch):
+    """Without the variable a run is never interrupted (and the hook parses ``k`` and ``k:SIGNAME``)."""
+    from ridgedyn.solvers import run as run_mod
+
+    monkeypatch.delenv(TEST_SIGNAL_ENV, raising=False)
+    assert run_mod._test_signal_hook() is None
+    monkeypatch.setenv(TEST_SIGNAL_ENV, "2")
+    assert run_mod._test_signal_hook() == (2, int(signal.SIGINT))
+    monkeypatch.setenv(TEST_SIGNAL_ENV, "5:SIGTERM")
+    assert run_mod._test_signal_hook() == (5, int(signal.SIGTERM))
+
+
 def test_same_config_same_numbers():
-    run_dynamic = _require_api()
     cfg = load_config(preset="dynamic", overrides={**OVERRIDES, "dynamic.duration": 5e-4})
     _assert_bitwise_equal(run_dynamic(cfg, progress=False), run_dynamic(cfg, progress=False))

@@ -5,8 +5,7 @@ import xarray as xr
 
 from ridgedyn.config import load_config
 from ridgedyn.apps.sweep import load_point, run_sweep
-
-dynamics = pytest.importorskip("ridgedyn.solvers.run", reason="dynamic solver not written yet")
+from ridgedyn.solvers import run as dynamics
 
 
 def test_tiny_dynamic_sweep(tmp_path):

@@ -1,16 +1,12 @@
-"""End to end: a tiny quasi-static sweep through the CLI with the real solver (skipped until it exists)."""
+"""End to end: a tiny quasi-static sweep through the CLI with the real solver."""
 import contextlib
 import io
 
 import numpy as np
-import pytest
 import xarray as xr
 
+import quasistatic
 from ridgedyn.cli import main
-
-quasistatic = pytest.importorskip("quasistatic", reason="quasistatic package not written yet")
-if not (hasattr(quasistatic, "run") and hasattr(quasistatic, "summary")):
-    pytest.skip("quasistatic.run / quasistatic.summary not there yet", allow_module_level=True)
 
 
 def test_tiny_quasistatic_sweep_runs_and_resumes(tmp_path):

@@ -9,6 +9,7 @@ exactly the same chunks, so the output is bit-identical to an uninterrupted run.
 from __future__ import annotations
 
 import math
+import os
 import signal
 import time
 from pathlib import Path
@@ -98,6 +99,23 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+#: Testing hook: ``RIDGEDYN_TEST_SIGNAL_AFTER_CHUNK="k"`` (or ``"k:SIGTERM"``) makes :func:`run_dynamic`
+#: raise that signal (default SIGINT) in its own process right after chunk ``k`` (1-based, counted from
+#: the start of the run, resumed or not) has finished, so the interrupt/checkpoint/resume path is
+#: exercised at a known point instead of racing a signal sent from outside. Unset: no effect. For
+#: tests only; not a user setting.
+TEST_SIGNAL_ENV = "RIDGEDYN_TEST_SIGNAL_AFTER_CHUNK"
+
+
+def _test_signal_hook() -> tuple[int, int] | None:
+    """``(chunk, signum)`` from :data:`TEST_SIGNAL_ENV`, or None when it is unset."""
+    spec = os.environ.get(TEST_SIGNAL_ENV)
+    if not spec:
+        return None
+    chunk, _, name = spec.partition(":")
+    return int(chunk), int(getattr(signal, name or "SIGINT"))
+
+
 class _Signals:
     """Turn SIGINT/SIGTERM into a flag checked between chunks (restored on exit)."""
 
@@ -183,6 +201,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                    bar_format="{desc}: {n:.2f}/{total:.2f} ms |{bar}| [{elapsed}<{remaining}, {rate_fmt}]")
         bar.update(min(start * S, setup.n_samples) * setup.sample_period * 1e3)
     last_ckpt = time.monotonic()
+    hook = _test_signal_hook()
 
     def outputs_so_far():
         return {k: np.concatenate([c[k] for c in chunks], axis=0) for k in chunks[0]} if chunks else {}
@@ -207,6 +226,8 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                     raise NumericalBlowUp(blowup_message(setup, bad), ds)
                 if bar is not None:
                     bar.update(min(S, setup.n_samples - c * S) * setup.sample_period * 1e3)
+                if hook is not None and c + 1 == hook[0]:
+                    signal.raise_signal(hook[1])       # the testing hook (TEST_SIGNAL_ENV)
                 if sig.signum is not None:
                     save(c + 1)
                     n_done = min((c + 1) * S, setup.n_samples)
