@@ -1,11 +1,25 @@
-"""Regression pins of the shipped examples (examples/*.toml).
+"""Regression detectors of the shipped examples (examples/*.toml): pinned outputs, not verification.
 
-Quasi-static examples run in full; dynamic examples run their first 10 ms (the same
-configuration with ``dynamic.duration = 0.01``, on the ``dynamic`` preset the
-``ridgedyn dynamic`` command uses). The pinned numbers were produced by this code
-(2026-12-13, x86-64, float64; dynamic ones re-pinned when the ``dynamic`` preset
-became flat-topped ridges in surface contact); a change here means the physics or numerics changed:
-find out why before re-pinning. Re-pin with ``python tests/test_examples.py``.
+What they detect: any change of the numbers the shipped examples produce, i.e. a change of the physics,
+the discretisation or the numerics anywhere on the path from a TOML file to a summary. They do not say
+the numbers are right (the verification tests and tests/test_verification.py do that); a failure means
+"something changed": find out why before re-pinning (``python tests/test_examples.py`` prints fresh values).
+
+Quasi-static examples run in full; dynamic examples run their first 10 ms (the same configuration
+with ``dynamic.duration = 0.01``, on the ``dynamic`` preset the ``ridgedyn dynamic`` command uses).
+Pinned on x86-64, float64 (2026-12-13; dynamic ones re-pinned when the ``dynamic`` preset became
+flat-topped ridges in surface contact).
+
+Tolerance (:data:`REL`). How far rounding alone moves these numbers was measured by rerunning every
+example with one-ulp changes of its inputs (Young's modulus up and down, the kinetic friction
+coefficient up for the dynamic examples, down for the quasi-static ones) and, for the dynamic ones, with XLA's fast-math reassociation switched on
+(``XLA_FLAGS=--xla_cpu_enable_fast_math=true``), which reorders the floating-point sums as another
+XLA or BLAS version may: the largest relative change of a float was 3.2e-11 (dynamic mean normal
+force; quasi-static: 2.8e-13, a slip wavelength), and no count (slip events, stick fraction)
+changed. ``REL = 1e-6`` is 3e4 times that spread, and 1e3 times below what a 0.1 % change of a
+material or friction parameter does to the forces (in displacement control the normal force is
+proportional to the Young's modulus). Counts are compared exactly (slip events) or through a ratio
+that moves by at least 1/N ~ 1e-4 when one count changes (stick fraction): none moved.
 """
 from pathlib import Path
 
@@ -50,26 +64,32 @@ def _dynamic(name):
     return {k: s[k] for k in DYNAMIC[name]}
 
 
+#: Relative tolerance of the pinned floats (see the module docstring for the measured spread it covers).
+REL = 1e-6
+
+
 def _check(got, want):
     for k, v in want.items():
         if v is None or isinstance(v, int):
             assert got[k] == v, k
         else:
-            assert got[k] == pytest.approx(v, rel=1e-7, abs=1e-15), k
+            assert got[k] == pytest.approx(v, rel=REL, abs=1e-15), k
 
 
-def test_every_example_is_pinned():
+def test_regression_pins_cover_every_example():
     shipped = {p.name for p in EXAMPLES.glob("*.toml")}
     assert shipped == set(QUASISTATIC) | set(DYNAMIC)
 
 
 @pytest.mark.parametrize("name", sorted(QUASISTATIC))
-def test_quasistatic_example(name):
+def test_regression_quasistatic_example(name):
+    """The summary of a shipped quasi-static example equals its pinned values (a regression detector)."""
     _check(_quasistatic(name), QUASISTATIC[name])
 
 
 @pytest.mark.parametrize("name", sorted(DYNAMIC))
-def test_dynamic_example(name):
+def test_regression_dynamic_example(name):
+    """The first 10 ms of a shipped dynamic example give their pinned summary (a regression detector)."""
     _check(_dynamic(name), DYNAMIC[name])
 
 

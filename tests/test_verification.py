@@ -58,19 +58,31 @@ def _show(title, a, b):
 
 
 def test_time_step_convergence():
-    """Stick-slip over the coherent grating (dynamic preset, 4 ridges) at the stable dt and at dt/2."""
+    """Stick-slip over the coherent grating (dynamic preset, 4 ridges) at the stable dt, dt/2 and dt/4.
+
+    Measured (dt, dt/2, dt/4): band power 242.72 / 245.62 / 242.60, normal force 0.204802 / 0.205429 /
+    0.204396 N, friction 0.0400593 / 0.0401858 / 0.0400289 N, stick fraction 0.0819 / 0.0876 / 0.0801.
+    The step dependence is not monotone (it is the timing of the stick-slip events, not a truncation
+    error), so no order is fitted; the bands are about 3x the largest measured pairwise spread (1.2 %,
+    0.50 %, 0.39 %, 0.0075). Anchors that do not compare the runs with each other: the strongest line at
+    v / wavelength within one 25 Hz bin, and friction / normal force (measured 0.1956 at mu_k = 0.2,
+    8 % of the contact samples sticking) in (0.18, 0.2): a friction law that slid at mu_s, or at a mu_k
+    off by 10 %, is outside it.
+    """
     cfg = load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": 4})
     su = build_setup(cfg)
-    a = _stats(run_dynamic(cfg, setup=su, progress=False))
-    b = _stats(run_dynamic(cfg.replace(**{"dynamic.dt": su.dt / 2}), progress=False))
-    _show("dt vs dt/2", a, b)
-    for x in (a, b):
+    runs = [_stats(run_dynamic(cfg, setup=su, progress=False))]
+    runs += [_stats(run_dynamic(cfg.replace(**{"dynamic.dt": su.dt / k}), progress=False)) for k in (2, 4)]
+    _show("dt vs dt/2", runs[0], runs[1])
+    _show("dt/2 vs dt/4", runs[1], runs[2])
+    for x in runs:
         assert x["peak"] == pytest.approx(LINE, abs=x["df"])         # the line at v / wavelength
         assert 0.9 * 0.2 < x["ft"] / x["fn"] < 0.2                     # mostly kinetic sliding at mu_k = 0.2
-    assert b["power"] == pytest.approx(a["power"], rel=0.04)
-    assert b["fn"] == pytest.approx(a["fn"], rel=0.0075)
-    assert b["ft"] == pytest.approx(a["ft"], rel=0.01)
-    assert b["stick"] == pytest.approx(a["stick"], abs=0.02)
+    for a, b in ((runs[0], runs[1]), (runs[1], runs[2]), (runs[0], runs[2])):
+        assert b["power"] == pytest.approx(a["power"], rel=0.04)
+        assert b["fn"] == pytest.approx(a["fn"], rel=0.015)
+        assert b["ft"] == pytest.approx(a["ft"], rel=0.012)
+        assert b["stick"] == pytest.approx(a["stick"], abs=0.02)
 
 
 def test_mesh_convergence_of_the_default():
@@ -114,4 +126,60 @@ def test_slow_speed_limit_matches_the_quasistatic_coulomb_cascade():
     print(f"\nslip events per ridge over the second half: quasi-static {cnt_q}, dynamic {cnt_d}; mean interval "
           f"{lam_q * 1e6:.4f} / {lam_d * 1e6:.4f} um ({lam_d / lam_q - 1:+.2%})")
     assert cnt_q.min() >= 5                          # a developed cascade on every ridge
-    assert lam_d == pytest.approx(lam_q, rel=0.10)
+    assert lam_d == pytest.approx(lam_q, rel=0.08)
+
+
+@pytest.mark.parametrize("target, shift, tol", [
+    # measured: 128 elements, +1.16 % mass: lowest mode 537.97 Hz -> -1.681 %
+    pytest.param(0.8e-6, -0.0168, 0.002, id="0.8us"),
+    # measured: 160 elements, +2.94 % mass: -4.101 % (the setting the full band study rejects)
+    pytest.param(1.0e-6, -0.0410, 0.003, id="1us"),
+])
+def test_selective_mass_scaling_in_the_time_stepping(target, shift, tol):
+    """The thesis mesh (4 ridges, refined sharp tips) with selective mass scaling, undamped, surface out of
+    reach, started in the scaled system's lowest mode for 20 periods: the time stepping oscillates at that
+    mode's discrete frequency and conserves the discrete energy, and the mode sits where the scaled mass
+    puts it.
+
+    This is the reduced form of the band study (``test_dynamics_slow``): what mass scaling does to the
+    band of interest is what it does to the low modes. The band study itself cannot be cut down: at 4 or
+    10 ridges and 40 ms the thesis-mesh grating runs slide in full slip, quasi-statically at the line,
+    and their 60-500 Hz band power moved by less than 0.03 % even at the 1 us target (measured), so a
+    reduced spectrum check could not fail. Here a solver that stepped with the unscaled mass would be
+    1.7 % / 4.1 % off the asserted frequency (band 1e-7; measured -6.5e-9 / +1.8e-8), and a different
+    added mass moves the mode out of its band: 1.16 % -> 2.94 % added mass moves it 2.4 points, 12 x the
+    +-0.2 point band. Energy drift: measured 6.9e-13 / 7.9e-13, band 1e-10.
+    """
+    from ridgedyn.fem.assembly import natural_frequencies
+    from ridgedyn.fem.model import build_model
+
+    cfg = load_config(preset="thesis", overrides={"geometry.n_ridges": 4, "dynamic.damping_ratio": 0.0,
+                                                  "dynamic.mass_scaling_dt": target, "dynamic.sample_rate": 40000.0,
+                                                  "dynamic.chunk_samples": 2000, "dynamic.duration": 1e-3})
+    model = build_model(cfg)
+    fe, free = model.fe, model.free
+    m = build_setup(cfg, model).mass_scaling.m
+    f_unscaled = float(natural_frequencies(fe.K, fe.M_lumped, free, 1)[0])
+    f_scaled, modes = natural_frequencies(fe.K, m, free, 1, return_modes=True)
+    f_scaled = float(f_scaled[0])
+    cfg = cfg.replace(**{"dynamic.duration": 20 / f_scaled})
+    su = build_setup(cfg, model)
+    su = su.with_system(apex_y=su.system.apex_y + 1.0)     # surface far above: free vibration
+    np.testing.assert_allclose(np.asarray(su.system.m), m, rtol=1e-12)
+    u0 = modes[:, 0] * 1e-6 / np.abs(modes[:, 0]).max()
+    ds = run_dynamic(cfg, setup=su, initial_state=su.system.initial_state(u0=u0), progress=False)
+    E = ds["kinetic"].values + ds["strain"].values
+    k = ds["kinetic"].values - ds["kinetic"].values.mean()
+    t = ds["time"].values
+    i = np.nonzero((k[:-1] < 0) & (k[1:] >= 0))[0]
+    tc = t[i] - k[i] * (t[i + 1] - t[i]) / (k[i + 1] - k[i])
+    f_meas = 0.5 / np.polyfit(np.arange(tc.size), tc, 1)[0]
+    f_discrete = 2 / su.dt * np.arcsin(np.pi * f_scaled * su.dt) / (2 * np.pi)
+    drift = np.abs(E - E[0]).max() / E[0]
+    print(f"\nmass scaling to {target:g} s: dt {su.dt:.4g} s, lowest mode {f_unscaled:.3f} -> {f_scaled:.3f} Hz "
+          f"({f_scaled / f_unscaled - 1:+.3%}); stepped at {f_meas:.6f} Hz ({f_meas / f_discrete - 1:+.2e} off the "
+          f"discrete frequency); energy drift {drift:.2e}")
+    assert su.dt > 3.5 * 0.18e-6                        # the point of it: 0.18 us unscaled (damped) step
+    assert f_meas == pytest.approx(f_discrete, rel=1e-7)
+    assert drift < 1e-10
+    assert f_scaled / f_unscaled - 1 == pytest.approx(shift, abs=tol)
