@@ -1,1 +1,4 @@
-"""ridgedyn/solvers"""
+"""Solvers: the explicit dynamic solver (:mod:`ridgedyn.solvers.explicit`), the chunked run loop with
+checkpoints and progress (:mod:`ridgedyn.solvers.run`). The quasi-static thesis cascade is the top-level
+package :mod:`quasistatic`.
+"""

@@ -1,1 +1,3 @@
-"""ridgedyn/solvers/explicit"""
+"""Explicit central-difference dynamics with exact kinematic contact: the integrator, the set-up that
+builds it from a configuration, and selective mass scaling.
+"""
