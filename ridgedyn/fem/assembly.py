@@ -258,7 +258,7 @@ def natural_frequencies(K: sp.spmatrix, M: sp.spmatrix | np.ndarray, free: np.nd
     Kf = sp.csr_matrix(K)[free][:, free]
     Mf = sp.diags(M[free]) if np.ndim(M) == 1 else sp.csr_matrix(M)[free][:, free]
     n = min(n, len(free) - 2)
-    w2, v = spla.eigsh(Kf.tocsc(), k=n, M=Mf.tocsc(), sigma=0.0, which="LM")
+    w2, v = spla.eigsh(Kf.tocsc(), k=n, M=Mf.tocsc(), sigma=0.0, which="LM", v0=_start_vector(len(free)))
     order = np.argsort(w2)
     f = np.sqrt(np.abs(w2[order])) / (2 * np.pi)
     if not return_modes:
@@ -272,5 +272,10 @@ def max_angular_frequency(K: sp.spmatrix, m_lumped: np.ndarray, free: np.ndarray
     """Largest omega (rad/s) of ``M_lumped^-1 K`` on the free DOFs (Lanczos on the symmetric form)."""
     d = 1 / np.sqrt(m_lumped[free])
     A = sp.diags(d) @ sp.csr_matrix(K)[free][:, free] @ sp.diags(d)
-    lam = spla.eigsh(A, k=1, which="LA", return_eigenvectors=False, tol=1e-8)[0]
+    lam = spla.eigsh(A, k=1, which="LA", return_eigenvectors=False, tol=1e-8, v0=_start_vector(A.shape[0]))[0]
     return float(np.sqrt(lam))
+
+
+def _start_vector(n: int) -> np.ndarray:
+    """Fixed Lanczos start vector (seeded), so eigen-solves, and the time steps taken from them, repeat bit for bit."""
+    return np.random.default_rng(12345).standard_normal(n)
