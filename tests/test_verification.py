@@ -1,14 +1,15 @@
 """Verification tier: reduced configurations of the dynamic solver's verification studies, run by CI.
 
 Marker ``verification`` (selected by the default ``python -m pytest -q -n 2``; ``-m verification``
-runs the tier alone). Each check is a cut-down version of a full study in ``tests/test_dynamics_slow.py``
-(marker ``slow``, a benchmark that CI does not run): fewer ridges and a 40 ms analysis window instead
-of 20 ridges and 120 ms. Every band below was set from the value measured at exactly this reduced
-configuration (x86-64, float64, recorded in the comments and in docs/verification-tier.md) and checked
-against what a regression does to the same quantity, also measured; the numbers printed with ``-s``
-are the ones the asserts check.
+runs the tier alone). Each check is a cut-down form of a full study in ``tests/test_dynamics_slow.py``
+(marker ``slow``: a benchmark that CI does not run): 4 ridges and one 40 ms analysis window instead of
+10-20 ridges and 120 ms; the slow-speed limit runs the full study's own configuration (it is cheap);
+the mass-scaling band study becomes a modal check (see its docstring for why). Every band was set from
+the value measured at exactly this configuration (x86-64, float64; in each docstring and in
+docs/verification-tier.md) and from what a regression does to the same quantity, also measured. The
+numbers printed with ``-s`` are the ones the asserts check.
 
-Shared window: the pressure proxy over the 40 ms after the load (3 ms) and velocity (2 ms) ramps,
+Spectral window: the pressure proxy over the 40 ms after the load (3 ms) and velocity (2 ms) ramps,
 one Welch segment (25 Hz bins), the 60-500 Hz band of interest.
 """
 import numpy as np
@@ -85,18 +86,42 @@ def test_time_step_convergence():
         assert b["stick"] == pytest.approx(a["stick"], abs=0.02)
 
 
-def test_mesh_convergence_of_the_default():
-    """The dynamic preset (flat-topped ridges in surface contact, 4 ridges) and one uniform refinement."""
-    cfg = load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": 4})
+#: Point contact at the sharp apexes: the configuration known not to converge in amplitude.
+SHARP = {"geometry.ridge_profile": "triangle", "contact.nodes": "tips"}
+
+
+@pytest.mark.parametrize("variant", ["default", "sharp-apex"])
+def test_mesh_convergence_of_the_default(variant):
+    """The dynamic preset (flat-topped ridges in surface contact, 4 ridges) and one uniform refinement.
+
+    Measured (h, h/2; 2306 / 8962 DOFs): band power 242.72 / 262.57 (+8.2 %), normal force 0.204802 /
+    0.201461 N (-1.63 %), friction 0.0400593 / 0.0391953 N (-2.16 %), strongest line 100.0 / 100.1 Hz.
+    Bands: 4 % (normal force), 4.5 % (friction), 12 % (band power).
+
+    What the force bands exclude is run alongside (``sharp-apex``): the same check with the sharp apexes
+    in point contact, whose compliance grows as log(1/h), measured normal force -9.9 %, friction -8.5 %
+    (2.5 x and 1.9 x outside the bands); it asserts that documented non-convergence within +-2.5 points,
+    so the check keeps its power to tell the two apart. The band power does not separate them at this
+    size (point contact: -6.7 %); its band only bounds it, and the full study at 20 ridges (slow)
+    resolves it (-7.4 % against -14.7 %).
+    """
+    cfg = load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": 4,
+                                                   **(SHARP if variant == "sharp-apex" else {})})
     a = _stats(run_dynamic(cfg, progress=False))
     b = _stats(run_dynamic(cfg.replace(**{"mesh.size": cfg.mesh.size / 2}), progress=False))
-    _show("mesh h vs h/2", a, b)
+    _show(f"mesh h vs h/2 ({variant})", a, b)
     for x in (a, b):
         assert x["peak"] == pytest.approx(LINE, abs=x["df"])
     assert b["ndof"] > 3.5 * a["ndof"]
     assert b["power"] == pytest.approx(a["power"], rel=0.12)
-    assert b["fn"] == pytest.approx(a["fn"], rel=0.03)
-    assert b["ft"] == pytest.approx(a["ft"], rel=0.035)
+    if variant == "default":
+        for x in (a, b):
+            assert 0.9 * 0.2 < x["ft"] / x["fn"] < 0.2
+        assert b["fn"] == pytest.approx(a["fn"], rel=0.04)
+        assert b["ft"] == pytest.approx(a["ft"], rel=0.045)
+    else:
+        assert b["fn"] / a["fn"] - 1 == pytest.approx(-0.099, abs=0.025)
+        assert b["ft"] / a["ft"] - 1 == pytest.approx(-0.085, abs=0.025)
 
 
 def _slip_intervals(events, n, travel):
@@ -107,7 +132,14 @@ def _slip_intervals(events, n, travel):
 
 def test_slow_speed_limit_matches_the_quasistatic_coulomb_cascade():
     """v = 0.2 mm/s with heavy damping over 30 um (6 sharp ridges): the mean slip interval per ridge over
-    the second half of the travel equals the quasi-static kinetic-Coulomb cascade's (an independent solver)."""
+    the second half of the travel equals the quasi-static kinetic-Coulomb cascade's (an independent solver).
+
+    This is the full study's configuration: it is cheap enough (about 17 s of CPU). Measured: 97 / 99
+    slip events, mean interval 0.9278 / 0.9091 um (-2.0 %); band 8 %. What it excludes, measured with the
+    same quasi-static reference: the dynamic run with mu_k = 0.25 instead of 0.2 gives -26.5 %, with
+    mu_s = 0.35 instead of 0.4 -23.0 %. At 4 ridges the two solvers' cascades differ (-27 %, the edge
+    ridges dominate), so the reduction stops at 6.
+    """
     import quasistatic
     from quasistatic.metrics import slip_events
 
