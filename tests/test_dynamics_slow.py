@@ -1,8 +1,8 @@
 """The full verification studies of the dynamic solver: benchmarks, not CI (``pytest -m slow``, 1-2 h on 2 cores).
 
-Time-step convergence, mesh convergence of the band of interest, the slow-speed limit against the
-quasi-static kinetic-Coulomb cascade, and what selective mass scaling does to the band of interest, at
-the sizes the documentation quotes. Each prints the numbers it checks (run with ``-s`` to see them).
+Time-step convergence, mesh convergence of the band of interest, and what selective mass scaling does
+to the band of interest, at the sizes the documentation quotes. (The slow-speed limit against the
+quasi-static kinetic-Coulomb cascade is cheap at its full size and runs in the tier.) Each prints the numbers it checks (run with ``-s`` to see them).
 CI runs the reduced configurations of the same checks in ``tests/test_verification.py`` (marker
 ``verification``, see docs/verification-tier.md); these full ones are deselected by default.
 """
@@ -13,7 +13,6 @@ import pytest
 from scipy.signal import find_peaks, welch
 
 from ridgedyn.config import INCH, load_config
-from ridgedyn.physics.contact import SLIP
 from ridgedyn.solvers.run import build_setup, run_dynamic, summarize
 
 pytestmark = pytest.mark.slow
@@ -107,38 +106,6 @@ def test_mesh_convergence_of_the_band_of_interest(variant, documented, band):
         assert pb == pytest.approx(pa, rel=band)
     else:
         assert pb / pa - 1 == pytest.approx(documented, abs=band)
-
-
-def test_slow_speed_limit_matches_quasistatic_coulomb():
-    """v = 0.2 mm/s with damping: per-ridge slip intervals match the quasi-static kinetic-Coulomb cascade (10 %)."""
-    import quasistatic as qs
-    from quasistatic.metrics import slip_events, slip_wavelength
-
-    n, travel, v = 6, 30e-6, 2e-4
-    common = {"geometry.n_ridges": n, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2}
-    cq = load_config(preset="dynamic_sharp", overrides={**common, "friction.law": "coulomb", "quasistatic.method": "event",
-                                                  "quasistatic.iterations": 400, "quasistatic.step": travel / 400})
-    dq = qs.run(cq)
-    cd = load_config(preset="dynamic_sharp", overrides={
-        **common, "scan.velocity": v, "dynamic.duration": 5e-3 + travel / v, "loading.ramp_time": 3e-3,
-        "scan.ramp_time": 2e-3, "dynamic.damping_ratio": 0.3, "dynamic.damping_f1": 300.0, "dynamic.damping_f2": 1e5})
-    ds = run_dynamic(cd, progress=False)
-    ev_d = slip_events(ds["contact_state"].values == SLIP, ds["surface_position"].values)
-    ev_q = slip_events(dq["slipped"].values.astype(bool), dq["surface_travel"].values)
-
-    def intervals(ev):
-        m = ev.travel >= travel / 2
-        return np.bincount(ev.ridge[m], minlength=n)
-
-    cq_, cd_ = intervals(ev_q), intervals(ev_d)
-    lam_q, lam_d = (travel / 2) / cq_.mean(), (travel / 2) / cd_.mean()
-    wq = slip_wavelength(ev_q, n, travel).value
-    wd = slip_wavelength(ev_d, n, float(ds["surface_position"].values[-1])).value
-    print(f"\nslip events per ridge over the steady half: quasi-static {cq_}, dynamic {cd_}; mean interval "
-          f"{lam_q * 1e6:.3f} / {lam_d * 1e6:.3f} um ({lam_d / lam_q - 1:+.1%}); robust median wavelength "
-          f"{wq * 1e6:.3f} / {wd * 1e6:.3f} um")
-    assert lam_d == pytest.approx(lam_q, rel=0.10)
-
 
 
 @functools.lru_cache(maxsize=1)
