@@ -60,26 +60,29 @@ class SkinModel:
         return self.fe.basis.doflocs[0, self.top[:, 0]]
 
 
-def node_dof_pairs(fe: FEModel, dofs: np.ndarray) -> np.ndarray:
-    """Group a set of DOFs (both components) into (x, y) pairs by location, sorted by x.
+def boundary_dof_pairs(fe: FEModel, boundary: str) -> np.ndarray:
+    """The (x, y) DOF pairs of every node (vertices and P2 edge mid-nodes) on a named boundary, sorted by x.
+
+    The pairing is scikit-fem's own: ``basis.get_dofs(boundary)`` lists the vertex DOFs
+    (``.nodal['u^1']``, ``.nodal['u^2']``) and the edge mid-node DOFs (``.facet['u^1']``,
+    ``.facet['u^2']``) component by component in the same node order, so no coordinates are compared.
+
+    Parameters
+    ----------
+    fe : FEModel
+    boundary : str
+        Name of a boundary of ``fe.mesh`` (e.g. ``"top"``, ``"base"``).
 
     Returns
     -------
     int array, shape (n_nodes, 2)
+        ``[:, 0]`` the x-DOF, ``[:, 1]`` the y-DOF of each node, ordered by x (then y) position.
     """
-    dofs = np.asarray(dofs)
-    loc = fe.basis.doflocs[:, dofs]
-    pairs = {}  # interleaving is not assumed: the two DOFs of a node share its location
-    for d, (x, y) in zip(dofs, loc.T):
-        key = (round(x * 1e12), round(y * 1e12))
-        pairs.setdefault(key, []).append(int(d))
-    out = []
-    for key in sorted(pairs, key=lambda k: (k[0], k[1])):
-        ds = sorted(pairs[key])
-        if len(ds) != 2:
-            raise RuntimeError("expected two DOFs per node")  # pragma: no cover
-        out.append(ds)
-    return np.array(out, dtype=np.int64)
+    view = fe.basis.get_dofs(boundary)
+    pairs = np.vstack([np.column_stack([view.nodal["u^1"], view.nodal["u^2"]]),
+                       np.column_stack([view.facet["u^1"], view.facet["u^2"]])]).astype(np.int64)
+    loc = fe.basis.doflocs[:, pairs[:, 0]]
+    return pairs[np.lexsort((loc[1], loc[0]))]
 
 
 def build_model(config: Config | None = None) -> SkinModel:
@@ -98,7 +101,7 @@ def build_model(config: Config | None = None) -> SkinModel:
     base = fe.dofs_on("base")
     free = np.setdiff1d(np.arange(fe.ndof), base)
     tips = fe.basis.nodal_dofs[:, skin.apex_nodes].T.astype(np.int64)
-    top = node_dof_pairs(fe, fe.dofs_on("top"))  # (x, y): the x-DOF has the lower index
+    top = boundary_dof_pairs(fe, "top")
     top_loc = fe.basis.doflocs[:, top[:, 0]]
     hw = config.contact.patch_halfwidth
     patches = []

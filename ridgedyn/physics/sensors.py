@@ -13,6 +13,7 @@ from skfem import ElementTriP2, ElementVector, FacetBasis, LinearForm, asm
 from skfem.assembly import CellBasis
 
 from ridgedyn.fem.assembly import plane_lame
+from ridgedyn.fem.model import boundary_dof_pairs
 
 
 @dataclass(frozen=True)
@@ -97,13 +98,5 @@ def base_patch(model, centre: float, width: float) -> BasePatch:
 
 
 def base_y_dofs(model) -> np.ndarray:
-    """Vertical DOFs of the base (sorted by x)."""
-    fe = model.fe
-    base = model.base
-    locs = fe.basis.doflocs[:, base]
-    # y-DOFs are the second component: nodal/facet dofs come in (x, y) pairs per node
-    pairs = {}
-    for d, (x, y) in zip(base, locs.T):
-        pairs.setdefault((round(x * 1e12), round(y * 1e12)), []).append(int(d))
-    ys = [sorted(v)[1] for k, v in sorted(pairs.items())]
-    return np.array(ys, dtype=np.int64)
+    """Vertical DOFs of the base nodes (vertices and edge mid-nodes), sorted by x; int array (n_base_nodes,)."""
+    return boundary_dof_pairs(model.fe, "base")[:, 1]
