@@ -4,7 +4,8 @@ Each command lives in its own module exposing ``register(subparsers)``, which
 adds a sub-parser whose ``func(args) -> int`` runs it. Errors of the user's
 making (:class:`~ridgedyn.config.ConfigError`, :class:`~ridgedyn.results.io.OutputError`,
 :class:`UsageError`) become one line on stderr and exit status 2; an
-interrupt exits 130 (SIGINT) or 143 (SIGTERM).
+interrupt exits 130 (SIGINT) or 143 (SIGTERM); signals are handled by
+:mod:`ridgedyn.interrupts` (:func:`~ridgedyn.interrupts.handle_signals` around the command).
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ import sys
 import warnings
 
 from ridgedyn import __version__, interrupts
-from ridgedyn.errors import ConfigError, OutputError, UsageError
+from ridgedyn.errors import ConfigError, OutputError, RunInterrupted, UsageError
 
 #: Modules providing sub-commands, in the order ``--help`` lists them.
 COMMANDS = [
@@ -36,14 +37,6 @@ COMMANDS = [
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2 (argparse's own convention)
         self.exit(2, f"usage error: {message}\n")
-
-
-class _Terminated(Exception):
-    pass
-
-
-def _on_sigterm(signum, frame):
-    raise _Terminated()
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
@@ -67,12 +60,11 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 2
-    old = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        with interrupts.handle_sigint(), warnings.catch_warnings():
+        with interrupts.handle_signals(), warnings.catch_warnings():
             warnings.showwarning = _show_warning
             status = int(args.func(args) or 0)
-            interrupts.check()  # a SIGINT swallowed by a finaliser still ends as an interrupt
+            interrupts.check()  # a signal swallowed by a finaliser still ends as an interrupt
             return status
     except ConfigError as exc:
         print(f"config error: {exc}", file=sys.stderr)
@@ -80,14 +72,19 @@ def main(argv: list[str] | None = None) -> int:
     except (OutputError, UsageError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except RunInterrupted as exc:  # a run that stopped at a clean point (its checkpoint written)
+        return _interrupted(exc.signum)
     except KeyboardInterrupt:
-        print("interrupted (SIGINT): finished results were kept", file=sys.stderr)
-        return 130
-    except _Terminated:
-        print("terminated (SIGTERM): finished results were kept", file=sys.stderr)
-        return 143
-    finally:
-        signal.signal(signal.SIGTERM, old)
+        return _interrupted(signal.SIGINT)
+    except interrupts.Terminated:
+        return _interrupted(signal.SIGTERM)
+
+
+def _interrupted(signum: int) -> int:
+    """One line on stderr; exit status 128 + signal number (130 SIGINT, 143 SIGTERM)."""
+    name = "interrupted (SIGINT)" if signum == signal.SIGINT else "terminated (SIGTERM)"
+    print(f"{name}: finished results were kept", file=sys.stderr)
+    return 128 + int(signum)
 
 
 if __name__ == "__main__":  # pragma: no cover

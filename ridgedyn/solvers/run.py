@@ -9,7 +9,6 @@ exactly the same chunks, so the output is bit-identical to an uninterrupted run.
 from __future__ import annotations
 
 import math
-import signal
 import time
 from pathlib import Path
 
@@ -19,6 +18,7 @@ import jax.numpy as jnp
 import numpy as np
 import xarray as xr
 
+from ridgedyn import interrupts
 from ridgedyn.solvers.checkpoint import load_checkpoint, save_checkpoint
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.errors import NumericalBlowUp, RunInterrupted
@@ -98,30 +98,6 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-class _Signals:
-    """Turn SIGINT/SIGTERM into a flag checked between chunks (restored on exit)."""
-
-    def __init__(self):
-        self.signum = None
-        self._old = {}
-
-    def __enter__(self):
-        for s in (signal.SIGINT, signal.SIGTERM):
-            try:
-                self._old[s] = signal.signal(s, self._handler)
-            except ValueError:  # not the main thread
-                pass
-        return self
-
-    def _handler(self, signum, frame):
-        self.signum = signum
-
-    def __exit__(self, *exc):
-        for s, h in self._old.items():
-            signal.signal(s, h)
-        return False
-
-
 def make_runner(setup: DynamicSetup, progress: bool = False):
     """The jitted chunk runner of ``setup`` (driver from ``dynamic.driver``)."""
     sampler = make_sampler(setup, fields=setup.field_every > 0)
@@ -193,7 +169,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                             outputs=outputs_so_far())
 
     try:
-        with _Signals() as sig:
+        with interrupts.polling():
             for c in range(start, n_chunks):
                 state, out = runner(state)
                 out = jax.device_get(out)
@@ -207,11 +183,11 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                     raise NumericalBlowUp(blowup_message(setup, bad), ds)
                 if bar is not None:
                     bar.update(min(S, setup.n_samples - c * S) * setup.sample_period * 1e3)
-                if sig.signum is not None:
+                if interrupts.received() is not None:
                     save(c + 1)
                     n_done = min((c + 1) * S, setup.n_samples)
                     ds = to_dataset(setup, _concat(chunks, n_done, max(setup.field_every, 1)), False, state)
-                    raise RunInterrupted(ds, sig.signum, ckpt)
+                    raise RunInterrupted(ds, interrupts.received(), ckpt)
                 if ckpt is not None and time.monotonic() - last_ckpt >= cfg.output.checkpoint_interval:
                     save(c + 1)
                     last_ckpt = time.monotonic()

@@ -10,6 +10,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ridgedyn import interrupts
+from ridgedyn.errors import RunInterrupted
 from ridgedyn.files import write_json
 
 from ridgedyn.results.io import read_netcdf, write_netcdf
@@ -48,6 +50,8 @@ def execute_point(mode, config_json: str) -> PointOutcome:
         runner = resolve_runner(mode)
         ds, summary = runner(cfg)
         return PointOutcome(ds, dict(summary or {}), wall_time=time.perf_counter() - t0)
+    except RunInterrupted as exc:  # a signal, not a failed point: stop the sweep as the signal would
+        interrupts.raise_for(exc.signum)
     except Exception as exc:  # the point fails, the sweep goes on
         return PointOutcome(error=f"{type(exc).__name__}: {exc}".splitlines()[0][:2000],
                             traceback=traceback.format_exc(), wall_time=time.perf_counter() - t0)

@@ -1,10 +1,10 @@
 """``ridgedyn dynamic``: explicit dynamic sliding over a texture -> DIR/dynamic.nc, summary.json, figures."""
 from __future__ import annotations
 
-import signal
 import sys
 import time
 
+from ridgedyn import interrupts
 from ridgedyn.apps.outputs import write_dynamic_outputs as write_outputs
 from ridgedyn.cli.commands.common import add_config_args, config_from_args
 
@@ -44,8 +44,7 @@ def run(args) -> int:
         write_outputs(out, exc.dataset, cfg, time.perf_counter() - t0)
         print(f"partial results ({exc.dataset.sizes['time']} samples) in {out}/dynamic.nc; "
               f"continue with --resume (checkpoint {ckpt})", file=sys.stderr)
-        signal.raise_signal(exc.signum)   # the CLI's handlers turn it into exit 130 / 143
-        return 130 if exc.signum == signal.SIGINT else 143  # pragma: no cover
+        interrupts.raise_for(exc.signum)  # KeyboardInterrupt / Terminated: the CLI exits 130 / 143
     except NumericalBlowUp as exc:
         write_outputs(out, exc.dataset, cfg, time.perf_counter() - t0)
         print(f"error: {exc}", file=sys.stderr)
