@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import functools
 import json
 import os
 import platform
@@ -42,6 +43,24 @@ def provenance(config=None, **extra: Any) -> dict[str, str]:
         out["config_hash"] = config.hash()
     out.update({k: str(v) for k, v in extra.items()})
     return out
+
+
+@functools.lru_cache(maxsize=1)
+def source_hash() -> str:
+    """SHA-256 prefix (16 hex digits) of every ``.py`` file of the installed ``ridgedyn`` package.
+
+    Names (relative to the package folder) and contents are hashed in sorted order, so two
+    installs hash alike exactly when their sources are the same. In an editable or source
+    install this changes with every edit, where :data:`ridgedyn.__version__` does not.
+    Computed once per process.
+    """
+    import hashlib
+
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*.py")):
+        h.update(p.relative_to(root).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
 
 
 def ensure_output_dir(path: str | Path, min_free_bytes: int = 0) -> Path:

@@ -1,22 +1,72 @@
-"""Checkpoints of dynamic runs: integrator state + outputs so far, written atomically (NumPy ``.npz``).
+"""Checkpoints of dynamic runs: the solver state (any pytree) and the outputs so far, in one atomic file.
 
-A checkpoint records the configuration hash it belongs to; loading it for a
-different configuration is refused, so ``--resume`` can never splice two runs.
+A checkpoint is a NumPy ``.npz`` archive written with :func:`ridgedyn.files.atomic_write`:
+
+- ``state``: the solver state serialised by :func:`equinox.tree_serialise_leaves` (uint8 bytes);
+  it is read back into a *like-shaped template*, the solver's own initial state, with
+  :func:`equinox.tree_deserialise_leaves`. No field list is kept here: any equinox state pytree
+  (the explicit integrator's ``State``, a modal solver's state, extra internal variables) works.
+- ``out/<name>``: the sampled outputs so far (name -> array, shapes grow with the run).
+- ``_meta``: JSON with the chunk count and the *key* (:func:`checkpoint_key`): the configuration
+  hash, the package version and the hash of the package sources (:func:`ridgedyn.files.source_hash`),
+  plus the state's tree structure and leaf shapes.
+
+Loading refuses, with one line naming both keys, a checkpoint of another configuration, another
+ridgedyn version or other sources, or one whose state does not fit the template, so ``--resume``
+can never splice two runs or two solver versions.
 """
 from __future__ import annotations
 
+import io
+import json
 from pathlib import Path
 
+import equinox as eqx
+import jax
 import numpy as np
 
-from ridgedyn.config import ConfigError
-from ridgedyn.files import atomic_write
+from ridgedyn._version import __version__
+from ridgedyn.errors import ConfigError
+from ridgedyn.files import atomic_write, source_hash
+
+#: Format of the ``_meta`` record (bumped when the layout of the file changes).
+FORMAT = 2
 
 
-def save_checkpoint(path: str | Path, *, config_hash: str, chunk: int, state: dict, outputs: dict) -> Path:
-    """Write ``state`` (name -> array) and ``outputs`` (name -> array) after ``chunk`` chunks."""
-    payload = {"_config_hash": np.array(config_hash), "_chunk": np.array(chunk, np.int64)}
-    payload.update({f"state/{k}": np.asarray(v) for k, v in state.items()})
+def checkpoint_key(config_hash: str) -> dict[str, str]:
+    """What a checkpoint must match to be resumed: config hash, ridgedyn version, source hash."""
+    return {"config_hash": str(config_hash), "ridgedyn_version": __version__, "source_hash": source_hash()}
+
+
+def _describe(key: dict) -> str:
+    return f"config {key.get('config_hash')}, ridgedyn {key.get('ridgedyn_version')} (sources {key.get('source_hash')})"
+
+
+def _layout(state) -> dict:
+    leaves, tree = jax.tree_util.tree_flatten(state)
+    return {"tree": str(tree), "leaves": [[list(np.shape(x)), np.asarray(x).dtype.str] for x in leaves]}
+
+
+def save_checkpoint(path: str | Path, *, key: dict, chunk: int, state, outputs: dict) -> Path:
+    """Write ``state`` (a pytree of arrays) and ``outputs`` (name -> array) after ``chunk`` chunks, atomically.
+
+    Parameters
+    ----------
+    path : path
+        The checkpoint file (``.npz``).
+    key : dict
+        :func:`checkpoint_key` of the run.
+    chunk : int
+        Chunks completed.
+    state : pytree
+        The solver state (e.g. an ``equinox.Module``).
+    outputs : dict of str -> ndarray
+        Outputs sampled so far.
+    """
+    buf = io.BytesIO()
+    eqx.tree_serialise_leaves(buf, state)
+    meta = {"format": FORMAT, "chunk": int(chunk), "key": dict(key), "state_layout": _layout(state)}
+    payload = {"_meta": np.array(json.dumps(meta)), "state": np.frombuffer(buf.getvalue(), dtype=np.uint8)}
     payload.update({f"out/{k}": np.asarray(v) for k, v in outputs.items()})
 
     def _w(p: Path):
@@ -26,13 +76,22 @@ def save_checkpoint(path: str | Path, *, config_hash: str, chunk: int, state: di
     return atomic_write(path, _w)
 
 
-def load_checkpoint(path: str | Path, config_hash: str) -> tuple[int, dict, dict]:
-    """``(chunk, state, outputs)`` from a checkpoint of the run with ``config_hash``.
+def load_checkpoint(path: str | Path, key: dict, like) -> tuple[int, object, dict]:
+    """``(chunk, state, outputs)`` from the checkpoint at ``path``, if it matches ``key`` and ``like``.
+
+    Parameters
+    ----------
+    path : path
+    key : dict
+        :func:`checkpoint_key` of the run to resume.
+    like : pytree
+        Template of the state (the solver's initial state): same structure, shapes and dtypes.
 
     Raises
     ------
     ConfigError
-        Missing or unreadable file, or a checkpoint of another configuration.
+        Missing or unreadable file; a checkpoint of another configuration, ridgedyn version or
+        source tree; a state that does not fit ``like``.
     """
     p = Path(path)
     if not p.is_file():
@@ -40,12 +99,22 @@ def load_checkpoint(path: str | Path, config_hash: str) -> tuple[int, dict, dict
     try:
         with np.load(p, allow_pickle=False) as z:
             data = {k: z[k] for k in z.files}
-    except (OSError, ValueError) as exc:
-        raise ConfigError(f"--resume: checkpoint {str(p)!r} is unreadable: {exc}") from None
-    h = str(data.pop("_config_hash"))
-    if h != config_hash:
-        raise ConfigError(f"--resume: checkpoint {str(p)!r} belongs to config {h}, not to this config {config_hash}")
-    chunk = int(data.pop("_chunk"))
-    state = {k[6:]: v for k, v in data.items() if k.startswith("state/")}
+        meta = json.loads(str(data.pop("_meta")))
+        stored = dict(meta["key"])
+        chunk = int(meta["chunk"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ConfigError(f"--resume: checkpoint {str(p)!r} is unreadable or of an older format "
+                          f"({type(exc).__name__}); rerun without --resume") from None
+    if stored != dict(key):
+        raise ConfigError(f"--resume: checkpoint {str(p)!r} belongs to {_describe(stored)}, not to this run's "
+                          f"{_describe(key)}; rerun without --resume")
+    if meta.get("state_layout") != _layout(like):
+        raise ConfigError(f"--resume: checkpoint {str(p)!r} holds a solver state of another structure than this "
+                          f"solver's; rerun without --resume")
+    try:
+        state = eqx.tree_deserialise_leaves(io.BytesIO(data.pop("state").tobytes()), like)
+    except Exception as exc:  # truncated bytes etc.: equinox/numpy raise various types
+        raise ConfigError(f"--resume: the state in checkpoint {str(p)!r} is unreadable ({type(exc).__name__}); "
+                          f"rerun without --resume") from None
     outputs = {k[4:]: v for k, v in data.items() if k.startswith("out/")}
     return chunk, state, outputs

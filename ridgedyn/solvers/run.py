@@ -19,7 +19,7 @@ import numpy as np
 import xarray as xr
 
 from ridgedyn import interrupts
-from ridgedyn.solvers.checkpoint import load_checkpoint, save_checkpoint
+from ridgedyn.solvers.checkpoint import checkpoint_key, load_checkpoint, save_checkpoint
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.errors import NumericalBlowUp, RunInterrupted
 from ridgedyn.physics.contact import SLIP, STICK
@@ -30,18 +30,6 @@ from ridgedyn.fem.model import SkinModel, build_model
 jax.config.update("jax_enable_x64", True)
 
 
-
-
-_STATE_FIELDS = ("n", "u", "v", "Ku", "Kv", "fn", "ft", "cstate", "slip", "w_damp", "w_fric", "w_ext",
-                 "w_contact", "e0", "bad_step")
-
-
-def _state_to_dict(st: State) -> dict:
-    return {k: np.asarray(getattr(st, k)) for k in _STATE_FIELDS}
-
-
-def _state_from_dict(d: dict) -> State:
-    return State(*(jnp.asarray(d[k]) for k in _STATE_FIELDS))
 
 
 def _concat(chunks: list[dict], n: int, field_every: int) -> dict:
@@ -148,8 +136,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     if resume:
         if ckpt is None:
             raise ConfigError("--resume needs a checkpoint path")
-        start, sd, outs = load_checkpoint(ckpt, cfg.hash())
-        state = _state_from_dict(sd)
+        start, state, outs = load_checkpoint(ckpt, checkpoint_key(cfg.hash()), like=state)
         if outs:
             chunks.append(outs)
     bar = None
@@ -165,7 +152,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
 
     def save(chunk_done):
         if ckpt is not None:
-            save_checkpoint(ckpt, config_hash=cfg.hash(), chunk=chunk_done, state=_state_to_dict(state),
+            save_checkpoint(ckpt, key=checkpoint_key(cfg.hash()), chunk=chunk_done, state=state,
                             outputs=outputs_so_far())
 
     try:
