@@ -101,8 +101,8 @@ def simulate(cfg: Config, cache: Path, use_cache: bool = True):
 
 
 def ridge_frequency(cfg: Config) -> float:
-    """v / ridge_width, Hz."""
-    return cfg.scan.velocity / cfg.geometry.ridge_width
+    """v / ridge_period, Hz."""
+    return cfg.scan.velocity / cfg.geometry.ridge_period
 
 
 def signal_of(ds, name: str):

@@ -1,10 +1,10 @@
-"""Study 4: Scheibert et al. (Science 2009) in silico: does ridged skin concentrate the spectrum at v/ridge_width?
+"""Study 4: Scheibert et al. (Science 2009) in silico: does ridged skin concentrate the spectrum at v/ridge_period?
 
 Uses the runs of study 1 (same configurations, same run cache; they are
 simulated here if study 1 has not run). For the finest smooth and ridged
 meshes and each virtual sensor it reports the fraction of the vibration power
-within +-10 % of v/ridge_width and of its 2nd and 3rd harmonics, the line
-contrast, and the ridged/smooth ratio of the power around v/ridge_width
+within +-10 % of v/ridge_period and of its 2nd and 3rd harmonics, the line
+contrast, and the ridged/smooth ratio of the power around v/ridge_period
 (normalised by the mean normal force squared) -- the quantity Scheibert et al.
 found amplified by up to ~100x (REFERENCES.md; their sensor details are
 unverified). The smooth-skin value is only meaningful if study 1 showed it
@@ -68,7 +68,7 @@ def main(argv=None) -> int:
             rows.append([name, key[0], key[1], fr, lines[0] / tot, sum(x for x in lines if x == x) / tot,
                          h[0]["contrast"] if h else float("nan"), r["peak_frequency"], r["band_fraction"]])
         unit = rr["units"]["power"]
-        notes.append(f"{name}: ridged/smooth power around v/ridge_width = {fr:.0f} Hz (per Fn^2): {amp:.3g}x "
+        notes.append(f"{name}: ridged/smooth power around v/ridge_period = {fr:.0f} Hz (per Fn^2): {amp:.3g}x "
                      f"(Scheibert et al.: up to ~100x). Smooth-skin line power over the mesh levels: " +
                      ", ".join(f"{x:.3g}" for x in line_levels) + f" {unit}, changes " +
                      ", ".join(f"{100 * c:.1f} %" for c in changes) +
@@ -79,7 +79,7 @@ def main(argv=None) -> int:
         save_figure(plot_compare({"smooth (finest mesh)": (rs["frequency"], rs["psd"]),
                                   "ridged (finest mesh)": (rr["frequency"], rr["psd"])}, rr["band"],
                                  unit=rr["units"]["signal"], title=f"{name}: Scheibert et al. 2009 in silico",
-                                 marks={f"v/ridge_width = {fr:.0f} Hz": fr, f"2 v/ridge_width": 2 * fr}),
+                                 marks={f"v/ridge_period = {fr:.0f} Hz": fr, f"2 v/ridge_period": 2 * fr}),
                     out / f"scheibert_{name}.png")
     table = markdown_table(["signal", "skin", "level", "v/w (Hz)", "fraction of power at v/w",
                             "fraction at v/w, 2v/w, 3v/w", "contrast at v/w", "peak (Hz)", "fraction in 60-500 Hz"], rows)

@@ -1,7 +1,7 @@
 """Study 1: smooth vs ridged skin on the same random rough surface at the same mean normal force.
 
 Question: by how much do ridges change the vibration power in the Pacinian band
-(60-500 Hz) and around the ridge frequency v/ridge_width?
+(60-500 Hz) and around the ridge frequency v/ridge_period?
 
 Numerical trap handled here: with node-based contact a smooth skin whose top
 surface is meshed at node spacing h behaves like a ridged skin of period h (and
@@ -13,7 +13,7 @@ changes are both within 10 %. The power around v/h and v/2h is tabulated to
 show the spurious lines moving with the mesh.
 
 Signals: the global fluid-pressure proxy (``pressure``) and the local base
-sensor (``base_patch_pressure``, normal traction on a patch of the base).
+sensor (``base_sensor_pressure``, normal traction on a patch of the base).
 
 Run: ``python examples/study_smooth_vs_ridged.py [-o DIR] [--duration S] [--levels 3] [--tiny]``.
 """
@@ -25,7 +25,7 @@ from pathlib import Path
 from study_common import (INCH, finish, line_power, make_config, markdown_table, parser, ridge_frequency,
                           save_figure, simulate, spectrum_of, strip_arrays)
 
-SIGNALS = ("pressure", "base_patch_pressure")
+SIGNALS = ("pressure", "base_sensor_pressure")
 
 
 def common_overrides(args) -> dict:
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     p = parser(__doc__.splitlines()[0], "results/studies/smooth_vs_ridged")
     p.add_argument("--levels", type=int, default=3, help="smooth-skin mesh levels (each halves h)")
     p.add_argument("--ridged-levels", type=int, default=2, help="ridged-skin mesh levels")
-    p.add_argument("--velocity", type=float, default=0.1, help="scan speed, m/s (0.1: v/ridge_width = 252 Hz)")
+    p.add_argument("--velocity", type=float, default=0.1, help="scan speed, m/s (0.1: v/ridge_period = 252 Hz)")
     p.add_argument("--n-ridges", type=int, default=8)
     p.add_argument("--seed", type=int, default=0)
     args = p.parse_args(argv)
@@ -131,7 +131,7 @@ def main(argv=None) -> int:
             ratio = (r_ref["band_power"] / fn_r ** 2) / (s_ref["band_power"] / fn_s ** 2)
             ratio_line = (r_ref["ridge_line"] / fn_r ** 2) / (s_ref["ridge_line"] / fn_s ** 2)
             msg += (f"; ridged/smooth (finest meshes, per Fn^2) band power ratio {ratio:.3g}, "
-                    f"ratio around v/ridge_width {ratio_line:.3g}")
+                    f"ratio around v/ridge_period {ratio_line:.3g}")
         notes.append(msg)
         data[name] = {"smooth_band_power": bp, "relative_changes": changes, "converged": converged,
                       "ratio_band": ratio, "ratio_ridge_line": ratio_line}
@@ -142,7 +142,7 @@ def main(argv=None) -> int:
         fr = sm[0]["ridge_frequency"]
         save_figure(plot_compare(curves, sm[0]["signals"][name]["band"], unit=sm[0]["signals"][name]["units"]["signal"],
                                  title=f"{name}: smooth vs ridged skin, random surface",
-                                 marks={f"v/ridge_width = {fr:.0f} Hz": fr}), out / f"spectra_{name}.png")
+                                 marks={f"v/ridge_period = {fr:.0f} Hz": fr}), out / f"spectra_{name}.png")
     for r in results:
         data["runs"].append({**{k: v for k, v in r.items() if k != "signals"},
                              "signals": {k: strip_arrays(v) for k, v in r["signals"].items()}})

@@ -1,8 +1,8 @@
-"""Study 3: speed sweep 10-200 mm/s: where does the ridge frequency v/ridge_width fall relative to the Pacinian band?
+"""Study 3: speed sweep 10-200 mm/s: where does the ridge frequency v/ridge_period fall relative to the Pacinian band?
 
 Ridged skin on the random rough surface of study 1, fixed mean normal force.
 Each run is long enough for ``--periods`` ridge periods of steady sliding
-(at least ``--duration``). Reported per speed: v/ridge_width and whether it lies
+(at least ``--duration``). Reported per speed: v/ridge_period and whether it lies
 in 60-500 Hz, the power around it (+-10 %) and its contrast over the
 neighbouring PSD, the band power, the Pacinian-weighted power (with the bounds
 from the threshold curve's stated uncertainty), the spectral centroid and the
@@ -23,7 +23,7 @@ def main(argv=None) -> int:
     p.add_argument("--speeds", type=float, nargs="+", default=[0.01, 0.02, 0.05, 0.1, 0.2], help="m/s")
     p.add_argument("--periods", type=float, default=6.0, help="ridge periods of steady sliding per run")
     p.add_argument("--n-ridges", type=int, default=8)
-    p.add_argument("--signals", nargs="+", default=["pressure", "base_patch_pressure"])
+    p.add_argument("--signals", nargs="+", default=["pressure", "base_sensor_pressure"])
     args = p.parse_args(argv)
     from ridgedyn.files import ensure_output_dir
     from ridgedyn.apps.plots.spectrum import plot_compare
@@ -37,7 +37,7 @@ def main(argv=None) -> int:
               "surface.hurst": 0.8, "surface.lambda_min": 50e-6, "surface.lambda_max": 2e-3, "surface.seed": 0,
               "loading.mode": "force", "loading.normal_force": 0.6 * n / 20}
         probe = make_config(ov, args.set, tiny=args.tiny, preset=args.preset)
-        analysed = max(args.duration or 0.05, args.periods * probe.geometry.ridge_width / v)
+        analysed = max(args.duration or 0.05, args.periods * probe.geometry.ridge_period / v)
         if args.tiny:
             analysed = args.duration or 0.006
         cfg = make_config(ov, args.set, tiny=args.tiny, preset=args.preset, analysed=analysed)
@@ -65,11 +65,11 @@ def main(argv=None) -> int:
             print(f"v {v * 1e3:g} mm/s, {name}: v/w {fr:.1f} Hz, contrast {contrast:.3g}, "
                   f"band power {r['band_power']:.4g}", flush=True)
     unit = "Pa^2"
-    table = markdown_table(["v (mm/s)", "signal", "v/ridge_width (Hz)", "in 60-500 Hz", f"power at v/w +-10% ({unit})",
+    table = markdown_table(["v (mm/s)", "signal", "v/ridge_period (Hz)", "in 60-500 Hz", f"power at v/w +-10% ({unit})",
                             "contrast at v/w", "local maximum", f"band power ({unit})", f"Pacinian-weighted ({unit})",
                             "weighted bounds", "centroid (Hz)", f"BioTac band power ({unit})", "peak (Hz)",
                             "analysed (s)"], rows)
-    notes = ["contrast = PSD maximum within +-max(3 %, 2.5 df) of v/ridge_width over the median PSD of the "
+    notes = ["contrast = PSD maximum within +-max(3 %, 2.5 df) of v/ridge_period over the median PSD of the "
              "neighbouring +-5 windows (~1: no line)."]
     if args.tiny:
         notes.append("TINY pipeline test: these numbers are not results.")

@@ -25,7 +25,7 @@ def main(argv=None) -> int:
     p.add_argument("--amplitude", type=float, default=1e-6, help="grating amplitude, m")
     p.add_argument("--velocity", type=float, default=0.1, help="m/s")
     p.add_argument("--n-ridges", type=int, default=8)
-    p.add_argument("--signals", nargs="+", default=["pressure", "base_patch_pressure", "friction_force"])
+    p.add_argument("--signals", nargs="+", default=["pressure", "base_sensor_pressure", "friction_force"])
     args = p.parse_args(argv)
     from ridgedyn.files import ensure_output_dir
     from ridgedyn.apps.plots.spectrum import plot_compare

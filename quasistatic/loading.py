@@ -22,7 +22,7 @@ tip(s):
     Tips with ``disp_v <= 0`` are out of contact and carry no load. At
     R = 5 mm and 2 um only the two middle ridges touch.
 
-Here ``x_c = n_ridges * ridge_width / 2`` is the section centre (the
+Here ``x_c = n_ridges * ridge_period / 2`` is the section centre (the
 appendix's ``ax = (Num/2)*pwd``).
 """
 from __future__ import annotations

@@ -6,6 +6,7 @@ import xarray as xr
 
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.files import provenance
+from ridgedyn.physics.conventions import NORMAL_SIGN_CONVENTION, TANGENTIAL_SIGN_CONVENTION
 
 from quasistatic.cascade import FrictionRule, History, run_stepping
 from quasistatic.events import run_events
@@ -62,8 +63,10 @@ def simulate(cfg: Config, model=None, system: TipSystem | None = None) -> Histor
 def to_dataset(h: History, cfg: Config | None = None, tip_x: np.ndarray | None = None) -> xr.Dataset:
     """Pack a :class:`History` as an ``xarray.Dataset`` (dims ``iteration``, ``ridge``), SI units.
 
-    Sign convention (the thesis appendix's): forces are those the surface applies to the
-    tips; ``tip_fn < 0`` presses the skin; ``force_ratio = -tip_ft / tip_fn``.
+    Sign convention (the same as the dynamic outputs', :data:`ridgedyn.physics.conventions.NORMAL_SIGN_CONVENTION`):
+    ``tip_fn`` is compression-positive (> 0: the surface presses on the tip; the thesis appendix's
+    Fy is ``-tip_fn``); ``tip_ft`` is the x-component of the force of the surface on the tip;
+    ``force_ratio = tip_ft / tip_fn`` (the thesis's ``-Fx/Fy``).
     """
     N, n = h.u.shape
     it = ("iteration",)
@@ -72,8 +75,8 @@ def to_dataset(h: History, cfg: Config | None = None, tip_x: np.ndarray | None =
     if tip_x is not None:
         coords["tip_x"] = ("ridge", np.asarray(tip_x), {"units": "m", "long_name": "apex x position"})
 
-    def var(dims, data, units, name):
-        return (dims, data, {"units": units, "long_name": name})
+    def var(dims, data, units, name, sign=None):
+        return (dims, data, {"units": units, "long_name": name, **({"sign_convention": sign} if sign else {})})
 
     ds = xr.Dataset(
         {
@@ -83,16 +86,19 @@ def to_dataset(h: History, cfg: Config | None = None, tip_x: np.ndarray | None =
             "disp_u": var(itr, h.disp_u, "m", "prescribed tangential position of the tip"),
             "tip_u": var(itr, h.u, "m", "horizontal tip displacement u"),
             "tip_v": var(itr, h.v, "m", "vertical tip displacement v"),
-            "tip_ft": var(itr, h.fx, "N", "tangential force on the tip Fx (surface on skin)"),
-            "tip_fn": var(itr, h.fy, "N", "normal force on the tip Fy (surface on skin; < 0 presses)"),
-            "force_ratio": var(itr, h.ratio, "1", "Ft/Fn = -Fx/Fy"),
+            "tip_ft": var(itr, h.fx, "N", "tangential force of the surface on the tip Ft (x-component)",
+                          TANGENTIAL_SIGN_CONVENTION),
+            "tip_fn": var(itr, -h.fy, "N", "normal force of the surface on the tip Fn (= -Fy, > 0 presses)",
+                          NORMAL_SIGN_CONVENTION),
+            "force_ratio": var(itr, h.ratio, "1", "Ft/Fn (the thesis's -Fx/Fy)"),
             "slipped": var(itr, h.slipped.astype(np.int8), "1", "released in the current cascade (thesis slipNs)"),
             "in_contact": var(("ridge",), h.in_contact.astype(np.int8), "1", "tip carries load"),
         },
         coords=coords,
     )
     ds.attrs.update(provenance(cfg) if cfg is not None else provenance())
-    ds.attrs["force_sign_convention"] = "forces applied by the surface on the tips; tip_fn < 0 presses the skin"
+    ds.attrs["force_sign_convention"] = ("forces applied by the surface on the tips; " + NORMAL_SIGN_CONVENTION +
+                                         "; tip_ft: " + TANGENTIAL_SIGN_CONVENTION)
     return ds
 
 
@@ -154,7 +160,8 @@ def summary(ds: xr.Dataset) -> dict:
     transition_distance (m)
         Surface travel before the steady pattern.
     sum_normal_force_initial (N)
-        Sum of the tip normal forces after the compression step (< 0: pressing, thesis sign).
+        Sum of the tip normal forces after the compression step (compression positive, > 0: pressing;
+        the thesis's sign is the opposite).
     sum_normal_force_mean, sum_normal_force_min, sum_normal_force_max (N)
         Over the whole run.
     slip_frequency (Hz or None)

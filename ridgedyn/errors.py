@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["ConfigError", "UsageError", "OutputError", "NumericalBlowUp", "RunInterrupted"]
+__all__ = ["ConfigError", "UsageError", "OutputError", "NumericalBlowUp", "RunInterrupted", "DeprecatedKeyWarning"]
 
 
 class ConfigError(ValueError):
@@ -37,3 +37,11 @@ class NumericalBlowUp(RuntimeError):
     def __init__(self, message: str, dataset):
         super().__init__(message)
         self.dataset = dataset
+
+
+class DeprecatedKeyWarning(DeprecationWarning):
+    """A deprecated configuration key or attribute name was used; the message names its replacement.
+
+    The command line always shows it (one ``warning:`` line); in Python it follows the usual
+    ``DeprecationWarning`` filters.
+    """

@@ -12,7 +12,7 @@ from hypothesis import given, settings, strategies as st, HealthCheck
 from ridgedyn.cli import main
 from ridgedyn.config import SECTIONS, Config, ConfigError, load_config, reference_table
 
-PUBLIC_KEYS = """geometry.n_ridges geometry.ridge_width geometry.ridge_height geometry.skin_thickness
+PUBLIC_KEYS = """geometry.n_ridges geometry.ridge_period geometry.ridge_height geometry.skin_thickness
 geometry.ridge_profile mesh.size material.youngs_modulus material.poissons_ratio material.density
 material.depth friction.mu_static friction.mu_kinetic loading.indentation loading.curvature
 loading.curvature_radius surface.kind surface.amplitude surface.wavelength surface.rms surface.seed
@@ -31,7 +31,7 @@ def test_defaults_are_the_thesis():
     c = Config()
     inch = 0.0254
     assert c.geometry.n_ridges == 20
-    assert c.geometry.ridge_width == pytest.approx(inch / 64)
+    assert c.geometry.ridge_period == pytest.approx(inch / 64)
     assert c.geometry.ridge_height == pytest.approx(inch / 128)
     assert c.geometry.skin_thickness == pytest.approx(inch / 16)
     assert c.quasistatic.iterations == 200 and c.quasistatic.step == pytest.approx(80e-6 / 200)

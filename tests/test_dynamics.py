@@ -202,7 +202,7 @@ def test_fields_and_sensors_have_the_documented_shapes(small_model):
     assert ds["probe_sxx"].dims == ("time", "probe") and ds.sizes["probe"] == 4
     for k in ("pressure", "friction_force", "normal_force", "contact_fn", "contact_ft", "contact_state",
               "surface_position", "kinetic", "strain", "damping_dissipated", "friction_dissipated",
-              "external_work", "base_patch_pressure"):
+              "external_work", "base_sensor_pressure"):
         assert k in ds
     with pytest.raises(ConfigError, match="output.field_rate"):
         build_setup(_cfg(**{"output.field_rate": 3000.0}), small_model)

@@ -17,12 +17,12 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 QUASISTATIC = {
     "quasistatic_thesis.toml": dict(slip_wavelength=2.0000000000000008e-06, transition_distance=5.6e-06,
-                                    sum_normal_force_initial=-0.5944494386969081, slip_events=368),
+                                    sum_normal_force_initial=0.5944494386969081, slip_events=368),
     "quasistatic_exact_curved.toml": dict(slip_wavelength=1.1273038200443708e-06, transition_distance=None,
-                                          sum_normal_force_initial=-0.5285029318993439, slip_events=1537),
+                                          sum_normal_force_initial=0.5285029318993439, slip_events=1537),
     "quasistatic_converged_coulomb.toml": dict(slip_wavelength=3.2521316370109846e-07,
                                                transition_distance=3.340148613640606e-06,
-                                               sum_normal_force_initial=-0.7970053685023597, slip_events=5339),
+                                               sum_normal_force_initial=0.7970053685023597, slip_events=5339),
 }
 
 DYNAMIC = {

@@ -44,7 +44,7 @@ def test_mesh_quality_sets_and_exact_symmetry(profile, min_angle):
 
 def test_rounded_profile_geometry():
     g = RidgeGeometry(profile="rounded", tip_radius=40e-6)
-    xt, _, drop = fillet_drop(g.ridge_width, g.ridge_height, g.tip_radius)
+    xt, _, drop = fillet_drop(g.ridge_period, g.ridge_height, g.tip_radius)
     xc = g.apex_x[0]
     # continuous at the tangent points, apex lowered by the fillet drop
     tri = RidgeGeometry(profile="triangle")
@@ -62,7 +62,7 @@ def test_trapezoid_summit_edges_are_vertices(top_width, size):
     g, p = m.geometry, m.skin.mesh.p
     for xa in g.apex_x:
         on = np.abs(p[1] - g.apex_y) < 1e-15
-        xs = p[0, on & (np.abs(p[0] - xa) < g.ridge_width / 2)]
+        xs = p[0, on & (np.abs(p[0] - xa) < g.ridge_period / 2)]
         assert xs.min() == pytest.approx(xa - top_width / 2, abs=1e-15)
         assert xs.max() == pytest.approx(xa + top_width / 2, abs=1e-15)
     assert m.geometry.top_height(g.apex_x + top_width / 2)[0] == pytest.approx(g.ridge_height, rel=1e-12)

@@ -146,7 +146,7 @@ def test_regression_pin_default_run(thesis):
     assert s["slip_pattern_period"] == pytest.approx(2.0e-6, rel=1e-9)
     assert s["cascade_wavelength"] is None
     assert s["transition_distance"] == pytest.approx(5.6e-6, rel=1e-9)
-    assert s["sum_normal_force_initial"] == pytest.approx(-0.59445, abs=2e-4)
+    assert s["sum_normal_force_initial"] == pytest.approx(0.59445, abs=2e-4)  # compression positive
     se = _summary(thesis, **{"quasistatic.method": "event"})
     assert se["slip_wavelength"] == pytest.approx(1.509e-6, rel=2e-3)
     assert se["cascade_wavelength"] == pytest.approx(3.0176e-6, rel=1e-3)

@@ -45,12 +45,13 @@ def test_quasistatic_command_writes_dataset_summary_and_figures(tmp_path, capsys
     for v in ("surface_displacement", "tip_u", "tip_v", "tip_ft", "tip_fn", "force_ratio", "slipped"):
         assert v in ds
     assert "config_hash" in ds.attrs and "ridgedyn_version" in ds.attrs
-    assert np.allclose(ds["force_ratio"], -ds["tip_ft"] / ds["tip_fn"])
+    assert np.allclose(ds["force_ratio"], ds["tip_ft"] / ds["tip_fn"])
+    assert "compression positive" in ds["tip_fn"].attrs["sign_convention"]
     s = json.loads((out / "summary.json").read_text())
     for k in ("slip_wavelength", "slip_wavelength_spread", "cascade_wavelength", "transition_distance",
               "sum_normal_force_initial", "iterations"):
         assert k in s
-    assert s["iterations"] == 40 and s["sum_normal_force_initial"] < 0
+    assert s["iterations"] == 40 and s["sum_normal_force_initial"] > 0  # compression positive
     for name in ("tip_displacement", "force_ratio", "normal_force", "sum_normal_force"):
         assert (out / f"{name}.png").stat().st_size > 1000
 

@@ -45,7 +45,7 @@ def test_spectrum_command_writes_outputs(runfile, tmp_path, capsys):
     assert res["peak_frequency"] == pytest.approx(180.0, abs=1.0)
     assert res["band_power"] == pytest.approx(2.0, rel=0.01)  # (2 Pa)^2 / 2
     assert res["units"]["power"] == "Pa^2"
-    # v/ridge_width of the stored config (20 mm/s / 0.397 mm = 50.4 Hz) is reported
+    # v/ridge_period of the stored config (20 mm/s / 0.397 mm = 50.4 Hz) is reported
     assert res["ridge_frequency"] == pytest.approx(0.02 / (0.0254 / 64))
     csv = np.loadtxt(out / "spectrum.csv", delimiter=",", comments="#", skiprows=2)
     assert csv.shape[1] == 2 and csv[1, 0] == pytest.approx(res["df"])

@@ -1,7 +1,7 @@
 """The study scripts' analysis pipeline, end to end on SYNTHETIC runs (not physics).
 
 ``ridgedyn.solvers.run.run_dynamic`` is replaced by a generator of signals with
-known lines (v/Lambda on gratings, v/ridge_width on ridged skin, a broadband
+known lines (v/Lambda on gratings, v/ridge_period on ridged skin, a broadband
 floor on smooth skin), so these tests check that each study runs, caches,
 finds the lines that are there, applies the smooth-skin convergence rule and
 writes its tables -- nothing about the solver.
@@ -27,12 +27,12 @@ def synthetic_run(cfg, **_):
     if cfg.surface.kind == "sine":
         p += 1.0 * np.sin(2 * np.pi * v / cfg.surface.wavelength * t)
     if cfg.geometry.ridge_profile != "flat":
-        p += 0.5 * np.sin(2 * np.pi * v / cfg.geometry.ridge_width * t + 0.3)
+        p += 0.5 * np.sin(2 * np.pi * v / cfg.geometry.ridge_period * t + 0.3)
     else:
-        p += 0.05 * np.sin(2 * np.pi * v / cfg.geometry.ridge_width * t + 0.3)
+        p += 0.05 * np.sin(2 * np.pi * v / cfg.geometry.ridge_period * t + 0.3)
     fn = np.full(t.size, cfg.loading.normal_force)
     ff = 0.2 * fn + 1e-3 * np.sin(2 * np.pi * v / 2.8e-6 * t)
-    return xr.Dataset({"pressure": ("time", p, {"units": "Pa"}), "base_patch_pressure": ("time", 2 * p, {"units": "Pa"}),
+    return xr.Dataset({"pressure": ("time", p, {"units": "Pa"}), "base_sensor_pressure": ("time", 2 * p, {"units": "Pa"}),
                        "normal_force": ("time", fn, {"units": "N"}), "friction_force": ("time", ff, {"units": "N"})},
                       coords={"time": t})
 

@@ -82,14 +82,36 @@ def list_signals(ds) -> list[str]:
     return [str(v) for v in ds.data_vars if "time" in ds[v].dims]
 
 
+#: Variables renamed since earlier versions: current name -> name in older run files.
+FORMER_NAMES = {"base_sensor_pressure": "base_patch_pressure"}
+
+
+def _resolve_name(ds, name: str) -> str:
+    """``name``, or the variable it was (or is now) called in ``ds`` (files written before a rename)."""
+    if name in ds.data_vars:
+        return name
+    if FORMER_NAMES.get(name) in ds.data_vars:
+        return FORMER_NAMES[name]
+    current = {v: k for k, v in FORMER_NAMES.items()}.get(name)
+    if current in ds.data_vars:
+        import warnings
+
+        from ridgedyn.errors import DeprecatedKeyWarning
+        warnings.warn(f"variable {name} is now called {current}", DeprecatedKeyWarning, stacklevel=3)
+        return current
+    return name
+
+
 def from_dataset(ds, name: str, select: dict[str, int] | None = None, source: str = "dataset") -> Signal:
     """Extract variable ``name`` from an ``xarray.Dataset`` with a ``time`` coordinate.
 
     Variables with dimensions besides ``time`` (e.g. ``probe``) need ``select``
-    = {dim: index} for each of them.
+    = {dim: index} for each of them. A variable renamed since (:data:`FORMER_NAMES`) is found under
+    either name.
     """
     if "time" not in ds.coords and "time" not in ds.variables:
         raise _usage(f"{source} has no 'time' coordinate")
+    name = _resolve_name(ds, name)
     if name not in ds.data_vars:
         have = ", ".join(list_signals(ds)) or "none"
         raise _usage(f"{source} has no variable {name!r}; time signals in it: {have}")

@@ -297,7 +297,7 @@ def analyze(signal, fs: float, cfg_spectrum, *, unit: str = "Pa", return_psd: bo
     return_psd : bool
         Also return the arrays ``frequency`` (Hz) and ``psd`` (unit^2/Hz).
     ridge_frequency : float, optional
-        v / ridge_width (Hz); if given, the power within +-max(10 %, 2.5 df) of it and its
+        v / ridge_period (Hz); if given, the power within +-max(10 %, 2.5 df) of it and its
         harmonics are reported.
 
     Returns

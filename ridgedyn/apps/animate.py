@@ -111,7 +111,7 @@ def animate_run(ds, cfg, path: str | Path, *, magnify: float | None = None, fps:
     X = model.fe.basis.doflocs[:, top[:, 0]]
     umax = float(np.max(np.abs(U[:, top]))) if top.size else 0.0
     if magnify is None:
-        magnify = 0.25 * cfg.geometry.ridge_width / umax if umax > 0 else 1.0
+        magnify = 0.25 * cfg.geometry.ridge_period / umax if umax > 0 else 1.0
     codes, cdofs, names = contact_states(ds, model)
     cdofs = model.tips if cdofs is None else cdofs
     C = model.fe.basis.doflocs[:, cdofs[:, 0]]
@@ -123,7 +123,7 @@ def animate_run(ds, cfg, path: str | Path, *, magnify: float | None = None, fps:
     scat = ax.scatter(C[0] * mm, C[1] * mm, s=18, c=["0.6"] * C.shape[1], zorder=3)
     for code, name in names.items():
         ax.scatter([], [], s=18, color=_COLOURS.get(name, f"C{code % 10}"), label=name)
-    pad = 0.3 * cfg.geometry.ridge_width * mm
+    pad = 0.3 * cfg.geometry.ridge_period * mm
     ax.set_xlim(X[0].min() * mm - pad, X[0].max() * mm + pad)
     ax.set_ylim(X[1].min() * mm - 3 * pad, X[1].max() * mm + 3 * pad)
     ax.set_xlabel("x (mm)")

@@ -26,10 +26,10 @@ def stored_config(ds) -> Config | None:
 
 
 def ridge_frequency(cfg: Config | None) -> float | None:
-    """v / ridge_width (Hz) of a run's configuration; None without one or at zero speed."""
+    """v / ridge_period (Hz) of a run's configuration; None without one or at zero speed."""
     if cfg is None or cfg.scan.velocity <= 0:
         return None
-    return cfg.scan.velocity / cfg.geometry.ridge_width
+    return cfg.scan.velocity / cfg.geometry.ridge_period
 
 
 def load_run_signal(path: str, name: str, select: dict):
@@ -68,7 +68,7 @@ def write_spectrum_outputs(sig, res: dict, out: Path, cfg: Config, ridge_f: floa
     if cfg.output.figures:
         from ridgedyn.apps.plots.spectrum import plot_psd, plot_spectrogram
 
-        marks = {f"v/ridge_width = {ridge_f:.0f} Hz": ridge_f} if ridge_f and ridge_f < f[-1] else {}
+        marks = {f"v/ridge_period = {ridge_f:.0f} Hz": ridge_f} if ridge_f and ridge_f < f[-1] else {}
         title = (f"{sig.name}: peak {res['peak_frequency']:.0f} Hz, band fraction {res['band_fraction']:.3f}"
                  if np.isfinite(res["peak_frequency"]) else f"{sig.name}: no spectral line found")
         save_figure(plot_psd(f, P, res["band"], res["peaks"], unit=unit, title=title, marks=marks), out / "spectrum.png")
@@ -96,7 +96,7 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
         Folder receiving ``spectrum.csv``, ``spectrum.json``, ``spectrum.png``, ``spectrogram.png``.
     cfg : Config
         Its ``[spectrum]`` section sets the analysis; ``scan.velocity`` /
-        ``geometry.ridge_width`` mark the ridge frequency.
+        ``geometry.ridge_period`` mark the ridge frequency.
 
     Returns
     -------

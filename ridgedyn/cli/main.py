@@ -16,7 +16,7 @@ import sys
 import warnings
 
 from ridgedyn import __version__, interrupts
-from ridgedyn.errors import ConfigError, OutputError, RunInterrupted, UsageError
+from ridgedyn.errors import ConfigError, DeprecatedKeyWarning, OutputError, RunInterrupted, UsageError
 
 #: Modules providing sub-commands, in the order ``--help`` lists them.
 COMMANDS = [
@@ -63,6 +63,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with interrupts.handle_signals(), warnings.catch_warnings():
             warnings.showwarning = _show_warning
+            warnings.simplefilter("always", DeprecatedKeyWarning)  # a deprecated key is always named
             status = int(args.func(args) or 0)
             interrupts.check()  # a signal swallowed by a finaliser still ends as an interrupt
             return status

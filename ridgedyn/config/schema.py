@@ -21,7 +21,50 @@ from typing import Any
 INCH = 0.0254  # m
 
 
-from ridgedyn.errors import ConfigError  # noqa: E402  (re-exported by ridgedyn.config)
+from ridgedyn.errors import ConfigError, DeprecatedKeyWarning  # noqa: E402  (ConfigError re-exported by ridgedyn.config)
+
+#: Deprecated keys and the keys that replaced them. A deprecated key is accepted in TOML files,
+#: ``--set`` and :meth:`Config.replace`, mapped to its replacement, and warned about
+#: (:class:`~ridgedyn.errors.DeprecatedKeyWarning`); giving both names is an error.
+DEPRECATED_KEYS: dict[str, str] = {
+    "geometry.ridge_width": "geometry.ridge_period",
+    "dynamic.sensor_x": "dynamic.base_sensor_x",
+    "dynamic.sensor_width": "dynamic.base_sensor_width",
+}
+
+
+def _warn_deprecated(old: str, stacklevel: int = 2) -> None:
+    import warnings
+
+    warnings.warn(f"{old} is deprecated: use {DEPRECATED_KEYS[old]} (same meaning)", DeprecatedKeyWarning,
+                  stacklevel=stacklevel)
+
+
+def _renamed_dotted(items: dict) -> dict:
+    """Dotted keys with deprecated names replaced (warning once each); both names in one source is an error."""
+    out = {}
+    for dotted, val in items.items():
+        new = DEPRECATED_KEYS.get(dotted)
+        if new is not None:
+            if new in items:
+                raise ConfigError(f"{dotted} is the deprecated name of {new}; give only {new}")
+            _warn_deprecated(dotted, stacklevel=5)
+            dotted = new
+        out[dotted] = val
+    return out
+
+
+def _renamed_nested(data: dict) -> dict:
+    """:func:`_renamed_dotted` for ``{section: {key: value}}`` data (non-table sections are left for validation)."""
+    if not isinstance(data, dict) or not any(isinstance(v, dict) and any(f"{s}.{k}" in DEPRECATED_KEYS for k in v)
+                                             for s, v in data.items()):
+        return data
+    flat = {f"{s}.{k}": val for s, v in data.items() if isinstance(v, dict) for k, val in v.items()}
+    out = {s: ({} if isinstance(v, dict) else v) for s, v in data.items()}
+    for dotted, val in _renamed_dotted(flat).items():
+        sec, _, key = dotted.partition(".")
+        out.setdefault(sec, {})[key] = val
+    return out
 
 
 def _p(default, unit: str, doc: str, *, lo=None, hi=None, lo_open=False, hi_open=False,
@@ -91,20 +134,27 @@ class _Section:
 class GeometryConfig(_Section):
     _name = "geometry"
     n_ridges: int = _p(20, "-", "number of ridges across the section", lo=1, hi=400)
-    ridge_width: float = _p(INCH / 64, "m", "ridge period / print width pwd (thesis 1/64 in)", lo=0, lo_open=True, hi=0.01)
+    ridge_period: float = _p(INCH / 64, "m", "ridge period (centre-to-centre spacing; the thesis's print width pwd, 1/64 in); "
+                             "deprecated alias: geometry.ridge_width", lo=0, lo_open=True, hi=0.01)
     ridge_height: float = _p(INCH / 128, "m", "ridge height pht (thesis 1/128 in)", lo=0, lo_open=True, hi=0.01)
     skin_thickness: float = _p(INCH / 16, "m", "slab thickness sth below the ridges (thesis 1/16 in)", lo=0, lo_open=True, hi=0.1)
     ridge_profile: str = _p("triangle", "-", "ridge shape: triangle (thesis), rounded (filleted apex), trapezoid "
                             "(flat summit of top_width), flat (smooth skin)", choices=("triangle", "rounded", "trapezoid", "flat"))
     tip_radius: float = _p(40e-6, "m", "apex fillet radius of the rounded profile", lo=0, lo_open=True, hi=0.01)
-    top_width: float = _p(INCH / 128, "m", "width of the flat summit of the trapezoid profile (< ridge_width)",
+    top_width: float = _p(INCH / 128, "m", "width of the flat summit of the trapezoid profile (< ridge_period)",
                           lo=0, lo_open=True, hi=0.01)
+
+    @property
+    def ridge_width(self) -> float:
+        """Deprecated name of :attr:`ridge_period` (warns)."""
+        _warn_deprecated("geometry.ridge_width", stacklevel=3)
+        return self.ridge_period
 
 
 @dataclass(frozen=True)
 class MeshConfig(_Section):
     _name = "mesh"
-    size: float = _p(INCH / 256, "m", "target element size in the slab (uniform refinement of the ridge_width/2 grid until below it)",
+    size: float = _p(INCH / 256, "m", "target element size in the slab (uniform refinement of the ridge_period/2 grid until below it)",
                      lo=0, lo_open=True, hi=0.01)
     tip_refinement: int = _p(2, "-", "passes of local refinement around each ridge apex (trapezoid: each summit edge)", lo=0, hi=10)
     tip_refinement_radius: float = _p(100e-6, "m", "radius of the first local refinement pass (halved each pass)",
@@ -213,8 +263,11 @@ class DynamicConfig(_Section):
     chunk_samples: int = _p(200, "-", "samples per jitted chunk (checkpoint / interrupt granularity)", lo=1, hi=10_000_000)
     probe_depth: float = _p(0.2e-3, "m", "depth below the ridge roots of the stress probes (one under each apex)",
                             lo=0, hi=0.1)
-    sensor_x: float = _p(0.5, "-", "centre of the base pressure patch, fraction of the section width", lo=0, hi=1)
-    sensor_width: float = _p(1e-3, "m", "width of the base pressure patch", lo=0, lo_open=True, hi=1)
+    base_sensor_x: float = _p(0.5, "-", "centre of the base sensor (normal traction averaged over a patch of the fixed "
+                              "base; variable base_sensor_pressure), fraction of the section width; deprecated alias: "
+                              "dynamic.sensor_x", lo=0, hi=1)
+    base_sensor_width: float = _p(1e-3, "m", "width of the base sensor's patch; deprecated alias: dynamic.sensor_width",
+                                  lo=0, lo_open=True, hi=1)
     blowup_factor: float = _p(100.0, "-", "stop when kinetic energy exceeds this times the energy put in", lo=1, hi=1e12)
 
 
@@ -305,13 +358,13 @@ def _cross_checks(c: Config) -> None:
     if c.geometry.ridge_profile == "rounded":
         from ridgedyn.config.derived import fillet_drop
         g = c.geometry
-        drop = fillet_drop(g.ridge_width, g.ridge_height, g.tip_radius)[1]
+        drop = fillet_drop(g.ridge_period, g.ridge_height, g.tip_radius)[1]
         if drop >= 0.9 * g.ridge_height:
             limit = g.tip_radius * 0.9 * g.ridge_height / drop
             raise ConfigError(f"geometry.tip_radius must be in (0, {limit:.3g}) for the fillet to fit the ridge, "
                               f"got {g.tip_radius!r}")
-    if c.geometry.ridge_profile == "trapezoid" and c.geometry.top_width >= c.geometry.ridge_width:
-        raise ConfigError(f"geometry.top_width must be in (0, geometry.ridge_width={c.geometry.ridge_width:g}) for the "
+    if c.geometry.ridge_profile == "trapezoid" and c.geometry.top_width >= c.geometry.ridge_period:
+        raise ConfigError(f"geometry.top_width must be in (0, geometry.ridge_period={c.geometry.ridge_period:g}) for the "
                           f"trapezoid profile, got {c.geometry.top_width!r}")
     if c.spectrum.band_low >= c.spectrum.band_high:
         raise ConfigError(f"spectrum.band_low must be in [0, spectrum.band_high={c.spectrum.band_high:g}), "
@@ -344,6 +397,8 @@ def from_dict(data: dict, overrides: dict[str, Any] | None = None) -> Config:
     """Build a validated :class:`Config` from nested dict data plus dotted overrides."""
     if not isinstance(data, dict):
         raise ConfigError(f"configuration must be a table of sections, got {type(data).__name__}")
+    data = _renamed_nested(data)
+    overrides = _renamed_dotted(overrides or {})
     merged: dict[str, dict] = {}
     for sec, vals in data.items():
         if sec not in SECTIONS:
@@ -406,7 +461,7 @@ def load_config(path: str | Path | None = None, overrides: dict[str, Any] | list
             file_data = tomllib.loads(p.read_bytes().decode("utf-8"))
         except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
             raise ConfigError(f"config file {str(p)!r} is not valid TOML: {str(exc).splitlines()[0]}") from None
-        for sec, vals in file_data.items():
+        for sec, vals in _renamed_nested(file_data).items():
             if isinstance(vals, dict) and isinstance(data.get(sec), dict):
                 data[sec] = {**data[sec], **vals}
             else:

@@ -1,6 +1,6 @@
 """Ridged-skin geometry: dimensions and ridge profiles.
 
-The section spans ``0 <= x <= n_ridges * ridge_width``; the slab occupies
+The section spans ``0 <= x <= n_ridges * ridge_period``; the slab occupies
 ``0 <= y <= skin_thickness`` (base at ``y = 0``, fixed) and ridge ``k`` (0-based)
 is a bump on ``[k w, (k+1) w]`` with its apex at ``x = (k + 1/2) w``.
 """
@@ -47,18 +47,19 @@ class RidgeGeometry:
     Attributes
     ----------
     n_ridges : int
-    ridge_width, ridge_height, skin_thickness : float
-        Metres.
+    ridge_period, ridge_height, skin_thickness : float
+        Metres. ``ridge_period`` is the centre-to-centre spacing of the ridges (the thesis's print
+        width pwd); each ridge's base spans one period. ``ridge_width`` is its deprecated name.
     profile : str
         ``"triangle"``, ``"rounded"``, ``"trapezoid"`` (flat-topped ridge) or ``"flat"``.
     tip_radius : float
         Fillet radius of the rounded profile (m).
     top_width : float
-        Width of the flat summit of the trapezoid profile (m), ``< ridge_width``.
+        Width of the flat summit of the trapezoid profile (m), ``< ridge_period``.
     """
 
     n_ridges: int = 20
-    ridge_width: float = 0.0254 / 64
+    ridge_period: float = 0.0254 / 64
     ridge_height: float = 0.0254 / 128
     skin_thickness: float = 0.0254 / 16
     profile: str = "triangle"
@@ -67,18 +68,28 @@ class RidgeGeometry:
 
     @classmethod
     def from_config(cls, g: GeometryConfig) -> "RidgeGeometry":
-        return cls(g.n_ridges, g.ridge_width, g.ridge_height, g.skin_thickness, g.ridge_profile, g.tip_radius,
+        return cls(g.n_ridges, g.ridge_period, g.ridge_height, g.skin_thickness, g.ridge_profile, g.tip_radius,
                    g.top_width)
+
+    @property
+    def ridge_width(self) -> float:
+        """Deprecated name of :attr:`ridge_period` (warns)."""
+        from ridgedyn.errors import DeprecatedKeyWarning
+        import warnings
+
+        warnings.warn("RidgeGeometry.ridge_width is deprecated: use ridge_period (the ridge period)",
+                      DeprecatedKeyWarning, stacklevel=2)
+        return self.ridge_period
 
     @property
     def width(self) -> float:
         """Total width of the section (m)."""
-        return self.n_ridges * self.ridge_width
+        return self.n_ridges * self.ridge_period
 
     @property
     def apex_x(self) -> np.ndarray:
         """x of each ridge apex, shape ``(n_ridges,)`` (m), left to right."""
-        return (np.arange(self.n_ridges) + 0.5) * self.ridge_width
+        return (np.arange(self.n_ridges) + 0.5) * self.ridge_period
 
     @property
     def apex_y(self) -> float:
@@ -87,7 +98,7 @@ class RidgeGeometry:
             return self.skin_thickness
         if self.profile == "rounded":
             return self.skin_thickness + self.ridge_height - fillet_drop(
-                self.ridge_width, self.ridge_height, self.tip_radius)[2]
+                self.ridge_period, self.ridge_height, self.tip_radius)[2]
         return self.skin_thickness + self.ridge_height
 
     def top_height(self, x: np.ndarray) -> np.ndarray:
@@ -95,7 +106,7 @@ class RidgeGeometry:
         x = np.asarray(x, dtype=float)
         if self.profile == "flat":
             return np.zeros_like(x)
-        w, h = self.ridge_width, self.ridge_height
+        w, h = self.ridge_period, self.ridge_height
         xi = np.abs(np.mod(x, w) - w / 2)          # distance from the nearest apex axis
         tri = h * np.clip(1 - xi / (w / 2), 0.0, 1.0)
         if self.profile == "triangle":

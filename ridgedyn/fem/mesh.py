@@ -1,7 +1,7 @@
 """Conforming triangulation of the ridged skin, with local refinement at the apexes.
 
 The construction exploits the thesis's dimensions: the ridge half-width is a
-natural grid spacing. A coarse grid of ``ridge_width/2`` columns (rows of
+natural grid spacing. A coarse grid of ``ridge_period/2`` columns (rows of
 about the same height) is built for the left half of the section, each ridge
 is two right triangles on top of it, the mesh is refined uniformly down to
 ``mesh.size`` and locally around each apex with scikit-fem's conforming
@@ -83,9 +83,9 @@ def triangle_angles(mesh: MeshTri) -> np.ndarray:
 
 
 def _coarse_half(g: RidgeGeometry) -> MeshTri:
-    """Coarse grid of the left half: columns of ridge_width/2, ridges as two right triangles."""
+    """Coarse grid of the left half: columns of ridge_period/2, ridges as two right triangles."""
     nx = g.n_ridges                     # half-width = n_ridges * (w/2)
-    dx = g.ridge_width / 2
+    dx = g.ridge_period / 2
     ny = max(1, round(g.skin_thickness / dx))
     xs = np.arange(nx + 1) * dx
     ys = np.linspace(0.0, g.skin_thickness, ny + 1)
@@ -140,13 +140,13 @@ def _mirror_join(m: MeshTri) -> MeshTri:
 
 def _summit_grid_line(g: RidgeGeometry, spacing: float) -> float:
     """Distance (m) from the apex axis of the vertex line that :func:`summit_edge_map` moves onto the summit edge."""
-    half = g.ridge_width / 2
+    half = g.ridge_period / 2
     n = round(half / spacing)
     if n < 2:
-        raise ConfigError(f"mesh.size must be in (0, {half:.4g}) (ridge_width/2) for the trapezoid profile, "
+        raise ConfigError(f"mesh.size must be in (0, {half:.4g}) (ridge_period/2) for the trapezoid profile, "
                           f"got a grid spacing of {spacing:.4g}")
     if g.top_width < spacing * (1 - 1e-9):
-        raise ConfigError(f"geometry.top_width must be in [{spacing:.4g}, {g.ridge_width:.4g}) (at least one element "
+        raise ConfigError(f"geometry.top_width must be in [{spacing:.4g}, {g.ridge_period:.4g}) (at least one element "
                           f"at this mesh.size), got {g.top_width!r}")
     return min(max(round(g.top_width / 2 / spacing), 1), n - 1) * spacing
 
@@ -163,7 +163,7 @@ def _refinement_centres(g: RidgeGeometry, spacing: float) -> np.ndarray:
         return np.vstack([apex_x, np.full_like(apex_x, top)])
     xg = _summit_grid_line(g, spacing)
     x = np.concatenate([apex_x - xg, apex_x + xg])
-    return np.vstack([x, np.full_like(x, top - g.ridge_height * xg / (g.ridge_width / 2))])
+    return np.vstack([x, np.full_like(x, top - g.ridge_height * xg / (g.ridge_period / 2))])
 
 
 def summit_edge_map(x: np.ndarray, g: RidgeGeometry, spacing: float) -> np.ndarray:
@@ -187,10 +187,10 @@ def summit_edge_map(x: np.ndarray, g: RidgeGeometry, spacing: float) -> np.ndarr
     Raises
     ------
     ConfigError
-        The grid has no interior vertex line in a half ridge (``mesh.size >= ridge_width/2``) or the
+        The grid has no interior vertex line in a half ridge (``mesh.size >= ridge_period/2``) or the
         summit is narrower than one grid spacing.
     """
-    w, a = g.ridge_width, g.top_width / 2
+    w, a = g.ridge_period, g.top_width / 2
     half = w / 2
     xg = _summit_grid_line(g, spacing)
     axis = (np.floor(x / w) + 0.5) * w
@@ -218,10 +218,10 @@ def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> Ski
     config = config or MeshConfig()
     g = geometry
     m = _coarse_half(g)
-    levels = max(0, math.ceil(math.log2((g.ridge_width / 2) / config.size) - 1e-9))
+    levels = max(0, math.ceil(math.log2((g.ridge_period / 2) / config.size) - 1e-9))
     if levels:
         m = m.refined(levels)
-    spacing = (g.ridge_width / 2) / 2 ** levels
+    spacing = (g.ridge_period / 2) / 2 ** levels
     centres = _refinement_centres(g, spacing)
     for k in range(config.tip_refinement):
         r = config.tip_refinement_radius / 2 ** k
@@ -233,7 +233,7 @@ def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> Ski
     p = full.p.copy()
     if g.profile in ("rounded", "trapezoid"):
         ridge = p[1] > g.skin_thickness
-        tri = RidgeGeometry(g.n_ridges, g.ridge_width, g.ridge_height, g.skin_thickness, "triangle").top_height(p[0, ridge])
+        tri = RidgeGeometry(g.n_ridges, g.ridge_period, g.ridge_height, g.skin_thickness, "triangle").top_height(p[0, ridge])
         if g.profile == "trapezoid":
             p[0] = summit_edge_map(p[0], g, spacing)
         p[1, ridge] = g.skin_thickness + (p[1, ridge] - g.skin_thickness) * g.top_height(p[0, ridge]) / tri

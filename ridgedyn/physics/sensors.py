@@ -1,4 +1,4 @@
-"""Virtual sensors: stress at probe points inside the skin and traction averaged over a patch of the base.
+"""Virtual sensors: stress at probe points inside the skin and the base sensor (traction averaged over a patch of the base).
 
 Both are linear maps of the FE state, precomputed once as small gather/weight
 tables so that the time loop evaluates them at every sample for the cost of a
@@ -70,8 +70,8 @@ def stress_probes(fe, points: np.ndarray) -> StressProbes:
 
 
 @dataclass(frozen=True)
-class BasePatch:
-    """Normal traction averaged over ``|x - centre| <= width / 2`` of the base.
+class BaseSensor:
+    """The base sensor: normal traction averaged over ``|x - centre| <= width / 2`` of the fixed base.
 
     ``traction = sum(R[dofs]) / area`` with ``R`` the base reactions (N) and
     ``area`` the consistent tributary area (m^2) of those DOFs (``integral of
@@ -84,8 +84,8 @@ class BasePatch:
     width: float
 
 
-def base_patch(model, centre: float, width: float) -> BasePatch:
-    """Base y-DOFs within the patch and their tributary area (m^2)."""
+def base_sensor(model, centre: float, width: float) -> BaseSensor:
+    """The :class:`BaseSensor` centred at ``centre`` (m) of ``width`` (m): base y-DOFs in it and their tributary area (m^2)."""
     fe = model.fe
     fb = FacetBasis(fe.mesh, ElementVector(ElementTriP2()), facets=fe.mesh.boundaries["base"])
     trib = asm(LinearForm(lambda v, w: v[1]), fb) * fe.depth
@@ -94,7 +94,7 @@ def base_patch(model, centre: float, width: float) -> BasePatch:
     sel = base_y[np.abs(x - centre) <= width / 2 * (1 + 1e-9)]
     if sel.size == 0:
         sel = base_y[[int(np.argmin(np.abs(x - centre)))]]
-    return BasePatch(sel, float(trib[sel].sum()), centre, width)
+    return BaseSensor(sel, float(trib[sel].sum()), centre, width)
 
 
 def base_y_dofs(model) -> np.ndarray:

@@ -23,6 +23,7 @@ from ridgedyn.solvers.checkpoint import checkpoint_key, load_checkpoint, save_ch
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.errors import NumericalBlowUp, RunInterrupted
 from ridgedyn.physics.contact import SLIP, STICK
+from ridgedyn.physics.conventions import NORMAL_SIGN_CONVENTION, PRESSURE_SIGN_CONVENTION, TANGENTIAL_SIGN_CONVENTION
 from ridgedyn.solvers.explicit.setup import DynamicSetup, build_setup, element_operator, make_sampler  # noqa: F401 (re-exported)
 from ridgedyn.solvers.explicit.integrator import State, make_chunk_runner, make_diffrax_runner, run_chunk_batch
 from ridgedyn.fem.model import SkinModel, build_model
@@ -42,14 +43,37 @@ def _concat(chunks: list[dict], n: int, field_every: int) -> dict:
     return out
 
 
+#: ``long_name`` and ``sign_convention`` of the force and pressure variables (one convention with the
+#: quasi-static outputs: :data:`ridgedyn.physics.conventions.NORMAL_SIGN_CONVENTION`).
+_VARIABLE_ATTRS = {
+    "pressure": dict(long_name="fluid-pressure proxy: total base reaction / (base length x depth)",
+                     sign_convention=PRESSURE_SIGN_CONVENTION),
+    "base_sensor_pressure": dict(long_name="base sensor: normal traction averaged over its patch of the base",
+                                 sign_convention=PRESSURE_SIGN_CONVENTION),
+    "normal_force": dict(long_name="total normal contact force of the surface on the skin",
+                         sign_convention=NORMAL_SIGN_CONVENTION),
+    "contact_fn": dict(long_name="normal contact force per contact node", sign_convention=NORMAL_SIGN_CONVENTION),
+    "friction_force": dict(long_name="total tangential contact force of the surface on the skin",
+                           sign_convention=TANGENTIAL_SIGN_CONVENTION),
+    "contact_ft": dict(long_name="tangential contact force per contact node", sign_convention=TANGENTIAL_SIGN_CONVENTION),
+}
+
+
 def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | None = None) -> xr.Dataset:
-    """Arrange sampled outputs into the documented Dataset (dims ``time``, ``contact``, ``probe``, ...)."""
+    """Arrange sampled outputs into the documented Dataset (dims ``time``, ``contact``, ``probe``, ...).
+
+    Forces and pressures follow one sign convention with the quasi-static outputs: normal forces
+    and pressures are compression-positive, tangential forces are the x-component of the force
+    of the surface on the skin (each variable's ``sign_convention`` attribute says so). The base
+    sensor (``base_sensor_pressure``) is described by the attributes ``base_sensor_centre``,
+    ``base_sensor_width`` (m) and ``base_sensor_area`` (m^2).
+    """
     n = outs["pressure"].shape[0]
     T = setup.sample_period
     t = np.arange(n) * T
     locs = setup.model.fe.basis.doflocs
     cd = setup.contact_dofs
-    units = dict(pressure="Pa", base_patch_pressure="Pa", normal_force="N", friction_force="N", contact_fn="N",
+    units = dict(pressure="Pa", base_sensor_pressure="Pa", normal_force="N", friction_force="N", contact_fn="N",
                  contact_ft="N", contact_state="0 separated, 1 stick, 2 slip", surface_position="m", kinetic="J",
                  strain="J", damping_dissipated="J", friction_dissipated="J", external_work="J", penetration="m",
                  body_work="J", impact_dissipated="J",
@@ -64,7 +88,7 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
             dims = ("time", "contact")
         else:
             dims = ("time",)
-        data[k] = xr.Variable(dims, a, attrs={"units": units.get(k, "")})
+        data[k] = xr.Variable(dims, a, attrs={"units": units.get(k, ""), **_VARIABLE_ATTRS.get(k, {})})
     coords = dict(time=("time", t, {"units": "s"}),
                   contact_x=("contact", locs[0, cd[:, 0]], {"units": "m"}),
                   contact_y=("contact", locs[1, cd[:, 1]], {"units": "m"}),
@@ -79,8 +103,9 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  steady_from=setup.steady_from(), complete=int(complete), loading_mode=cfg.loading.mode,
                  contact_nodes=cfg.contact.nodes, surface_kind=cfg.surface.kind, seed=cfg.surface.seed,
                  initial_energy=float(final.e0) if final is not None else 0.0,
-                 core_area=setup.core_area, patch_area=setup.patch.area, patch_centre=setup.patch.centre,
-                 patch_width=setup.patch.width, ndof=int(setup.model.fe.ndof),
+                 core_area=setup.core_area, base_sensor_area=setup.base_sensor.area,
+                 base_sensor_centre=setup.base_sensor.centre, base_sensor_width=setup.base_sensor.width,
+                 ndof=int(setup.model.fe.ndof),
                  added_mass_fraction=setup.mass_scaling.added_mass_fraction if setup.mass_scaling else 0.0,
                  mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0)
     return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -20,8 +20,8 @@ def plot_forces(ds):
     ax[1].plot(t, ds["friction_force"].values, lw=0.8, color="tab:orange")
     ax[1].set_ylabel("friction force (N)")
     ax[2].plot(t, ds["pressure"].values, lw=0.8, color="k", label="core (whole base)")
-    if "base_patch_pressure" in ds:
-        ax[2].plot(t, ds["base_patch_pressure"].values, lw=0.6, color="tab:green", alpha=0.8, label="base patch")
+    if "base_sensor_pressure" in ds:
+        ax[2].plot(t, ds["base_sensor_pressure"].values, lw=0.6, color="tab:green", alpha=0.8, label="base sensor")
     ax[2].set_ylabel("pressure (Pa)")
     ax[2].set_xlabel("time (ms)")
     ax[2].legend(loc="lower right", fontsize=8)

@@ -20,10 +20,10 @@ def plot_mesh(model, zoom_ridges: int = 3):
         ax.set_ylabel("y (mm)")
     axes[0].set_title(f"{g.n_ridges} ridges, profile {g.profile}: {m.nvertices} vertices, {m.nelements} P2 elements, "
                       f"min angle {model.skin.min_angle:.1f} deg")
-    x1 = zoom_ridges * g.ridge_width * 1e3
+    x1 = zoom_ridges * g.ridge_period * 1e3
     axes[1].set_xlim(0, x1)
-    axes[1].set_ylim((g.skin_thickness - 0.6 * g.ridge_width) * 1e3, (g.skin_thickness + 1.3 * g.ridge_height) * 1e3
-                     if g.profile != "flat" else (g.skin_thickness + 0.05 * g.ridge_width) * 1e3)
+    axes[1].set_ylim((g.skin_thickness - 0.6 * g.ridge_period) * 1e3, (g.skin_thickness + 1.3 * g.ridge_height) * 1e3
+                     if g.profile != "flat" else (g.skin_thickness + 0.05 * g.ridge_period) * 1e3)
     axes[1].legend(loc="lower right")
     fig.tight_layout()
     return fig

@@ -74,8 +74,8 @@ def figure_force_ratio(ds, summ=None):
 
 
 def figure_normal_force(ds, summ=None):
-    """Tip normal force Fy (N) versus surface displacement."""
-    return _per_ridge_figure(ds, "tip_fn", 1.0, "tip normal force Fy (N, < 0 presses)", mark=False)
+    """Tip normal force Fn (N, compression positive) versus surface displacement."""
+    return _per_ridge_figure(ds, "tip_fn", 1.0, "tip normal force Fn (N, > 0 presses)", mark=False)
 
 
 def figure_sum_normal_force(ds, summ=None, label=None, ax=None):
@@ -85,7 +85,7 @@ def figure_sum_normal_force(ds, summ=None, label=None, ax=None):
         fig, ax = _fig()
     ax.plot(ds["iteration"].values, ds["tip_fn"].sum("ridge").values, lw=1.0, label=label)
     ax.set_xlabel("iteration")
-    ax.set_ylabel("sum of tip normal forces (N)")
+    ax.set_ylabel("sum of tip normal forces Fn (N, > 0 presses)")
     ax.grid(alpha=0.3)
     return fig
 

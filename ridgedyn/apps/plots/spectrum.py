@@ -38,7 +38,7 @@ def plot_psd(f, P, band, peaks=(), unit: str = "Pa", title: str = "", marks: dic
     peaks : sequence of dict
         As returned by :func:`ridgedyn.analysis.spectra.find_peaks`.
     marks : dict, optional
-        ``{label: frequency}`` drawn as vertical dashed lines (e.g. v/ridge_width).
+        ``{label: frequency}`` drawn as vertical dashed lines (e.g. v/ridge_period).
     """
     fig, ax = plt.subplots(figsize=(8, 4.5))
     ff, pp = _positive(np.asarray(f), np.asarray(P))

@@ -181,7 +181,7 @@ def experiment_d(R: Runner, base: Config) -> dict:
         for j, meth in enumerate(("stepping", "event")):
             cols[f"n{nrid}_{meth}_lambda_m"] = np.array([r[j][1]["slip_wavelength"] or np.nan for r in res])
             cols[f"n{nrid}_{meth}_transition_m"] = np.array([r[j][1]["transition_distance"] or np.nan for r in res])
-    wres = [R.both(base.replace(**{"geometry.ridge_width": w})) for w in RIDGE_PERIODS]
+    wres = [R.both(base.replace(**{"geometry.ridge_period": w})) for w in RIDGE_PERIODS]
     R.log("D width done")
     lw_s = np.array([r[0][1]["slip_wavelength"] or np.nan for r in wres])
     lw_e = np.array([r[1][1]["slip_wavelength"] or np.nan for r in wres])

@@ -91,9 +91,9 @@ def write_b(out: Path, B: dict) -> None:
         write_csv(out / f"fig10_11_normal_force_{curv}.csv", cols, f"tip normal force vs middle indentation, {curv}")
         line_plot(out / f"fig10_tip_normal_force_{curv}.png", depths * UM,
                   {f"tip {k}": (F[:, k - 1], "-o" if k in (1, nr) else "-") for k in (1, 2, 4, 6, 8, 10, 12, nr)},
-                  "middle-tip indentation (um)", "tip normal force Fy (N)", f"Figure 10 ({curv})")
+                  "middle-tip indentation (um)", "tip normal force Fn (N, > 0 presses)", f"Figure 10 ({curv})")
         line_plot(out / f"fig11_sum_normal_force_{curv}.png", depths * UM, {"sum of 20 tips": (F.sum(1), "-o")},
-                  "middle-tip indentation (um)", "sum of tip normal forces (N)", f"Figure 11 ({curv})")
+                  "middle-tip indentation (um)", "sum of tip normal forces Fn (N, > 0 presses)", f"Figure 11 ({curv})")
 
 
 def rows_b(B: dict) -> list[Row]:
@@ -105,7 +105,7 @@ def rows_b(B: dict) -> list[Row]:
         ("B. tip 1 and tip 20 overlap (Fig. 10)", "overlap",
          f"max |Fn1 - Fn20| / max|Fn| = {B['symmetry_error']:.1e} flat, {B['symmetry_error_curved']:.1e} curved",
          V.tips_overlap(B["symmetry_error"], B["symmetry_error_curved"])),
-        ("B. sum of 20 tip normal forces at 6 um (Fig. 11)", "about -1.8 N",
+        ("B. sum of 20 tip normal forces at 6 um (Fig. 11)", "about 1.8 N pressing (the thesis's sign: -1.8 N)",
          f"{sums[-1]:.3f} N (at 2 um: {sums[2]:.3f} N)", V.force_scale(sums[-1])),
         ("B. 0.26-1.29 N of human exploration <-> indentation", "1-2.5 um",
          f"{B['indentation_026N']*UM:.2f}-{B['indentation_129N']*UM:.2f} um",
@@ -183,10 +183,10 @@ def write_d(out: Path, D: dict) -> None:
                for m, st in (("stepping", "-o"), ("event", "--s"))},
               "skin thickness (in)", "transition distance (um)", "Figure 16")
     lw_s, lw_e = D["width"]["stepping"], D["width"]["event"]
-    write_csv(out / "fig17_lambda_vs_width.csv", {"ridge_width_m": D["periods"], "stepping_lambda_m": lw_s,
+    write_csv(out / "fig17_lambda_vs_width.csv", {"ridge_period_m": D["periods"], "stepping_lambda_m": lw_s,
                                                   "event_lambda_m": lw_e})
     line_plot(out / "fig17_lambda_vs_width.png", D["periods"] / INCH,
-              {"stepping": (lw_s * UM, "-o"), "event": (lw_e * UM, "--s")}, "ridge width pwd (in)",
+              {"stepping": (lw_s * UM, "-o"), "event": (lw_e * UM, "--s")}, "ridge period pwd (in)",
               "slip wavelength (um)", "Figure 17")
 
 

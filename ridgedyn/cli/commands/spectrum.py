@@ -25,7 +25,7 @@ from ridgedyn.config import PRESETS, Config, load_config, parse_overrides
 
 def _add_common(p) -> None:
     p.add_argument("--signal", default="pressure", metavar="NAME",
-                   help="variable to analyse: pressure (default), friction_force, normal_force, base_patch_pressure, ...")
+                   help="variable to analyse: pressure (default), friction_force, normal_force, base_sensor_pressure, ...")
     p.add_argument("--index", action="append", default=[], metavar="DIM=I",
                    help="pick one entry of an extra dimension (e.g. --index probe=0), repeatable")
     p.add_argument("--band", nargs=2, type=float, default=None, metavar=("LOW", "HIGH"),
@@ -132,7 +132,7 @@ def run_compare(args) -> int:
     if cfg.output.figures:
         from ridgedyn.apps.plots.spectrum import plot_compare
 
-        rfs = {f"v/ridge_width ({lab})": r["ridge_frequency"] for lab, r in zip(labels, rows) if r.get("ridge_frequency")}
+        rfs = {f"v/ridge_period ({lab})": r["ridge_frequency"] for lab, r in zip(labels, rows) if r.get("ridge_frequency")}
         marks = {k: v for k, v in rfs.items() if v not in list(rfs.values())[:list(rfs).index(k)]}
         save_figure(plot_compare(curves, rows[0]["band"], unit=rows[0]["units"]["signal"],
                                  title=f"{args.signal}: band power ratio to {labels[0]}: " +

@@ -16,7 +16,7 @@ from ridgedyn.fem.assembly import element_stiffness, max_angular_frequency
 from ridgedyn.solvers.explicit.mass_scaling import MassScaling, scale_to_time_step
 from ridgedyn.solvers.explicit.integrator import (ElementOperator, ExplicitSystem, State)
 from ridgedyn.fem.model import SkinModel, build_model
-from ridgedyn.physics.sensors import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
+from ridgedyn.physics.sensors import BaseSensor, StressProbes, base_sensor, base_y_dofs, stress_probes
 from ridgedyn.physics.scan import make_load, make_scan
 from ridgedyn.physics.surfaces import make_surface, shortest_wavelength
 
@@ -44,7 +44,7 @@ class DynamicSetup:
     base_y : int array
         Vertical base DOFs; ``core_area`` (m^2) = base length x depth.
     probes : StressProbes
-    patch : BasePatch
+    base_sensor : BaseSensor
     field_every : int
         Samples between full-field snapshots (0: none).
     mass_scaling : MassScaling or None
@@ -65,7 +65,7 @@ class DynamicSetup:
     base_y: np.ndarray
     core_area: float
     probes: StressProbes
-    patch: BasePatch
+    base_sensor: BaseSensor
     field_every: int
     mass_scaling: MassScaling | None = None
 
@@ -123,10 +123,10 @@ def contact_areas(model: SkinModel, cd: np.ndarray, nodes: str) -> np.ndarray:
         w = asm(LinearForm(lambda v, p: v[1] * abs(p.n[1])), fb)
         return fe.depth * np.asarray(w)[cd[:, 1]]
     g = model.geometry
-    ridge = np.floor(fe.basis.doflocs[0, cd[:, 0]] / g.ridge_width)
+    ridge = np.floor(fe.basis.doflocs[0, cd[:, 0]] / g.ridge_period)
     _, which, counts = np.unique(ridge, return_inverse=True, return_counts=True)
     share = counts[which].astype(float)
-    return fe.depth * g.ridge_width / share
+    return fe.depth * g.ridge_period / share
 
 
 #: largest added-mass fraction that selective mass scaling may bring (beyond it the skin is another body)
@@ -153,7 +153,7 @@ def summit_node_spacing(model: SkinModel, cd: np.ndarray) -> float | None:
     g = model.geometry
     x, y = model.fe.basis.doflocs[0, cd[:, 0]], model.fe.basis.doflocs[1, cd[:, 1]]
     on = y >= g.apex_y - 1e-9 * g.ridge_height
-    ridge = np.floor(x[on] / g.ridge_width)
+    ridge = np.floor(x[on] / g.ridge_period)
     gaps = [np.diff(np.sort(x[on][ridge == r])) for r in np.unique(ridge)]
     gaps = np.concatenate(gaps) if gaps else np.empty(0)
     return float(gaps.max()) if gaps.size else None
@@ -244,7 +244,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     probe_y = min(probe_y, geo.skin_thickness * (1 - 1e-9))
     pts = np.vstack([model.tip_x, np.full(model.n_ridges, probe_y)])
     probes = stress_probes(fe, pts)
-    patch = base_patch(model, dyn.sensor_x * width, dyn.sensor_width)
+    sensor = base_sensor(model, dyn.base_sensor_x * width, dyn.base_sensor_width)
     fr = cfg.output.field_rate
     field_every = 0
     if fr > 0:
@@ -253,7 +253,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     return DynamicSetup(cfg, system, model, cd, dt, dt_stable, omega_max, alpha, beta, n_sub, n_samples,
-                        base_y, width * fe.depth, probes, patch, field_every, scaling)
+                        base_y, width * fe.depth, probes, sensor, field_every, scaling)
 
 
 class Sampler(eqx.Module):
@@ -262,15 +262,15 @@ class Sampler(eqx.Module):
     Attributes
     ----------
     base_y : int (nb,) vertical base DOFs; ``area`` (m^2) base length x depth.
-    patch : int (np,) base DOFs of the pressure patch; ``patch_area`` (m^2).
+    base_sensor : int (np,) base DOFs of the base sensor's patch; ``base_sensor_area`` (m^2).
     probe_dofs, probe_W : stress probe tables (see :class:`ridgedyn.physics.sensors.StressProbes`).
     fields : bool
         Also return ``field_u``, ``field_v``.
     """
 
     base_y: jnp.ndarray
-    patch: jnp.ndarray
-    patch_area: jnp.ndarray
+    base_sensor: jnp.ndarray
+    base_sensor_area: jnp.ndarray
     area: jnp.ndarray
     probe_dofs: jnp.ndarray
     probe_W: jnp.ndarray
@@ -287,7 +287,7 @@ class Sampler(eqx.Module):
         sig = (self.probe_W * st.u[self.probe_dofs][:, None, :]).sum(-1)
         out = dict(
             pressure=jnp.sum(r[self.base_y]) / self.area,
-            base_patch_pressure=jnp.sum(r[self.patch]) / self.patch_area,
+            base_sensor_pressure=jnp.sum(r[self.base_sensor]) / self.base_sensor_area,
             normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
             contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
             surface_position=shift, kinetic=kin, strain=strain,
@@ -302,5 +302,5 @@ class Sampler(eqx.Module):
 
 def make_sampler(setup: DynamicSetup, fields: bool) -> Sampler:
     """The :class:`Sampler` of ``setup``."""
-    return Sampler(jnp.asarray(setup.base_y), jnp.asarray(setup.patch.dofs), jnp.asarray(setup.patch.area),
+    return Sampler(jnp.asarray(setup.base_y), jnp.asarray(setup.base_sensor.dofs), jnp.asarray(setup.base_sensor.area),
                    jnp.asarray(setup.core_area), jnp.asarray(setup.probes.dofs), jnp.asarray(setup.probes.W), fields)
