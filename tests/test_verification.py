@@ -7,7 +7,7 @@ runs the tier alone). Each check is a cut-down form of a full study in ``tests/t
 the mass-scaling band study becomes a modal check (see its docstring for why). Every band was set from
 the value measured at exactly this configuration (x86-64, float64; in each docstring and in
 docs/verification-tier.md) and from what a regression does to the same quantity, also measured. The
-numbers printed with ``-s`` are the ones the asserts check.
+numbers printed (``-s``, or ``-rP`` under xdist) are the ones the asserts check.
 
 Spectral window: the pressure proxy over the 40 ms after the load (3 ms) and velocity (2 ms) ramps,
 one Welch segment (25 Hz bins), the 60-500 Hz band of interest.
@@ -67,8 +67,9 @@ def test_time_step_convergence():
     error), so no order is fitted; the bands are about 3x the largest measured pairwise spread (1.2 %,
     0.50 %, 0.39 %, 0.0075). Anchors that do not compare the runs with each other: the strongest line at
     v / wavelength within one 25 Hz bin, and friction / normal force (measured 0.1956 at mu_k = 0.2,
-    8 % of the contact samples sticking) in (0.18, 0.2): a friction law that slid at mu_s, or at a mu_k
-    off by 10 %, is outside it.
+    8 % of the contact samples sticking) in (0.18, 0.2): a friction law that slid at mu_s (about 0.4)
+    is far outside it, and a mu_k off by 10 % would be outside too (the measured ratio scaled by 0.9 or
+    1.1: 0.176 / 0.215).
     """
     cfg = load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": 4})
     su = build_setup(cfg)
