@@ -216,9 +216,23 @@ def test_combine_marks_points_that_never_ran(tmp_path):
     assert list(ds["status"].values) == [1, 1] and "interrupted" in str(ds["error"].values[0])
 
 
-def slow_runner(cfg):
+#: The point at which :func:`interrupting_runner` interrupts the sweep (index 4 of mu_static = 0.2:0.4:12).
+INTERRUPT_AT = 0.2 + 4 * 0.2 / 11
+
+
+def interrupting_runner(cfg):
+    """A point of 1 s (2 s from INTERRUPT_AT on); the one at INTERRUPT_AT first sends SIGINT to the sweep
+    (its worker's parent).
+
+    The interrupt is triggered by the sweep's own progress, never by a timer outside it: with 2 workers
+    taking points in order, the point at index 4 starts only after its worker has finished earlier
+    points, so at least one point is kept; the 8 points from there on take 8 s more on 2 workers, so a
+    sweep that ignored the interrupt would finish them all, whatever the load of the machine.
+    """
     import time
-    time.sleep(1.0)
+    if abs(cfg.friction.mu_static - INTERRUPT_AT) < 1e-9:
+        os.kill(os.getppid(), signal.SIGINT)
+    time.sleep(2.0 if cfg.friction.mu_static > INTERRUPT_AT - 1e-9 else 1.0)
     return fake_runner(cfg)
 
 
@@ -226,16 +240,10 @@ def test_sigint_stops_a_parallel_sweep_and_keeps_finished_points(tmp_path):
     out = tmp_path / "s"
     env = dict(os.environ, PYTHONPATH=f"{HERE}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
     cmd = [sys.executable, "-m", "ridgedyn", "sweep", "--set", "friction.mu_kinetic=0.1", "--no-progress",
-           "--param", "friction.mu_static=0.2:0.4:12", "--mode", "test_sweep:slow_runner", "--workers", "2",
+           "--param", "friction.mu_static=0.2:0.4:12", "--mode", "test_sweep:interrupting_runner", "--workers", "2",
            "-o", str(out)]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    import time
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < 120 and not list(out.glob("points/*.nc")):
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130 and "Traceback" not in err, err
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 130 and "Traceback" not in proc.stderr, proc.stderr
     n_kept = len(list((out / "points").glob("*.nc")))
     assert 1 <= n_kept < 12
     res = run_sweep(BASE, ["friction.mu_static=0.2:0.4:12"], fake_runner, out, workers=1, progress=False)
