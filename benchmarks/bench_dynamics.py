@@ -176,4 +176,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import _report
+
+    _report.run(main, "bench_dynamics", "Explicit dynamics")

@@ -77,4 +77,6 @@ def main(argv=None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    import _report
+
+    _report.run(main, "bench_quasistatic", "Quasi-static cascade")

@@ -61,4 +61,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    import _report
+
+    _report.run(main, "bench_spectra", "FFT engines and spectra")

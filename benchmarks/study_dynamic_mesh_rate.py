@@ -62,4 +62,6 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    import _report
+
+    _report.run(main, "study_dynamic_mesh_rate", "Dynamic mesh-convergence rate")
