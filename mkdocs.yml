@@ -1,0 +1,77 @@
+site_name: ridgedyn
+site_description: >-
+  Finite element simulation of fingerprint-ridged skin sliding over textures: the quasi-static
+  stick/slip cascade, explicit dynamics with exact Coulomb contact, and vibration spectra.
+docs_dir: docs
+strict: true
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.indexes
+    - content.code.copy
+    - toc.follow
+
+hooks:
+  - docs/hooks.py
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.details
+  - pymdownx.arithmatex:
+      generic: true
+
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            filters: ["!^_"]
+            heading_level: 2
+
+exclude_docs: |
+  *.tmp
+  hooks.py
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - User guide:
+      - Commands and outputs: guide/commands.md
+      - Dynamic runs: guide/dynamic-runs.md
+      - Spectra and the sensor: guide/spectra.md
+      - Sweeps: guide/sweeps.md
+      - Configuration reference: guide/configuration.md
+  - Theory and methods:
+      - Quasi-static thesis cascade: theory/cascade.md
+      - Event-driven cascade: theory/event-driven.md
+      - Explicit dynamics and kinematic contact: theory/explicit-dynamics.md
+      - Energy accounting: theory/energy.md
+      - Selective mass scaling: theory/mass-scaling.md
+      - Reduced-order modal solver: theory/modal.md
+      - Physical fingertip: theory/fingertip.md
+  - The thesis reproduced: thesis.md
+  - Verification: verification.md
+  - Convergence studies: convergence.md
+  - Studies: studies.md
+  - Performance:
+      - performance/index.md
+      - Quasi-static cascade (latest run): performance/bench_quasistatic.md
+      - FE core (latest run): performance/bench_fe.md
+      - FFT engines (latest run): performance/bench_spectra.md
+  - API reference:
+      - api/index.md
+  - References: references.md
