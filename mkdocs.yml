@@ -4,6 +4,11 @@ site_description: >-
   stick/slip cascade, explicit dynamics with exact Coulomb contact, and vibration spectra.
 docs_dir: docs
 strict: true
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
 
 theme:
   name: material

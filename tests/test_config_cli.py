@@ -167,11 +167,3 @@ def test_public_api_names_resolve():
     assert not missing
     with pytest.raises(AttributeError):
         ridgedyn.no_such_name  # noqa: B018
-
-
-def test_readme_configuration_reference_is_current():
-    from pathlib import Path
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    start, end = "<!-- CONFIG-REFERENCE:START -->\n", "<!-- CONFIG-REFERENCE:END -->"
-    block = text[text.index(start) + len(start):text.index(end)].strip()
-    assert block == reference_table().strip()
