@@ -1,0 +1,2 @@
+"""Results: netCDF datasets with provenance, figures written atomically, ParaView export.
+"""
