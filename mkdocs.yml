@@ -79,4 +79,12 @@ nav:
       - FFT engines (latest run): performance/bench_spectra.md
   - API reference:
       - api/index.md
+      - Foundation: api/foundation.md
+      - FE core: api/fem.md
+      - Physics: api/physics.md
+      - Solvers: api/solvers.md
+      - Results: api/results.md
+      - Analysis: api/analysis.md
+      - Applications: api/apps.md
+      - Command line: api/cli.md
   - References: references.md
