@@ -1,7 +1,7 @@
 """Shared plumbing of the ``examples/study_*.py`` scripts: configs, cached dynamic runs, spectra, tables.
 
 Every study builds configurations from a preset (``--preset``, default
-:data:`STUDY_PRESET`: the sharp-apex ``dynamic_sharp`` the README's study numbers
+:data:`STUDY_PRESET`: the sharp-apex ``dynamic_sharp`` the study numbers of docs/studies.md
 were measured with; ``--preset dynamic`` runs the mesh-converged flat-topped ridges) plus its own
 overrides, runs :func:`ridgedyn.solvers.run.run_dynamic` (results cached as
 netCDF under ``OUT/runs/<config hash>.nc``, so a study can be re-analysed or
@@ -28,7 +28,7 @@ from ridgedyn.files import ensure_output_dir, write_json
 from ridgedyn.results.io import read_netcdf, save_figure, write_netcdf
 from ridgedyn.analysis.spectra import analyze
 
-#: Preset the README's study tables were measured with (sharp apexes in point contact).
+#: Preset the study tables of docs/studies.md were measured with (sharp apexes in point contact).
 STUDY_PRESET = "dynamic_sharp"
 
 #: Time the loading (5 ms) and scan (2 ms) ramps take in the dynamic preset, plus 3 ms to settle.

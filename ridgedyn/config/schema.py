@@ -1,7 +1,7 @@
 """Configuration: the one source of defaults, TOML loading, overrides, validation.
 
 Every key lives in a frozen dataclass per section; its metadata carries the
-unit, the allowed range and a one-line description. The README's configuration
+unit, the allowed range and a one-line description. The documentation's configuration
 reference is generated from the same metadata (:func:`reference_table`), so
 documentation cannot drift from the code.
 

@@ -165,7 +165,7 @@ def check_surface_sampling(cfg: Config, model: SkinModel, cd: np.ndarray) -> flo
     Node-based contact on a flat summit (or smooth skin) samples the surface at the contact
     nodes, so the summit's net force is a quadrature of the profile over the summit: below two
     nodes per wavelength it aliases (smooth skin then shows a spurious line at v/(2h)). The
-    60-500 Hz band was verified mesh-converged at :data:`MIN_NODES_PER_WAVELENGTH` (README,
+    60-500 Hz band was verified mesh-converged at :data:`MIN_NODES_PER_WAVELENGTH` (docs/convergence.md,
     slow study), which is the resolution asked for. Point contacts (sharp apexes) sample one
     point per ridge and are not checked.
     """
