@@ -5,7 +5,7 @@ site_description: >-
 docs_dir: docs
 strict: true
 validation:
-  omitted_files: warn
+  omitted_files: warn  # every page is in the nav; docs/hooks.py adds generated ones
   absolute_links: warn
   unrecognized_links: warn
   anchors: warn
@@ -69,14 +69,12 @@ nav:
       - Reduced-order modal solver: theory/modal.md
       - Physical fingertip: theory/fingertip.md
   - The thesis reproduced: thesis.md
-  - Verification: verification.md
+  - Verification:
+      - What is checked: verification.md
   - Convergence studies: convergence.md
   - Studies: studies.md
-  - Performance:
+  - Performance:  # the pages benchmarks/*.py --write-docs generate join this section (docs/hooks.py)
       - performance/index.md
-      - Quasi-static cascade (latest run): performance/bench_quasistatic.md
-      - FE core (latest run): performance/bench_fe.md
-      - FFT engines (latest run): performance/bench_spectra.md
   - API reference:
       - api/index.md
       - Foundation: api/foundation.md

@@ -3,6 +3,10 @@
 - ``<!-- CONFIG-REFERENCE -->`` in a page is replaced at build time by
   :func:`ridgedyn.config.reference_table`, the table of every configuration key with its default,
   unit, allowed range and meaning, so the configuration reference can never drift from the code.
+- Pages that scripts write (``benchmarks/*.py --write-docs`` -> ``docs/performance/<name>.md``) and
+  the verification pages (``docs/verification*.md``) join their navigation section by themselves
+  (:data:`AUTO_NAV`), titled by their first heading, so a regenerated or added page is never
+  left out of the site.
 - The docstrings use Sphinx cross-reference roles (``:func:`psd```, ``:class:`~x.Y```), which
   mkdocstrings renders as plain text; they are turned into inline code (``~`` keeps the last
   dotted component, as Sphinx does).
@@ -17,7 +21,43 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 MARKER = "<!-- CONFIG-REFERENCE -->"
+#: Navigation section title -> glob (relative to docs/) of pages added to it when not yet listed.
+AUTO_NAV = {"Performance": "performance/*.md", "Verification": "verification*.md"}
 _ROLE = re.compile(r":(?:class|func|meth|mod|data|attr|exc|obj|const):<code>(~?)([^<]+)</code>")
+
+
+def _listed(node) -> set[str]:
+    if isinstance(node, str):
+        return {node}
+    if isinstance(node, dict):
+        return set().union(*(_listed(v) for v in node.values())) if node else set()
+    if isinstance(node, list):
+        return set().union(*(_listed(v) for v in node)) if node else set()
+    return set()
+
+
+def _title(path: Path) -> str:
+    for line in path.read_text().splitlines():
+        if line.startswith("# "):
+            return line[2:].strip()
+    return path.stem.replace("_", " ")
+
+
+def on_config(config):
+    docs = Path(config["docs_dir"])
+    nav = config["nav"] or []
+    listed = _listed(nav)
+    for entry in nav:
+        if not isinstance(entry, dict):
+            continue
+        for title, children in entry.items():
+            if title in AUTO_NAV and isinstance(children, list):
+                for page in sorted(docs.glob(AUTO_NAV[title])):
+                    rel = page.relative_to(docs).as_posix()
+                    if rel not in listed:
+                        children.append({_title(page): rel})
+                        listed.add(rel)
+    return config
 
 
 def on_page_markdown(markdown: str, page, config, files) -> str:
