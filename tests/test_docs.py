@@ -77,3 +77,13 @@ def test_documents_speak_only_of_the_software():
             if banned.search(line):
                 hits.append(f"{path.relative_to(ROOT)}:{n}: {line.strip()}")
     assert not hits, "\n".join(hits)
+
+
+def test_getting_started_example_is_the_readme_example():
+    """One example in two places: tests/test_readme.py runs it, this keeps the copies equal."""
+    def example(path: Path, section: str) -> str:
+        text = path.read_text()
+        start = text.index(f"\n## {section}\n")
+        return re.search(r"```python\n(.*?)```", text[start:], flags=re.S).group(1)
+
+    assert example(ROOT / "docs" / "getting-started.md", "The Python API") == example(ROOT / "README.md", "Python API")
