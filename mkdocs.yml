@@ -29,8 +29,6 @@ markdown_extensions:
       permalink: true
   - pymdownx.superfences
   - pymdownx.details
-  - pymdownx.arithmatex:
-      generic: true
 
 plugins:
   - search
