@@ -7,6 +7,9 @@
   the verification pages (``docs/verification*.md``) join their navigation section by themselves
   (:data:`AUTO_NAV`), titled by their first heading, so a regenerated or added page is never
   left out of the site.
+- ``<!-- API-REST pkg ... -->`` at the end of an API page becomes a ``::: module`` block for every
+  module under those packages that the page does not already document, so a module added to a
+  layer appears in the API reference without editing the page.
 - The docstrings use Sphinx cross-reference roles (``:func:`psd```, ``:class:`~x.Y```), which
   mkdocstrings renders as plain text; they are turned into inline code (``~`` keeps the last
   dotted component, as Sphinx does).
@@ -60,7 +63,37 @@ def on_config(config):
     return config
 
 
+_API_REST = re.compile(r"<!-- API-REST ([\w. ]+) -->")
+
+
+def _modules(package: str) -> list[str]:
+    """Every public module under ``package`` (dotted names; the package itself first)."""
+    base = ROOT.joinpath(*package.split("."))
+    if base.with_suffix(".py").is_file():
+        return [package]
+    out = []
+    for path in sorted(base.rglob("*.py")):
+        rel = path.relative_to(ROOT).with_suffix("")
+        parts = list(rel.parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if any(x.startswith("_") for x in parts):
+            continue
+        out.append(".".join(parts))
+    return out
+
+
+def _api_rest(markdown: str) -> str:
+    def repl(m: re.Match) -> str:
+        done = set(re.findall(r"^::: ([\w.]+)", markdown, flags=re.M))
+        new = [mod for pkg in m.group(1).split() for mod in _modules(pkg) if mod not in done]
+        return "\n".join(f"::: {mod}\n" for mod in new)
+
+    return _API_REST.sub(repl, markdown)
+
+
 def on_page_markdown(markdown: str, page, config, files) -> str:
+    markdown = _api_rest(markdown)
     if MARKER not in markdown:
         return markdown
     if str(ROOT) not in sys.path:
