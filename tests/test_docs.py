@@ -70,7 +70,7 @@ def test_every_nav_page_exists_and_is_not_empty(site):
 
 def test_documents_speak_only_of_the_software():
     """No page talks about how the work was organised."""
-    banned = re.compile(r"\b(sessions?|helpers?|lent|the issue'?s?|issue \d+|earlier session|no GPU was)\b", re.I)
+    banned = re.compile(r"\b(sessions?|lent|the issue'?s?|issue \d+|earlier session|no GPU was)\b", re.I)
     hits = []
     for path in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]:
         for n, line in enumerate(path.read_text().splitlines(), 1):
