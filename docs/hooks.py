@@ -10,6 +10,8 @@
 - ``<!-- API-REST pkg ... -->`` at the end of an API page becomes a ``::: module`` block for every
   module under those packages that the page does not already document, so a module added to a
   layer appears in the API reference without editing the page.
+- ``<!-- MODULE-TABLE -->`` becomes a table of every public module of ``ridgedyn`` and
+  ``quasistatic`` with the first line of its docstring (read with :mod:`ast`, nothing is imported).
 - The docstrings use Sphinx cross-reference roles (``:func:`psd```, ``:class:`~x.Y```), which
   mkdocstrings renders as plain text; they are turned into inline code (``~`` keeps the last
   dotted component, as Sphinx does).
@@ -92,8 +94,31 @@ def _api_rest(markdown: str) -> str:
     return _API_REST.sub(repl, markdown)
 
 
+def _module_table() -> str:
+    import ast
+
+    order = ["ridgedyn", "ridgedyn._version", "ridgedyn.errors", "ridgedyn.interrupts", "ridgedyn.files",
+             "ridgedyn.config", "ridgedyn.fem", "ridgedyn.physics", "quasistatic", "ridgedyn.solvers",
+             "ridgedyn.results", "ridgedyn.analysis", "ridgedyn.apps", "ridgedyn.cli"]
+
+    def layer(mod: str) -> tuple[int, str]:
+        hits = [i for i, o in enumerate(order) if mod == o or mod.startswith(o + ".")]
+        return (max(hits) if hits else len(order), mod)
+
+    rows = ["| module | what it holds |", "|---|---|"]
+    for mod in sorted(_modules("ridgedyn") + _modules("quasistatic"), key=layer):
+        path = ROOT.joinpath(*mod.split("."))
+        path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+        doc = ast.get_docstring(ast.parse(path.read_text())) or ""
+        first = " ".join(doc.strip().split("\n\n")[0].split()).replace("|", "\\|")
+        rows.append(f"| `{mod}` | {first} |")
+    return "\n".join(rows)
+
+
 def on_page_markdown(markdown: str, page, config, files) -> str:
     markdown = _api_rest(markdown)
+    if "<!-- MODULE-TABLE -->" in markdown:
+        markdown = markdown.replace("<!-- MODULE-TABLE -->", _module_table())
     if MARKER not in markdown:
         return markdown
     if str(ROOT) not in sys.path:
