@@ -67,3 +67,30 @@ def test_relative_links_and_images_exist():
     assert local
     missing = [t for t in local if not (ROOT / t).exists()]
     assert not missing
+
+
+def test_command_table_says_truthfully_which_commands_take_config_set_preset():
+    from ridgedyn.cli import build_parser
+
+    def subparsers(p):
+        return next(a for a in p._actions if a.__class__.__name__ == "_SubParsersAction").choices
+
+    def options(p):
+        return {o for a in p._actions for o in a.option_strings}
+
+    commands = subparsers(build_parser())
+    rows = [r for r in _section("Commands").splitlines() if r.startswith("| `ridgedyn ")]
+    seen = set()
+    for row in rows:
+        name = row.split("`ridgedyn ")[1].split()[0].rstrip("`")
+        cell = row.rstrip(" |").rsplit("|", 1)[1].strip()
+        p = commands[name]
+        if name == "config":
+            p = subparsers(p)["show"]
+            assert cell.startswith("`show`: yes") and "`reference`: no" in cell
+            assert not {"--set", "--preset"} & options(subparsers(commands["config"])["reference"])
+        takes = {"--set", "--preset"} <= options(p)
+        claims = cell.startswith(("yes", "`show`: yes")) or "`--preset`" in cell or cell == "as `spectrum`"
+        assert takes == claims, (name, cell)
+        seen.add(name)
+    assert seen == set(commands)
