@@ -103,3 +103,23 @@ def test_every_public_module_is_in_the_api_reference(site):
             modules.append(".".join(parts))
     missing = [m for m in modules if f'id="{m}"' not in html_all]
     assert len(modules) > 60 and not missing, missing
+
+
+def test_pages_name_only_configuration_keys_that_exist():
+    """Every `section.key` quoted in the README or the docs is a key of the configuration schema."""
+    import importlib
+
+    import quasistatic
+    from ridgedyn.config import SECTIONS
+
+    keys = {f"{sec}.{f}" for sec, cls in SECTIONS.items() for f in cls.__dataclass_fields__}
+    pattern = re.compile(rf"`({'|'.join(SECTIONS)})\.([a-z_0-9]+)")
+    bad = []
+    for path in [ROOT / "README.md", *sorted((ROOT / "docs").rglob("*.md"))]:
+        for sec, name in pattern.findall(path.read_text()):
+            if f"{sec}.{name}" in keys or name in {"nc", "png", "vtu", "json", "csv", "md", "xdmf", "h5", "gif", "toml"}:
+                continue  # a key, or a file name such as `dynamic.nc`
+            if sec == "quasistatic" and (hasattr(quasistatic, name) or importlib.util.find_spec(f"quasistatic.{name}")):
+                continue  # the package's API, not a configuration key
+            bad.append(f"{path.relative_to(ROOT)}: {sec}.{name}")
+    assert not bad, bad
