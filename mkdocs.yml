@@ -18,6 +18,9 @@ theme:
     - content.code.copy
     - toc.follow
 
+extra_css:
+  - stylesheets/extra.css
+
 hooks:
   - docs/hooks.py
 
