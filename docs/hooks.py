@@ -3,10 +3,10 @@
 - ``<!-- CONFIG-REFERENCE -->`` in a page is replaced at build time by
   :func:`ridgedyn.config.reference_table`, the table of every configuration key with its default,
   unit, allowed range and meaning, so the configuration reference can never drift from the code.
-- Pages that scripts write (``benchmarks/*.py --write-docs`` -> ``docs/performance/<name>.md``) and
-  the verification pages (``docs/verification*.md``) join their navigation section by themselves
-  (:data:`AUTO_NAV`), titled by their first heading, so a regenerated or added page is never
-  left out of the site.
+- Every page joins the navigation, even one the nav of ``mkdocs.yml`` does not list yet: pages that
+  scripts write (``benchmarks/*.py --write-docs`` -> ``docs/performance/<name>.md``) and pages added
+  to a folder are appended to their section (:data:`AUTO_NAV`, by folder or file-name prefix),
+  titled by their first heading; any other page goes before the references.
 - ``<!-- API-REST pkg ... -->`` at the end of an API page becomes a ``::: module`` block for every
   module under those packages that the page does not already document, so a module added to a
   layer appears in the API reference without editing the page.
@@ -26,8 +26,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 MARKER = "<!-- CONFIG-REFERENCE -->"
-#: Navigation section title -> glob (relative to docs/) of pages added to it when not yet listed.
-AUTO_NAV = {"Performance": "performance/*.md", "Verification": "verification*.md"}
+#: Path prefix (relative to docs/) -> navigation section that an unlisted page joins.
+AUTO_NAV = {"performance/": "Performance", "verification": "Verification", "theory/": "Theory and methods",
+            "guide/": "User guide", "api/": "API reference"}
 _ROLE = re.compile(r":(?:class|func|meth|mod|data|attr|exc|obj|const):<code>(~?)([^<]+)</code>")
 
 
@@ -52,16 +53,20 @@ def on_config(config):
     docs = Path(config["docs_dir"])
     nav = config["nav"] or []
     listed = _listed(nav)
-    for entry in nav:
-        if not isinstance(entry, dict):
+    sections = {title: children for entry in nav if isinstance(entry, dict)
+                for title, children in entry.items() if isinstance(children, list)}
+    for page in sorted(docs.rglob("*.md")):
+        rel = page.relative_to(docs).as_posix()
+        if rel in listed:
             continue
-        for title, children in entry.items():
-            if title in AUTO_NAV and isinstance(children, list):
-                for page in sorted(docs.glob(AUTO_NAV[title])):
-                    rel = page.relative_to(docs).as_posix()
-                    if rel not in listed:
-                        children.append({_title(page): rel})
-                        listed.add(rel)
+        target = next((sections.get(sec) for pre, sec in AUTO_NAV.items() if rel.startswith(pre)), None)
+        if target is None:
+            at = next((i for i, e in enumerate(nav) if isinstance(e, dict) and "References" in e), len(nav))
+            nav.insert(at, {_title(page): rel})
+        else:
+            target.append({_title(page): rel})
+        listed.add(rel)
+    config["nav"] = nav
     return config
 
 
