@@ -5,7 +5,7 @@ site_description: >-
 docs_dir: docs
 strict: true
 validation:
-  omitted_files: warn  # every page is in the nav; docs/hooks.py adds generated ones
+  omitted_files: warn  # docs/hooks.py puts every page into the nav, listed here or not
   absolute_links: warn
   unrecognized_links: warn
   anchors: warn
@@ -74,7 +74,7 @@ nav:
       - What is checked: verification.md
   - Convergence studies: convergence.md
   - Studies: studies.md
-  - Performance:  # the pages benchmarks/*.py --write-docs generate join this section (docs/hooks.py)
+  - Performance:  # pages that benchmarks/*.py --write-docs generate join this section (docs/hooks.py)
       - performance/index.md
   - API reference:
       - api/index.md
