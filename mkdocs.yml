@@ -51,6 +51,7 @@ plugins:
 exclude_docs: |
   *.tmp
   hooks.py
+  generated/
 
 nav:
   - Home: index.md

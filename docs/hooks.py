@@ -12,6 +12,9 @@
   layer appears in the API reference without editing the page.
 - ``<!-- MODULE-TABLE -->`` becomes a table of every public module of ``ridgedyn`` and
   ``quasistatic`` with the first line of its docstring (read with :mod:`ast`, nothing is imported).
+- ``<!-- INCLUDE generated/NAME.md -->`` inserts a file that a command wrote (kept under
+  ``docs/generated/``, e.g. ``ridgedyn reproduce thesis``'s ``thesis_comparison.md``): its title
+  dropped, its headings one level down, and ``|`` inside table cells (absolute values) escaped.
 - The docstrings use Sphinx cross-reference roles (``:func:`psd```, ``:class:`~x.Y```), which
   mkdocstrings renders as plain text; they are turned into inline code (``~`` keeps the last
   dotted component, as Sphinx does).
@@ -57,7 +60,7 @@ def on_config(config):
                 for title, children in entry.items() if isinstance(children, list)}
     for page in sorted(docs.rglob("*.md")):
         rel = page.relative_to(docs).as_posix()
-        if rel in listed:
+        if rel in listed or rel.startswith("generated/"):  # generated/: included into pages, not pages
             continue
         target = next((sections.get(sec) for pre, sec in AUTO_NAV.items() if rel.startswith(pre)), None)
         if target is None:
@@ -120,8 +123,30 @@ def _module_table() -> str:
     return "\n".join(rows)
 
 
+_INCLUDE = re.compile(r"<!-- INCLUDE (generated/[\w.-]+\.md) -->")
+
+
+def _escape_cell_pipes(line: str) -> str:
+    """In a table row, escape every ``|`` that is not a cell separator (one with a space on both sides)."""
+    if not line.startswith("| "):
+        return line
+    out = []
+    for i, ch in enumerate(line):
+        sep = i in (0, len(line) - 1) or (line[i - 1] == " " and line[i + 1] == " ")
+        out.append("\\|" if ch == "|" and not sep else ch)
+    return "".join(out)
+
+
+def _include(m: re.Match) -> str:
+    lines = (ROOT / "docs" / m.group(1)).read_text().splitlines()
+    if lines and lines[0].startswith("# "):
+        lines = lines[1:]
+    lines = ["#" + ln if ln.startswith("#") else _escape_cell_pipes(ln) for ln in lines]
+    return "\n".join(lines).strip() + "\n"
+
+
 def on_page_markdown(markdown: str, page, config, files) -> str:
-    markdown = _api_rest(markdown)
+    markdown = _INCLUDE.sub(_include, _api_rest(markdown))
     if "<!-- MODULE-TABLE -->" in markdown:
         markdown = markdown.replace("<!-- MODULE-TABLE -->", _module_table())
     if MARKER not in markdown:

@@ -123,3 +123,28 @@ def test_pages_name_only_configuration_keys_that_exist():
                 continue  # the package's API, not a configuration key
             bad.append(f"{path.relative_to(ROOT)}: {sec}.{name}")
     assert not bad, bad
+
+
+def test_thesis_page_carries_the_generated_comparison(site):
+    """Every row of the committed `reproduce thesis` output appears on the built thesis page."""
+    generated = (ROOT / "docs" / "generated" / "thesis_comparison.md").read_text()
+    page = _text(site / "thesis" / "index.html")
+    rows = [ln for ln in generated.splitlines() if ln.startswith("| ") and not ln.startswith("| experiment")]
+    assert len(rows) > 20
+    for row in rows:
+        assert row.split(" | ")[0].lstrip("| ").strip() in page, row
+
+
+@pytest.mark.slow
+def test_committed_thesis_comparison_is_what_reproduce_writes_today(tmp_path):
+    """Regenerate the thesis comparison (about 30 s idle) and compare it with the docs' copy."""
+    proc = subprocess.run([sys.executable, "-m", "ridgedyn", "reproduce", "thesis", "-o", str(tmp_path), "--quiet"],
+                          cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"},
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr
+
+    def body(text: str) -> list[str]:  # everything but the run-time line
+        return [ln for ln in text.splitlines() if not re.match(r"\d+ cascade runs, \d+ meshes", ln)]
+
+    fresh = (tmp_path / "thesis_comparison.md").read_text()
+    assert body(fresh) == body((ROOT / "docs" / "generated" / "thesis_comparison.md").read_text())
