@@ -120,6 +120,29 @@ class MaterialConfig(_Section):
     density: float = _p(1100.0, "kg/m^3", "mass density rho (soft silicone / skin)", lo=0, lo_open=True, hi=1e5)
     depth: float = _p(1.0, "m", "out-of-plane thickness (COMSOL's 2D default, 1 m); forces scale with it", lo=0, lo_open=True, hi=10)
     plane: str = _p("strain", "-", "2D idealisation", choices=("strain", "stress"))
+    model: str = _p("elastic", "-", "skin law: elastic, or prony (generalized Maxwell; youngs_modulus is then the "
+                    "instantaneous modulus, g_inf = 1 - g1 - g2 - g3 the relaxed fraction; ridgedyn.physics.viscoelastic)",
+                    choices=("elastic", "prony"))
+    prony_g1: float = _p(0.665, "-", "Prony term 1 magnitude (fraction of the instantaneous modulus; fit of the 80 % "
+                         "hysteretic loss of Wang & Hayward 2007 at the Pawluk & Howe 1999 time constants)", lo=0, hi=1, hi_open=True)
+    prony_tau1: float = _p(4e-3, "s", "Prony term 1 time constant (Pawluk & Howe 1999: ~4 ms)", lo=0, lo_open=True, hi=1e4)
+    prony_g2: float = _p(0.192, "-", "Prony term 2 magnitude (as prony_g1; 0 drops the term)", lo=0, hi=1, hi_open=True)
+    prony_tau2: float = _p(70e-3, "s", "Prony term 2 time constant (Pawluk & Howe 1999: ~70 ms)", lo=0, lo_open=True, hi=1e4)
+    prony_g3: float = _p(0.109, "-", "Prony term 3 magnitude (as prony_g1; 0 drops the term)", lo=0, hi=1, hi_open=True)
+    prony_tau3: float = _p(1.4, "s", "Prony term 3 time constant (Pawluk & Howe 1999: ~1.4 s)", lo=0, lo_open=True, hi=1e4)
+
+
+@dataclass(frozen=True)
+class CoreConfig(_Section):
+    _name = "core"
+    model: str = _p("rigid", "-", "what carries the skin's inner face: rigid (fixed base, or the rigid core in force mode) or "
+                    "fluid (a lumped compressible fluid layer over a rigid core, sealed at the section's ends; "
+                    "ridgedyn.physics.fluid_core)", choices=("rigid", "fluid"))
+    fluid_bulk_modulus: float = _p(2.2e9, "Pa", "bulk modulus K_f of the fluid (water: 2.2 GPa)", lo=0, lo_open=True, hi=1e12)
+    fluid_thickness: float = _p(2e-3, "m", "thickness t_f of the fluid layer between skin and core (V = width x depth x t_f)",
+                                lo=0, lo_open=True, hi=1.0)
+    fluid_density: float = _p(1000.0, "kg/m^3", "fluid density (only for the acoustic-compactness check of the lumped model)",
+                              lo=0, lo_open=True, hi=1e5)
 
 
 @dataclass(frozen=True)
@@ -246,7 +269,7 @@ class OutputConfig(_Section):
 
 
 SECTIONS = {
-    "geometry": GeometryConfig, "mesh": MeshConfig, "material": MaterialConfig,
+    "geometry": GeometryConfig, "mesh": MeshConfig, "material": MaterialConfig, "core": CoreConfig,
     "contact": ContactConfig, "friction": FrictionConfig, "loading": LoadingConfig,
     "surface": SurfaceConfig, "scan": ScanConfig, "quasistatic": QuasistaticConfig,
     "dynamic": DynamicConfig, "spectrum": SpectrumConfig, "output": OutputConfig,
@@ -260,6 +283,7 @@ class Config:
     geometry: GeometryConfig = field(default_factory=GeometryConfig)
     mesh: MeshConfig = field(default_factory=MeshConfig)
     material: MaterialConfig = field(default_factory=MaterialConfig)
+    core: CoreConfig = field(default_factory=CoreConfig)
     contact: ContactConfig = field(default_factory=ContactConfig)
     friction: FrictionConfig = field(default_factory=FrictionConfig)
     loading: LoadingConfig = field(default_factory=LoadingConfig)
@@ -299,6 +323,12 @@ def _cross_checks(c: Config) -> None:
     if c.friction.mu_kinetic > c.friction.mu_static:
         raise ConfigError(f"friction.mu_kinetic must be in [0, friction.mu_static={c.friction.mu_static:g}], "
                           f"got {c.friction.mu_kinetic!r}")
+    m = c.material
+    gsum = m.prony_g1 + m.prony_g2 + m.prony_g3
+    if m.model == "prony" and not (0 < gsum < 1):
+        raise ConfigError(f"material.prony_g1 must be in [0, {max(0.0, 1 - m.prony_g2 - m.prony_g3):.6g}) so that "
+                          f"g_inf = 1 - prony_g1 - prony_g2 - prony_g3 is in (0, 1) with at least one term, got "
+                          f"{m.prony_g1!r} (g2 = {m.prony_g2!r}, g3 = {m.prony_g3!r})")
     it = c.quasistatic.iterations
     r = c.quasistatic.reverse_at_iteration
     if r != 0 and not (2 <= r < it):

@@ -16,6 +16,7 @@ from .fe import element_stiffness, max_angular_frequency
 from .mass_scaling import MassScaling, scale_to_time_step
 from .integrator import (ElementOperator, ExplicitSystem, State)
 from .model import SkinModel, build_model
+from .physics import fluid_core, viscoelastic
 from .probes import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
 from .scan import make_load, make_scan
 from .surfaces import make_surface, shortest_wavelength
@@ -49,6 +50,13 @@ class DynamicSetup:
         Samples between full-field snapshots (0: none).
     mass_scaling : MassScaling or None
         Selective mass scaling applied (``dynamic.mass_scaling_dt > 0``).
+    free : int array
+        Unconstrained DOFs (all but the base for a rigid base; all but the side x-DOFs on a fluid core).
+    prony : PronySeries or None
+        The skin's relaxation function (``material.model = 'prony'``).
+    fluid_b, fluid_kappa : (ndof,) array and float, or None and 0
+        The fluid core's volume vector ``b`` (m^2) and ``kappa = K_f / V`` (Pa/m^3): it adds
+        ``kappa b b^T`` to ``K`` (displacement control: core fixed).
     """
 
     config: Config
@@ -68,6 +76,10 @@ class DynamicSetup:
     patch: BasePatch
     field_every: int
     mass_scaling: MassScaling | None = None
+    free: np.ndarray | None = None
+    prony: viscoelastic.PronySeries | None = None
+    fluid_b: np.ndarray | None = None
+    fluid_kappa: float = 0.0
 
     @property
     def sample_period(self) -> float:
@@ -196,11 +208,13 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     model = model or build_model(cfg)
     fe = model.fe
     dyn = cfg.dynamic
+    fluid = cfg.core.model == "fluid"
+    free = np.setdiff1d(np.arange(fe.ndof), fluid_core.fixed_dofs(model)) if fluid else model.free
     cd = contact_dofs(model, cfg.contact.nodes)
     check_surface_sampling(cfg, model, cd)
     alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)
     if dyn.mass_scaling_dt > 0:
-        scaling = scale_to_time_step(fe, model.free, dyn.mass_scaling_dt)
+        scaling = scale_to_time_step(fe, free, dyn.mass_scaling_dt)
         if scaling.added_mass_fraction > MAX_ADDED_MASS:
             dt0 = 2.0 / scaling.omega_unscaled
             raise ConfigError(
@@ -211,7 +225,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     else:
         scaling = None
         m = np.array(fe.M_lumped, dtype=float)
-        omega_max = max_angular_frequency(fe.K, m, model.free)
+        omega_max = max_angular_frequency(fe.K, m, free)
     dt_stable = stable_time_step(omega_max, alpha, beta)
     T = 1.0 / dyn.sample_rate
     dt, n_sub = choose_time_step(dyn.dt, dt_stable, dyn.safety, T)
@@ -219,12 +233,20 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     base_y = base_y_dofs(model)
     force = cfg.loading.mode == "force"
     minv = np.zeros_like(m)
-    minv[model.free] = 1.0 / m[model.free]
+    minv[free] = 1.0 / m[free]
     core = np.zeros_like(m)
     core_mass = 0.0
-    if force:
+    width = float(model.geometry.width)
+    layer = fluid_b = None
+    kappa = 0.0
+    if fluid:
+        layer, fluid_b, kappa = _fluid_layer(cfg, fe, minv, width, force)
+        core_mass = cfg.loading.core_mass if force else 0.0
+    elif force:
         core[base_y] = 1.0
         core_mass = cfg.loading.core_mass + float(m[base_y].sum())
+    prony = viscoelastic.from_material(cfg.material)
+    visco = viscoelastic.operator(prony) if prony is not None else None
     geo = model.geometry
     locs = fe.basis.doflocs
     fr = cfg.friction
@@ -235,8 +257,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
         float(cfg.loading.core_mass), float(alpha), float(beta), float(dt),
         jnp.asarray(cd[:, 0]), jnp.asarray(cd[:, 1]), jnp.asarray(locs[0, cd[:, 0]]), jnp.asarray(locs[1, cd[:, 1]]),
         float(geo.apex_y), make_surface(cfg.surface), make_scan(cfg), make_load(cfg), law,
-        float(dyn.blowup_factor), force)
-    width = float(geo.width)
+        float(dyn.blowup_factor), force, visco, layer)
     probe_y = geo.skin_thickness - dyn.probe_depth
     if not 0 < probe_y < geo.skin_thickness:
         raise ConfigError(f"dynamic.probe_depth must be in [0, {geo.skin_thickness:g}) (inside the slab), "
@@ -253,7 +274,32 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     return DynamicSetup(cfg, system, model, cd, dt, dt_stable, omega_max, alpha, beta, n_sub, n_samples,
-                        base_y, width * fe.depth, probes, patch, field_every, scaling)
+                        base_y, width * fe.depth, probes, patch, field_every, scaling, free, prony, fluid_b, kappa)
+
+
+class AcousticCompactnessWarning(UserWarning):
+    """The fluid layer is not acoustically compact over the sampled band: a lumped pressure is approximate."""
+
+
+def _fluid_layer(cfg: Config, fe, minv: np.ndarray, width: float, force: bool):
+    """``(FluidLayer, b (ndof,), kappa)`` of ``cfg.core`` on the skin of ``fe``."""
+    c = cfg.core
+    dofs, w = fluid_core.volume_weights(fe)
+    area = width * fe.depth
+    volume = fluid_core.layer_volume(area, c.fluid_thickness)
+    kappa = c.fluid_bulk_modulus / volume
+    bmb = float(np.sum(w * w * minv[dofs])) + (area * area / cfg.loading.core_mass if force else 0.0)
+    kl = fluid_core.compactness(c.fluid_bulk_modulus, c.fluid_density, max(width, c.fluid_thickness),
+                                0.5 * cfg.dynamic.sample_rate)
+    if kl > 0.5:
+        warnings.warn(f"the fluid layer spans k L = {kl:.2g} at the Nyquist frequency ({0.5 * cfg.dynamic.sample_rate:g} Hz): "
+                      f"it is not acoustically compact there, so the lumped (uniform) pressure is approximate; raise "
+                      f"core.fluid_bulk_modulus or lower dynamic.sample_rate", AcousticCompactnessWarning, stacklevel=3)
+    b = np.zeros(fe.ndof)
+    b[dofs] = w
+    layer = fluid_core.FluidLayer(jnp.asarray(dofs), jnp.asarray(w), kappa, area,
+                                  cfg.loading.core_mass if force else 0.0, bmb, volume)
+    return layer, b, kappa
 
 
 class Sampler(eqx.Module):
@@ -284,17 +330,26 @@ class Sampler(eqx.Module):
         y = sys.Y0 + st.u[sys.cy]
         shift = sys.scan.position(t)
         ys = sys.level(t) - sys.surface.height(x - shift)
-        sig = (self.probe_W * st.u[self.probe_dofs][:, None, :]).sum(-1)
+        u_eff = st.u  # the displacement whose elastic stress is the stress: g_inf u + sum h_i when viscoelastic
+        if sys.visco is not None:
+            u_eff = sys.visco.g_inf * st.u + jnp.sum(st.h, axis=0)
+        sig = (self.probe_W * u_eff[self.probe_dofs][:, None, :]).sum(-1)
+        pressure = sys.pressure(st) if sys.fluid is not None else jnp.sum(r[self.base_y]) / self.area
+        core_position = st.uc if sys.fluid is not None else st.u[self.base_y[0]]
         out = dict(
-            pressure=jnp.sum(r[self.base_y]) / self.area,
+            pressure=pressure,
             base_patch_pressure=jnp.sum(r[self.patch]) / self.patch_area,
             normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
             contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
             surface_position=shift, kinetic=kin, strain=strain,
             damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
-            body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
-            penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=st.u[self.base_y[0]],
+            body_work=st.w_contact, impact_dissipated=st.w_impact,
+            penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=core_position,
             probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2])
+        if sys.visco is not None:
+            out.update(viscous_dissipated=st.w_visc, viscous_work=st.w_arm, viscous_stored=sys.energy_parts(st)[2])
+        if sys.fluid is not None:
+            out.update(fluid_energy=sys.energy_parts(st)[3])
         if self.fields:
             out.update(field_u=st.u, field_v=st.v)
         return out

@@ -46,7 +46,7 @@ class NumericalBlowUp(RuntimeError):
 
 
 _STATE_FIELDS = ("n", "u", "v", "Ku", "Kv", "fn", "ft", "cstate", "slip", "w_damp", "w_fric", "w_ext",
-                 "w_contact", "e0", "bad_step")
+                 "w_contact", "e0", "bad_step", "w_impact", "h", "H", "w_visc", "w_arm", "s", "s_prev", "uc", "vc")
 
 
 def _state_to_dict(st: State) -> dict:
@@ -77,7 +77,8 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
     units = dict(pressure="Pa", base_patch_pressure="Pa", normal_force="N", friction_force="N", contact_fn="N",
                  contact_ft="N", contact_state="0 separated, 1 stick, 2 slip", surface_position="m", kinetic="J",
                  strain="J", damping_dissipated="J", friction_dissipated="J", external_work="J", penetration="m",
-                 body_work="J", impact_dissipated="J",
+                 body_work="J", impact_dissipated="J", viscous_dissipated="J", viscous_work="J", viscous_stored="J",
+                 fluid_energy="J",
                  core_position="m", probe_sxx="Pa", probe_syy="Pa", probe_sxy="Pa", field_u="m", field_v="m/s")
     data = {}
     for k, a in outs.items():
@@ -107,7 +108,10 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  core_area=setup.core_area, patch_area=setup.patch.area, patch_centre=setup.patch.centre,
                  patch_width=setup.patch.width, ndof=int(setup.model.fe.ndof),
                  added_mass_fraction=setup.mass_scaling.added_mass_fraction if setup.mass_scaling else 0.0,
-                 mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0)
+                 mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0,
+                 material_model=cfg.material.model, core_model=cfg.core.model,
+                 prony_g_inf=setup.prony.g_inf if setup.prony is not None else 1.0,
+                 fluid_kappa=setup.fluid_kappa)
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -330,20 +334,21 @@ def summarize(ds: xr.Dataset) -> dict:
         ``mean_normal_force`` (N), ``mean_friction_force`` (N), ``mean_pressure`` (Pa) and
         ``stick_fraction`` (of in-contact node samples) over the steady window
         (``t >= attrs['steady_from']``); ``slip_events`` (stick -> slip transitions, all
-        nodes, whole run); ``energy_balance_error`` (``|E + D_damp + D_fric + D_impact - W_ext - E0|``
-        at the end, relative to the total dissipation ``D_damp + D_fric + D_impact``) and
-        ``max_energy_balance_error`` (worst over time, same scale). ``D_impact``
-        (``impact_dissipated``) is the work of the discrete contact constraint: mostly the energy
-        the kinematic contact removes when it stops a node within one step (an inelastic impact;
-        Abaqus/Explicit books it as contact-constraint discontinuity work, ALLCCDW), plus the
-        O(dt) difference between the surface's work and the centred work on the body, so a single
-        increment may be negative; ``impact_fraction`` is its share of the dissipation. With
-        ``D_impact = W_ext - D_fric - W_body`` (``W_body``: centred work of the contact and core
-        forces on the body) the balance reduces to the discrete energy identity of central
-        difference, ``E + D_damp = W_body + E0``, which holds to round-off when the integrator,
-        the energies and the contact forces are consistent; energies (J); ``max_penetration`` (m, after
-        the first step) and ``initial_overlap`` (m, of the undeformed skin with the surface at t = 0); ``dt``, ``dt_stable`` (s),
-        ``steps``, ``samples``, ``complete``; ``added_mass_fraction`` (selective mass scaling, 0 when off).
+        nodes, whole run); ``energy_balance_error`` (``|E + D_damp + D_visc + D_fric + D_impact - W_ext - E0|``
+        at the end, relative to the total dissipation ``D_damp + D_visc + D_fric + D_impact``) and
+        ``max_energy_balance_error`` (worst over time, same scale). This balance is computed from terms accumulated
+        independently (none is defined as its residual): ``D_impact`` (``impact_dissipated``) from
+        the contact corrector's impulses and velocities, ``sum 1/2 m (v - v_pred) . (v - v_prev)``
+        over the contact DOFs (the loss ``1/2 m w^2`` of a node stopped within one step: an
+        inelastic impact, Abaqus/Explicit's ALLCCDW), and ``D_visc`` (``viscous_dissipated``) the
+        Maxwell arms' dissipation integrated in closed form over each step; ``impact_fraction`` is
+        the impact's share of the dissipation. ``energy_identity_error`` is the discrete energy identity of central difference,
+        ``E* + D_damp + W_arms = W_body + E0`` (``W_body``: centred work of the contact and core forces
+        on the body, ``W_arms``: of the body on the Maxwell arms, ``E*`` the energy of ``g_inf K``), which
+        holds to round-off when the integrator and its energies are consistent (same scale); energies (J);
+        ``max_penetration`` (m, after the first step) and ``initial_overlap`` (m, of the undeformed skin
+        with the surface at t = 0); ``dt``, ``dt_stable`` (s), ``steps``, ``samples``, ``complete``;
+        ``added_mass_fraction`` (selective mass scaling, 0 when off).
     """
     t = ds["time"].values
     steady = t >= float(ds.attrs.get("steady_from", 0.0))
@@ -356,10 +361,17 @@ def summarize(ds: xr.Dataset) -> dict:
     e0 = float(ds.attrs.get("initial_energy", 0.0))
     pen = ds["penetration"].values
     d_impact = ds["impact_dissipated"].values
-    bal = ds["kinetic"].values + ds["strain"].values + ds["damping_dissipated"].values \
+    zero = np.zeros_like(t)
+    d_visc = ds["viscous_dissipated"].values if "viscous_dissipated" in ds else zero
+    bal = ds["kinetic"].values + ds["strain"].values + ds["damping_dissipated"].values + d_visc \
         + ds["friction_dissipated"].values + d_impact - ds["external_work"].values - e0
-    diss = ds["damping_dissipated"].values + ds["friction_dissipated"].values + d_impact
+    diss = ds["damping_dissipated"].values + d_visc + ds["friction_dissipated"].values + d_impact
     scale = max(float(diss[-1]), 1e-300)
+    # the identity: E* (strain less the arms' stored energy) + D_damp + W_arms - W_body - E*_0
+    arms = ds["viscous_stored"].values if "viscous_stored" in ds else zero
+    w_arms = ds["viscous_work"].values if "viscous_work" in ds else zero
+    ident = ds["kinetic"].values + ds["strain"].values - arms + ds["damping_dissipated"].values + w_arms \
+        - ds["body_work"].values - (e0 - arms[0])
     return dict(
         mean_normal_force=float(ds["normal_force"].values[steady].mean()),
         mean_friction_force=float(ds["friction_force"].values[steady].mean()),
@@ -367,7 +379,9 @@ def summarize(ds: xr.Dataset) -> dict:
         stick_fraction=stick_fraction, slip_events=slip_events,
         energy_balance_error=float(abs(bal[-1]) / scale),
         max_energy_balance_error=float(np.max(np.abs(bal)) / scale),
+        energy_identity_error=float(np.max(np.abs(ident)) / scale),
         impact_dissipated=float(d_impact[-1]), impact_fraction=float(d_impact[-1] / scale),
+        viscous_dissipated=float(d_visc[-1]),
         external_work=float(ds["external_work"].values[-1]),
         damping_dissipated=float(ds["damping_dissipated"].values[-1]),
         friction_dissipated=float(ds["friction_dissipated"].values[-1]),

@@ -23,8 +23,33 @@ identity of central difference). The outputs ``kinetic`` (first two terms)
 and ``strain`` (last term) use it; damping work uses the same centred
 displacement; the friction dissipation ``-Ft (dx - ds)`` and the external
 work of the moving surface ``Ft ds - Fn dy`` (plus the core force's work) are
-accumulated with the step's own increments, so the energy balance error
-``E* + D_damp + D_fric - W_ext`` is a genuine, non-zero check.
+accumulated with the step's own increments.
+
+The energy balance ``E + D_damp + D_visc + D_fric + D_impact - W_ext - E0`` is
+computed from independently accumulated terms, none of them defined as its residual:
+the contact-constraint loss ``impact_dissipated`` is accumulated from the corrector's
+impulses and velocities alone, ``sum 1/2 m (v_{n+1/2} - v_pred) . (v_{n+1/2} - v_{n-1/2})``
+over the contact DOFs (the loss ``1/2 m w^2`` of a node arriving at relative speed ``w``
+and stopped within one step: an inelastic impact; Abaqus/Explicit's ALLCCDW); the
+friction and external work from the surface's and the nodes' increments; the
+viscous dissipation from its closed-form integral over each step (O(dt) apart from
+the centred work the body does on the arms). The balance therefore fails when the
+corrector's forces, the friction or external work bookkeeping, the energies or the
+viscoelastic model disagree. For an elastic skin the contact-constraint loss equals
+the work the discrete identity needs to round-off (it is that work written in the
+corrector's impulses), so there the balance checks the bookkeeping against the
+impulses; with the Maxwell arms it also checks the arms' dissipation. The identity
+itself (``E* + D_damp + W_arms = W_body + E0``, ``W_body`` the centred work of the
+contact and core forces) is reported separately (``energy_identity_error``).
+
+A viscoelastic skin (:mod:`ridgedyn.physics.viscoelastic`) splits the internal
+force into ``g_inf K u`` (which takes the place of ``K`` in ``E*``) and the Maxwell
+arms' ``sum_i K h_i``; ``K h_i`` is carried in the state and updated with the
+``K v_{n+1/2}`` the step computes, so a step still costs one K-product. The arms'
+stored energy is part of ``strain``, their dissipation (integrated exactly over each
+step) is ``viscous_dissipated``. A fluid core (:mod:`ridgedyn.physics.fluid_core`)
+adds a rank-one stiffness integrated with the trapezoidal average (no effect on the
+stable step); its energy ``p^2 V / (2 K_f)`` is part of ``strain``.
 
 Two drivers run the same step: a chunked :func:`jax.lax.scan` (samples) over
 :func:`jax.lax.fori_loop` (steps per sample), and :func:`diffrax.diffeqsolve`
@@ -41,6 +66,8 @@ import jax
 import jax.numpy as jnp
 
 from .contact import FrictionLaw, correct
+from .physics.fluid_core import FluidLayer
+from .physics.viscoelastic import ViscoelasticOperator
 from .scan import LoadProtocol, ScanProtocol
 from .surfaces import Surface
 
@@ -111,6 +138,17 @@ class State(eqx.Module):
         load), and the centred work of the contact and core forces on the body (J).
     bad_step : int
         First step at which a blow-up was detected (-1: none).
+    w_impact : float
+        Kinetic energy removed by the contact corrector, ``sum 1/2 m (v_{n+1/2} - v_pred)^2`` over the
+        contact DOFs and steps (J), computed from the corrector's velocity jumps alone.
+    h, H : (n_terms, ndof)
+        Prony internal variables ``h_i`` at ``t_n`` and ``K h_i`` (empty for an elastic skin).
+    w_visc, w_arm : float
+        Viscous dissipation (exact per step) and centred work of the body on the Maxwell arms (J).
+    s, s_prev : float
+        Fluid volume change at ``t_n`` and ``t_{n-1}`` (m^3; fluid core).
+    uc, vc : float
+        Core displacement ``u_c`` at ``t_n`` and velocity at ``t_{n-1/2}`` (fluid core in force control).
     """
 
     n: jnp.ndarray
@@ -128,6 +166,15 @@ class State(eqx.Module):
     w_contact: jnp.ndarray
     e0: jnp.ndarray
     bad_step: jnp.ndarray
+    w_impact: jnp.ndarray
+    h: jnp.ndarray
+    H: jnp.ndarray
+    w_visc: jnp.ndarray
+    w_arm: jnp.ndarray
+    s: jnp.ndarray
+    s_prev: jnp.ndarray
+    uc: jnp.ndarray
+    vc: jnp.ndarray
 
 
 class ExplicitSystem(eqx.Module):
@@ -151,6 +198,10 @@ class ExplicitSystem(eqx.Module):
         x and y DOFs of the contact nodes; ``X0, Y0`` their reference positions (m).
     apex_y : float
         Reference level of the surface (m): the apex height.
+    visco : ViscoelasticOperator or None
+        Prony terms of a viscoelastic skin (None: elastic, ``K`` the only stiffness).
+    fluid : FluidLayer or None
+        Fluid layer under the skin (None: rigid base or rigid core on the base DOFs).
     """
 
     K: ElementOperator
@@ -173,6 +224,8 @@ class ExplicitSystem(eqx.Module):
     law: FrictionLaw
     blowup_factor: jnp.ndarray = eqx.field(converter=jnp.asarray)
     force_mode: bool = eqx.field(static=True)
+    visco: ViscoelasticOperator | None = None
+    fluid: FluidLayer | None = None
 
     # ------------------------------------------------------------------ one step
     def level(self, t):
@@ -185,15 +238,35 @@ class ExplicitSystem(eqx.Module):
         return self.load.value(t) if self.force_mode else jnp.asarray(0.0)
 
     def initial_state(self, u0=None, v0=None) -> State:
+        """State at ``t = 0`` from ``u0``, ``v0`` (default 0).
+
+        A viscoelastic skin starts with ``h_i = g_i u0`` (``u0`` applied suddenly from rest: the
+        instantaneous response); the fluid volume change starts at ``b . u0`` (core at rest at 0).
+        """
         nd = self.m.shape[0]
         nc = self.cx.shape[0]
         u = jnp.zeros(nd) if u0 is None else jnp.asarray(u0, dtype=jnp.float64)
         v = jnp.zeros(nd) if v0 is None else jnp.asarray(v0, dtype=jnp.float64)
         Ku, Kv = self.K(u), self.K(v)
         z = jnp.zeros(nc)
+        zero = jnp.asarray(0.0)
+        if self.visco is not None:
+            h = self.visco.g[:, None] * u[None, :]
+            H = self.visco.g[:, None] * Ku[None, :]
+        else:
+            h = H = jnp.zeros((0, nd))
+        s0 = jnp.dot(self.fluid.w, u[self.fluid.dofs]) if self.fluid is not None else zero
+        s_prev = s0 - self.dt * jnp.dot(self.fluid.w, v[self.fluid.dofs]) if self.fluid is not None else zero
         s = State(jnp.asarray(0, jnp.int64), u, v, Ku, Kv, z, z, jnp.zeros(nc, jnp.int32), z,
-                  *(jnp.asarray(0.0) for _ in range(4)), jnp.asarray(0.0), jnp.asarray(-1, jnp.int64))
+                  *(jnp.asarray(0.0) for _ in range(4)), jnp.asarray(0.0), jnp.asarray(-1, jnp.int64),
+                  zero, h, H, zero, zero, s0, s_prev, zero, zero)
         return eqx.tree_at(lambda q: q.e0, s, self.energy(s)[2])
+
+    def internal_force(self, st: State):
+        """Elastic plus viscoelastic force ``K (g_inf u + sum h_i)`` (N), (ndof,)."""
+        if self.visco is None:
+            return st.Ku
+        return self.visco.g_inf * st.Ku + jnp.sum(st.H, axis=0)
 
     def step(self, st: State) -> State:
         """Advance one step: predictor, contact corrector, one K-product, energy bookkeeping."""
@@ -201,21 +274,26 @@ class ExplicitSystem(eqx.Module):
         tn = st.n * dt
         t1 = (st.n + 1) * dt
         damp = self.alpha * self.m * st.v + self.beta * st.Kv
-        f = -st.Ku - damp
+        f = -self.internal_force(st) - damp
         fcore = self.core_force(tn)
-        if self.force_mode:
+        uc1 = vc1 = s1 = jnp.asarray(0.0)
+        if self.fluid is not None:
+            acc, ac, s1 = self._fluid_predictor(st, f, fcore)
+            vc1 = st.vc + dt * ac
+            uc1 = st.uc + dt * vc1
+        elif self.force_mode:
             a_core = (jnp.sum(f * self.core) + fcore) / self.core_mass
             acc = f * self.minv + self.core * a_core
         else:
             acc = f * self.minv
         v_pred = st.v + dt * acc
         u_pred = st.u + dt * v_pred
-        s0, s1 = self.scan.position(tn), self.scan.position(t1)
+        s0, s1_ = self.scan.position(tn), self.scan.position(t1)
         x_prev = self.X0 + st.u[self.cx]
         y_prev = self.Y0 + st.u[self.cy]
         x_new, y_new, fn, ft, cstate, slip = correct(
             self.X0 + u_pred[self.cx], self.Y0 + u_pred[self.cy], x_prev, self.m[self.cx], self.m[self.cy], dt,
-            self.level(t1), s1, s1 - s0, self.surface.height, self.law, st.cstate, st.slip)
+            self.level(t1), s1_, s1_ - s0, self.surface.height, self.law, st.cstate, st.slip)
         u1 = u_pred.at[self.cx].set(x_new - self.X0).at[self.cy].set(y_new - self.Y0)
         v1 = v_pred.at[self.cx].set((x_new - x_prev) / dt).at[self.cy].set((y_new - y_prev) / dt)
         Kv1 = self.K(v1)
@@ -223,49 +301,126 @@ class ExplicitSystem(eqx.Module):
         vbar = 0.5 * (st.v + v1)
         w_damp = st.w_damp + dt * jnp.dot(vbar, damp)
         w_contact = st.w_contact + dt * (jnp.dot(vbar[self.cx], ft) - jnp.dot(vbar[self.cy], fn))
-        w_fric = st.w_fric - jnp.dot(ft, x_new - x_prev - (s1 - s0))
-        w_ext = st.w_ext + jnp.dot(ft, jnp.full_like(ft, s1 - s0)) - jnp.dot(fn, y_new - y_prev)
+        w_fric = st.w_fric - jnp.dot(ft, x_new - x_prev - (s1_ - s0))
+        w_ext = st.w_ext + jnp.dot(ft, jnp.full_like(ft, s1_ - s0)) - jnp.dot(fn, y_new - y_prev)
+        # contact-constraint loss from the corrector's impulses m (v1 - v_pred) and the velocity change
+        # (v1 - v_{n-1/2}): 1/2 m w^2 for a node stopped within one step (independent of the work sums above)
+        ix = jnp.dot(self.m[self.cx] * (v1[self.cx] - v_pred[self.cx]), v1[self.cx] - st.v[self.cx])
+        iy = jnp.dot(self.m[self.cy] * (v1[self.cy] - v_pred[self.cy]), v1[self.cy] - st.v[self.cy])
+        w_impact = st.w_impact + 0.5 * (ix + iy)
         if self.force_mode:
-            vc = jnp.sum(vbar * self.core) / jnp.maximum(jnp.sum(self.core), 1.0)
+            if self.fluid is not None:
+                vc = 0.5 * (st.vc + vc1)
+            else:
+                vc = jnp.sum(vbar * self.core) / jnp.maximum(jnp.sum(self.core), 1.0)
             w_ext = w_ext + dt * vc * fcore
             w_contact = w_contact + dt * vc * fcore  # w_contact: work of every external force on the body
+        h1, H1, w_visc, w_arm = st.h, st.H, st.w_visc, st.w_arm
+        if self.visco is not None:
+            a, b, c_hh, c_hd, c_dd = self.visco.coefficients(dt)
+            hH = jnp.einsum("ij,ij->i", st.h, st.H)
+            hKd = dt * (st.h @ Kv1)
+            dKd = dt * dt * jnp.dot(v1, Kv1)
+            w_visc = st.w_visc + jnp.sum(c_hh * hH + c_hd * hKd + c_dd * dKd)
+            w_arm = st.w_arm + dt * jnp.sum(st.H @ vbar)
+            h1 = a[:, None] * st.h + b[:, None] * (dt * v1)[None, :]
+            H1 = a[:, None] * st.H + b[:, None] * (dt * Kv1)[None, :]
+        s_new, s_old = st.s, st.s_prev
+        if self.fluid is not None:
+            fl = self.fluid
+            s_new = st.s + dt * (jnp.dot(fl.w, v1[fl.dofs]) - (fl.area * vc1 if self.force_mode else 0.0))
+            s_old = st.s
         new = State(st.n + 1, u1, v1, Ku1, Kv1, fn, ft, cstate, slip, w_damp, w_fric, w_ext, w_contact,
-                    st.e0, st.bad_step)
+                    st.e0, st.bad_step, w_impact, h1, H1, w_visc, w_arm, s_new, s_old, uc1, vc1)
         ke = 0.5 * jnp.dot(self.m, v1 * v1)
         bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
         bad = ~jnp.isfinite(ke) | (ke > bound)
         return eqx.tree_at(lambda q: q.bad_step, new,
                            jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step))
 
+    def _fluid_predictor(self, st: State, f, fcore):
+        """Accelerations with the fluid's trapezoidal pressure ``-kappa (s_{n+1} + 2 s_n + s_{n-1}) / 4``.
+
+        The free predictor gives the volume change ``s*`` the step would reach without the fluid force;
+        the force adds ``-c kappa s_bar`` with ``c = dt^2 B.M^-1 B``, a scalar equation for ``s_{n+1}``.
+
+        Returns
+        -------
+        acc : (ndof,) accelerations of the skin; ac : core acceleration (0 in displacement control);
+        s1 : predicted ``s_{n+1}`` (m^3).
+        """
+        dt, fl = self.dt, self.fluid
+        acc = f * self.minv
+        ac0 = fcore / fl.core_mass if self.force_mode else jnp.asarray(0.0)
+        bv = jnp.dot(fl.w, (st.v + dt * acc)[fl.dofs])
+        if self.force_mode:
+            bv = bv - fl.area * (st.vc + dt * ac0)
+        s_star = st.s + dt * bv
+        ck = dt * dt * fl.bmb * fl.kappa
+        s1 = (s_star - 0.25 * ck * (2 * st.s + st.s_prev)) / (1 + 0.25 * ck)
+        pbar = -fl.kappa * 0.25 * (s1 + 2 * st.s + st.s_prev)
+        acc = acc.at[fl.dofs].add(self.minv[fl.dofs] * pbar * fl.w)
+        ac = ac0 - pbar * fl.area / fl.core_mass if self.force_mode else ac0
+        return acc, ac, s1
+
     # ------------------------------------------------------------ diagnostics
     def energy(self, st: State):
-        """``(kinetic, strain, total)`` (J) of the discrete invariant at ``t_{n-1/2}``."""
+        """``(kinetic, strain, total)`` (J) of the discrete invariant at ``t_{n-1/2}``.
+
+        ``strain`` is the stored energy: elastic (of ``g_inf K`` for a viscoelastic skin, at
+        ``t_{n-1/2}``), plus the Maxwell arms' ``sum h_i.K h_i / (2 g_i)`` (at ``t_n``), plus the
+        fluid's ``kappa ((s_{n-1} + s_n) / 2)^2 / 2``. See :meth:`energy_parts`.
+        """
+        kin, el, arms, fluid = self.energy_parts(st)
+        strain = el + arms + fluid
+        return kin, strain, kin + strain
+
+    def energy_parts(self, st: State):
+        """``(kinetic, elastic, arms, fluid)`` (J): the terms of :meth:`energy`."""
         dt = self.dt
         v = st.v
-        kin = 0.5 * jnp.dot(self.m, v * v) - dt * dt / 8 * jnp.dot(v, st.Kv)
-        if self.force_mode:
+        g_inf = self.visco.g_inf if self.visco is not None else 1.0
+        if self.visco is not None:
+            kin = 0.5 * jnp.dot(self.m, v * v) - dt * dt / 8 * g_inf * jnp.dot(v, st.Kv)
+        else:
+            kin = 0.5 * jnp.dot(self.m, v * v) - dt * dt / 8 * jnp.dot(v, st.Kv)
+        if self.fluid is not None:
+            if self.force_mode:
+                kin = kin + 0.5 * self.fluid.core_mass * st.vc * st.vc
+        elif self.force_mode:
             vc = jnp.sum(v * self.core) / jnp.maximum(jnp.sum(self.core), 1.0)
             kin = kin + 0.5 * self.core_extra * vc * vc
         ub = st.u - 0.5 * dt * v
         Kub = st.Ku - 0.5 * dt * st.Kv
         strain = 0.5 * jnp.dot(ub, Kub)
-        return kin, strain, kin + strain
+        arms = fluid = jnp.asarray(0.0)
+        if self.visco is not None:
+            strain = g_inf * strain
+            arms = 0.5 * jnp.sum(jnp.einsum("ij,ij->i", st.h, st.H) / self.visco.g)
+        if self.fluid is not None:
+            fluid = self.fluid.energy(0.5 * (st.s + st.s_prev))
+        return kin, strain, arms, fluid
 
     def reaction(self, st: State):
-        """Internal force vector ``K u_n + C v_{n-1/2}`` (N): the reaction on constrained DOFs."""
-        return st.Ku + self.alpha * self.m * st.v + self.beta * st.Kv
+        """Internal force vector ``K u_n + C v_{n-1/2}`` (N) (``K (g_inf u + sum h_i)`` when viscoelastic):
+        the reaction on constrained DOFs."""
+        return self.internal_force(st) + self.alpha * self.m * st.v + self.beta * st.Kv
+
+    def pressure(self, st: State):
+        """Fluid gauge pressure (Pa) at ``t_n`` (fluid core only)."""
+        return self.fluid.pressure(st.s)
 
 
 # ---------------------------------------------------------------- scan driver
 def _chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int):
 
-    def advance(s):
-        return jax.lax.fori_loop(0, n_sub, lambda i, q: system.step(q), s)
+    def advance(s):  # up to n_sub steps, stopping at the step that flags a blow-up
+        return jax.lax.while_loop(lambda c: (c[0] < n_sub) & (c[1].bad_step < 0),
+                                  lambda c: (c[0] + 1, system.step(c[1])), (0, s))[1]
 
     def one(s, _):
         out = sampler(system, s)
-        s = jax.lax.cond(s.bad_step < 0, advance, lambda q: q, s)
-        return s, out
+        return advance(s), out
 
     return jax.lax.scan(one, st, None, length=n_samples)
 
@@ -275,8 +430,8 @@ def run_chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples:
     """``(state, outputs)`` after ``n_samples`` samples of ``n_sub`` steps (jitted; cached per shapes).
 
     Each sample records ``sampler(system, state)`` at the start of its interval,
-    then advances ``n_sub`` steps; once a blow-up is flagged the remaining
-    samples are skipped (state frozen).
+    then advances ``n_sub`` steps; the step that flags a blow-up is the last one
+    taken (the state stays frozen there: ``state.n == state.bad_step``).
     """
     return _chunk(system, sampler, st, n_sub, n_samples)
 
@@ -332,7 +487,8 @@ class CentralDifference(diffrax.AbstractSolver):
         return None
 
     def step(self, terms, t0, t1, y0, args, solver_state, made_jump):
-        y1 = args.step(y0)
+        # once a blow-up is flagged the state stays frozen at that step
+        y1 = jax.lax.cond(y0.bad_step < 0, args.step, lambda y: y, y0)
         return y1, None, dict(y0=y0, y1=y1), None, diffrax.RESULTS.successful
 
     def func(self, terms, t0, y0, args):  # pragma: no cover - not an ODE right-hand side

@@ -1,0 +1,1 @@
+"""Physical models: material laws and cores that enter the dynamic solvers."""
