@@ -100,7 +100,7 @@ def volume_weights(fe) -> tuple[np.ndarray, np.ndarray]:
 
 def fixed_dofs(model) -> np.ndarray:
     """DOFs held by the core when the skin floats on the fluid: the x-DOFs of the ``left`` and ``right`` faces."""
-    from ridgedyn.model import node_dof_pairs
+    from ridgedyn.fem.model import node_dof_pairs
 
     fe = model.fe
     side = np.union1d(fe.dofs_on("left"), fe.dofs_on("right"))
@@ -138,7 +138,7 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     free : int array
     b : (ndof,) volume vector (m^2); kappa : float (Pa/m^3)
     """
-    from ridgedyn.fe import spd_factorized
+    from ridgedyn.fem.assembly import spd_factorized
 
     Kf = sp.csc_matrix(sp.csr_matrix(K)[free][:, free])
     Mf = sp.diags(M[free]) if np.ndim(M) == 1 else sp.csr_matrix(M)[free][:, free]
@@ -163,3 +163,29 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     modes = np.zeros((K.shape[0], n))
     modes[free] = v[:, order]
     return f, modes
+
+
+def skin_modes(model, core, n: int = 6, lumped: bool = False, return_modes: bool = False):
+    """Lowest natural frequencies (Hz) of the skin on its core, with the core held fixed.
+
+    ``core.model = 'rigid'``: the base is clamped. ``'fluid'``: the base floats on the fluid (rank-one
+    stiffness ``kappa b b^T``), the side faces slide on the core's walls.
+
+    Parameters
+    ----------
+    model : SkinModel
+    core : CoreConfig
+    n : int
+    lumped : bool
+        HRZ-lumped mass (as the explicit solver) instead of the consistent mass.
+    """
+    from ridgedyn.fem.assembly import natural_frequencies as rigid_frequencies
+
+    fe = model.fe
+    M = fe.M_lumped if lumped else fe.M
+    if core.model != "fluid":
+        return rigid_frequencies(fe.K, M, model.free, n, return_modes=return_modes)
+    free = np.setdiff1d(np.arange(fe.ndof), fixed_dofs(model))
+    area = float(model.geometry.width) * fe.depth
+    b, kappa = stiffness_vector(fe, core.fluid_bulk_modulus / layer_volume(area, core.fluid_thickness))
+    return natural_frequencies(fe.K, M, free, b, kappa, n, return_modes=return_modes)
