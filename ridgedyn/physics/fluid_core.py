@@ -126,11 +126,14 @@ def compactness(bulk_modulus: float, density: float, size: float, f_max: float) 
     return 2 * math.pi * f_max * size / c
 
 
-def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: bool = False):
+def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: bool = False,
+                        shift_hz: float = 1.0):
     """Lowest natural frequencies (Hz) of ``K + kappa b b^T`` on ``free`` (shift-invert Lanczos).
 
-    The rank-one term enters the shift-invert operator by Sherman-Morrison on one sparse
-    factorisation of ``K``, so the dense matrix is never formed.
+    On the fluid the skin's vertical translation is held by the fluid alone, so ``K`` is singular
+    on ``free``: the shift-invert operator ``(K + kappa b b^T - sigma M)^-1`` uses a negative shift
+    ``sigma = -(2 pi shift_hz)^2`` (``K - sigma M`` is then positive definite and sparse) and adds the
+    rank-one term by Sherman-Morrison, so the dense matrix is never formed.
 
     Parameters
     ----------
@@ -143,7 +146,8 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     Kf = sp.csc_matrix(sp.csr_matrix(K)[free][:, free])
     Mf = sp.diags(M[free]) if np.ndim(M) == 1 else sp.csr_matrix(M)[free][:, free]
     bf = np.asarray(b, float)[free]
-    solve = spd_factorized(Kf)
+    sigma = -(2 * np.pi * shift_hz) ** 2
+    solve = spd_factorized(Kf - sigma * Mf)
     kb = solve(bf)
     denom = 1.0 + kappa * bf @ kb
 
@@ -155,7 +159,7 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     OP = spla.LinearOperator((N, N), matvec=op, dtype=float)
     A = spla.LinearOperator((N, N), matvec=lambda x: Kf @ x + kappa * bf * (bf @ x), dtype=float)
     n = min(n, N - 2)
-    w2, v = spla.eigsh(A, k=n, M=Mf, sigma=0.0, which="LM", OPinv=OP)
+    w2, v = spla.eigsh(A, k=n, M=Mf, sigma=sigma, which="LM", OPinv=OP)
     order = np.argsort(w2)
     f = np.sqrt(np.abs(w2[order])) / (2 * np.pi)
     if not return_modes:
@@ -163,6 +167,22 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     modes = np.zeros((K.shape[0], n))
     modes[free] = v[:, order]
     return f, modes
+
+
+def static_solve(K, free, b, kappa: float, f):
+    """``(u, p)``: static equilibrium ``K u = f + p b``, ``p = -kappa b.u`` on ``free``.
+
+    Bordered sparse system in ``(u, p)`` (``K`` alone is singular on the fluid: the fluid holds the
+    skin's vertical translation); with ``kappa = inf`` it is the incompressible (volume-preserving) limit.
+    """
+    Kf = sp.csr_matrix(K)[free][:, free]
+    bf = np.asarray(b, float)[free][:, None]
+    c = 0.0 if np.isinf(kappa) else 1.0 / kappa
+    A = sp.bmat([[Kf, -sp.csr_matrix(bf)], [sp.csr_matrix(bf.T), sp.csr_matrix([[c]])]]).tocsc()
+    x = spla.spsolve(A, np.concatenate([np.asarray(f, float)[free], [0.0]]))
+    u = np.zeros(K.shape[0])
+    u[free] = x[:-1]
+    return u, float(x[-1])
 
 
 def skin_modes(model, core, n: int = 6, lumped: bool = False, return_modes: bool = False):
