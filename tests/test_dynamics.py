@@ -290,3 +290,21 @@ def test_sublinear_friction_is_a_law_in_pressure_so_refinement_keeps_the_total()
     assert n1 > 1.9 * n0
     assert fn1 == pytest.approx(fn0, rel=0.005)
     assert ft1 == pytest.approx(ft0, rel=0.01)
+
+
+@pytest.mark.parametrize("driver", ["scan", "diffrax"])
+def test_blowup_stops_at_the_step_in_both_drivers(small_model, driver):
+    """Above the stable limit: the chunk runner's final state is the step that flagged the blow-up, not the end
+    of its sample or of the chunk."""
+    from ridgedyn.solvers.run import make_runner
+
+    cfg = _cfg(**{"dynamic.damping_ratio": 0.0, "dynamic.duration": 4e-3, "dynamic.chunk_samples": 80,
+                  "dynamic.driver": driver})
+    su = build_setup(cfg, small_model)
+    bad = su.with_system(dt=1.03 * 2.0 / su.omega_max)
+    runner, S = make_runner(bad, progress=False)
+    final, _ = runner(bad.system.initial_state())
+    n_bad = int(final.bad_step)
+    assert 0 < n_bad < S * su.n_sub
+    assert n_bad % su.n_sub != 0                       # a step inside a sample ...
+    assert int(final.n) == n_bad                        # ... and the state stopped there

@@ -488,7 +488,9 @@ class CentralDifference(diffrax.AbstractSolver):
 
     def step(self, terms, t0, t1, y0, args, solver_state, made_jump):
         # once a blow-up is flagged the state stays frozen at that step
-        y1 = jax.lax.cond(y0.bad_step < 0, args.step, lambda y: y, y0)
+        stepped = args.step(y0)
+        frozen = y0.bad_step >= 0
+        y1 = jax.tree_util.tree_map(lambda a, b: jnp.where(frozen, b, a), stepped, y0)
         return y1, None, dict(y0=y0, y1=y1), None, diffrax.RESULTS.successful
 
     def func(self, terms, t0, y0, args):  # pragma: no cover - not an ODE right-hand side
