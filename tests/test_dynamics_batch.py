@@ -18,7 +18,9 @@ def test_batch_equals_one_by_one():
     for c, b in zip(cfgs, batched):
         a = run_dynamic(c, model=model, progress=False)
         for v in ("pressure", "contact_fn", "contact_state", "friction_dissipated", "kinetic"):
-            np.testing.assert_allclose(b[v].values, a[v].values, rtol=1e-10, atol=1e-25, err_msg=v)
+            # rounding of XLA's batched vs unbatched fusion: 1.35e-13 N on contact forces of up to ~1e-3 N
+            np.testing.assert_allclose(b[v].values, a[v].values, rtol=1e-10,
+                                       atol=max(1e-10 * float(np.abs(a[v].values).max()), 1e-25), err_msg=v)
     assert not np.allclose(batched[0]["normal_force"].values, batched[1]["normal_force"].values)
 
 

@@ -1,0 +1,53 @@
+"""Cost of the viscoelastic skin and the fluid core in the explicit solver, side by side in one run.
+
+Default dynamic preset (20 ridges, flat-topped, surface contact), a sine grating, ``--duration`` of
+sliding; each variant is run twice (the first run compiles) and the second is timed. Prints the wall
+time per step, the ratio to the elastic rigid-base run, and the energy balance of each run.
+
+    python benchmarks/bench_fingertip.py [--duration 0.01]
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import jax
+
+jax.config.update("jax_enable_x64", True)
+
+from ridgedyn.config import load_config  # noqa: E402
+from ridgedyn.solvers.run import run_dynamic, summarize  # noqa: E402
+
+VARIANTS = {
+    "elastic, rigid base": {},
+    "prony, rigid base": {"material.model": "prony"},
+    "elastic, fluid core": {"core.model": "fluid"},
+    "prony, fluid core": {"material.model": "prony", "core.model": "fluid"},
+}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=0.01)
+    args = ap.parse_args()
+    base = {"surface.kind": "sine", "surface.wavelength": 0.4e-3, "dynamic.duration": args.duration,
+            "loading.ramp_time": 2e-3, "scan.ramp_time": 1e-3}
+    rows = []
+    for name, over in VARIANTS.items():
+        cfg = load_config(preset="dynamic", overrides={**base, **over})
+        run_dynamic(cfg, progress=False)
+        t0 = time.perf_counter()
+        ds = run_dynamic(cfg, progress=False)
+        wall = time.perf_counter() - t0
+        s = summarize(ds)
+        rows.append((name, wall, ds.attrs["steps"], ds.attrs["dt"], s))
+    ref = rows[0][1] / rows[0][2]
+    print(f"{'variant':24s} {'steps':>7s} {'dt (us)':>8s} {'us/step':>8s} {'ratio':>6s} {'balance':>9s} {'identity':>9s}")
+    for name, wall, steps, dt, s in rows:
+        per = wall / steps
+        print(f"{name:24s} {steps:7d} {dt * 1e6:8.3f} {per * 1e6:8.2f} {per / ref:6.2f} "
+              f"{s['max_energy_balance_error']:9.2e} {s['energy_identity_error']:9.2e}")
+
+
+if __name__ == "__main__":
+    main()
