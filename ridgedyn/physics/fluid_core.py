@@ -141,7 +141,7 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     free : int array
     b : (ndof,) volume vector (m^2); kappa : float (Pa/m^3)
     """
-    from ridgedyn.fem.assembly import spd_factorized
+    from ridgedyn.fem.assembly import _start_vector, spd_factorized
 
     Kf = sp.csc_matrix(sp.csr_matrix(K)[free][:, free])
     Mf = sp.diags(M[free]) if np.ndim(M) == 1 else sp.csr_matrix(M)[free][:, free]
@@ -159,7 +159,7 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     OP = spla.LinearOperator((N, N), matvec=op, dtype=float)
     A = spla.LinearOperator((N, N), matvec=lambda x: Kf @ x + kappa * bf * (bf @ x), dtype=float)
     n = min(n, N - 2)
-    w2, v = spla.eigsh(A, k=n, M=Mf, sigma=sigma, which="LM", OPinv=OP)
+    w2, v = spla.eigsh(A, k=n, M=Mf, sigma=sigma, which="LM", OPinv=OP, v0=_start_vector(N))
     order = np.argsort(w2)
     f = np.sqrt(np.abs(w2[order])) / (2 * np.pi)
     if not return_modes:
