@@ -151,3 +151,39 @@ def test_lumped_fluid_is_acoustically_compact_in_the_band():
     # water, a 8 mm section, the 60-500 Hz band and the 10 kHz Nyquist frequency of the default sampling
     assert fluid_core.compactness(2.2e9, 1000.0, 8e-3, 500.0) < 0.02
     assert fluid_core.compactness(2.2e9, 1000.0, 8e-3, 1e4) < 0.4
+
+
+def test_modes_command_includes_the_fluid(model, capsys):
+    from ridgedyn.cli import main
+
+    over = ["--preset", "dynamic", "--set", "geometry.n_ridges=2", "--set", "core.model=fluid",
+            "--set", "core.fluid_bulk_modulus=1e4"]
+    assert main(["modes", *over, "-n", "3", "--lumped"]) == 0
+    out = [float(x) for x in capsys.readouterr().out.split()]
+    ref = fluid_core.skin_modes(model, _cfg(**{"core.fluid_bulk_modulus": 1e4}).core, 3, lumped=True)
+    np.testing.assert_allclose(out, ref, rtol=1e-5)    # printed with 6 significant digits
+    assert main(["modes", *over[:4], "-n", "1", "--lumped"]) == 0
+    assert float(capsys.readouterr().out) > 1.3 * out[0]   # the rigid base is stiffer than a soft fluid (1.34x)
+
+
+def test_fluid_run_file_gives_the_pac_channel(tmp_path):
+    """``ridgedyn dynamic`` on the fluid core writes the fluid pressure; ``ridgedyn spectrum --sensor biotac`` reads it."""
+    import json
+
+    from ridgedyn.cli import main
+    from ridgedyn.results.io import read_netcdf
+
+    run = tmp_path / "run"
+    assert main(["dynamic", "--set", "geometry.n_ridges=3", "--set", "core.model=fluid", "--set", "dynamic.duration=4e-3",
+                 "--set", "loading.ramp_time=1e-3", "--set", "output.figures=false", "--no-progress",
+                 "-o", str(run)]) == 0
+    ds = read_netcdf(run / "dynamic.nc")
+    assert ds.attrs["core_model"] == "fluid" and "fluid_energy" in ds
+    late = ds["time"].values > 3e-3
+    assert ds["pressure"].values[late].mean() * ds.attrs["core_area"] == pytest.approx(
+        ds["normal_force"].values[late].mean(), rel=0.05)
+    out = tmp_path / "spec"
+    assert main(["spectrum", str(run / "dynamic.nc"), "--sensor", "biotac", "--set", "output.figures=false",
+                 "-o", str(out)]) == 0
+    assert any(p.suffix == ".json" for p in out.iterdir())
+    assert json.loads(next(p for p in out.iterdir() if p.suffix == ".json").read_text())
