@@ -1,10 +1,11 @@
 """Cost of the viscoelastic skin and the fluid core in the explicit solver, side by side in one run.
 
 Default dynamic preset (20 ridges, flat-topped, surface contact), a sine grating, ``--duration`` of
-sliding; each variant is run twice (the first run compiles) and the second is timed. Prints the wall
-time per step, the ratio to the elastic rigid-base run, and the energy balance of each run.
+sliding; each variant is run once to compile, then ``--repeats`` times interleaved with the others, and
+the fastest run is kept (the machine is shared). Prints the wall time per step, the ratio to the
+elastic rigid-base run, and the energy balance of each run.
 
-    python benchmarks/bench_fingertip.py [--duration 0.01]
+    python benchmarks/bench_fingertip.py [--duration 0.01] [--repeats 3]
 """
 from __future__ import annotations
 
@@ -29,18 +30,22 @@ VARIANTS = {
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=0.01)
+    ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
     base = {"surface.kind": "sine", "surface.wavelength": 0.4e-3, "dynamic.duration": args.duration,
             "loading.ramp_time": 2e-3, "scan.ramp_time": 1e-3}
-    rows = []
-    for name, over in VARIANTS.items():
-        cfg = load_config(preset="dynamic", overrides={**base, **over})
-        run_dynamic(cfg, progress=False)
-        t0 = time.perf_counter()
-        ds = run_dynamic(cfg, progress=False)
-        wall = time.perf_counter() - t0
-        s = summarize(ds)
-        rows.append((name, wall, ds.attrs["steps"], ds.attrs["dt"], s))
+    ap_repeats = args.repeats
+    cfgs = {name: load_config(preset="dynamic", overrides={**base, **over}) for name, over in VARIANTS.items()}
+    results = {}
+    for name, cfg in cfgs.items():
+        results[name] = [run_dynamic(cfg, progress=False), []]
+    for _ in range(ap_repeats):
+        for name, cfg in cfgs.items():
+            t0 = time.perf_counter()
+            run_dynamic(cfg, progress=False)
+            results[name][1].append(time.perf_counter() - t0)
+    rows = [(name, min(walls), ds.attrs["steps"], ds.attrs["dt"], summarize(ds))
+            for name, (ds, walls) in results.items()]
     ref = rows[0][1] / rows[0][2]
     print(f"{'variant':24s} {'steps':>7s} {'dt (us)':>8s} {'us/step':>8s} {'ratio':>6s} {'balance':>9s} {'identity':>9s}")
     for name, wall, steps, dt, s in rows:

@@ -46,6 +46,12 @@ def simulate(cfg: Config, model=None, system: TipSystem | None = None) -> Histor
     if cfg.geometry.ridge_profile == "flat":
         raise ConfigError("geometry.ridge_profile must be 'triangle' or 'rounded' for the quasi-static cascade "
                           "(the flat profile has no ridge tips), got 'flat'")
+    if cfg.material.model != "elastic":
+        raise ConfigError(f"material.model must be 'elastic' for the quasi-static cascade (a Prony skin is a "
+                          f"dynamic model), got {cfg.material.model!r}")
+    if cfg.core.model != "rigid":
+        raise ConfigError(f"core.model must be 'rigid' for the quasi-static cascade (its base is fixed), "
+                          f"got {cfg.core.model!r}")
     if model is None:
         from ridgedyn.fem.model import build_model
         model = build_model(cfg)

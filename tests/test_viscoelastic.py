@@ -170,3 +170,12 @@ def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case):
             continue
         scale = max(np.abs(ref[key]).max(), 1e-300)
         np.testing.assert_allclose(ds[var].values, ref[key], rtol=0, atol=1e-12 * scale, err_msg=var)
+
+
+@pytest.mark.parametrize("over, key", [({"material.model": "prony"}, "material.model"),
+                                       ({"core.model": "fluid"}, "core.model")])
+def test_quasistatic_cascade_refuses_the_dynamic_models(over, key):
+    from quasistatic.results import simulate
+
+    with pytest.raises(ConfigError, match=rf"^{key} must be "):
+        simulate(load_config(overrides={"geometry.n_ridges": 2, **over}))
