@@ -2,8 +2,9 @@
 
 Default dynamic preset (20 ridges, flat-topped, surface contact), a sine grating, ``--duration`` of
 sliding; each variant is run once to compile, then ``--repeats`` times interleaved with the others, and
-the fastest run is kept (the machine is shared). Prints the wall time per step, the ratio to the
-elastic rigid-base run, and the energy balance of each run.
+the fastest run is kept. Both the wall time and the process CPU time (all threads) are reported: on a
+shared, loaded machine the CPU time is the steadier of the two. Prints the time per step, the ratio
+to the elastic rigid-base run, and the energy balance of each run.
 
     python benchmarks/bench_fingertip.py [--duration 0.01] [--repeats 3]
 """
@@ -41,18 +42,18 @@ def main() -> None:
         results[name] = [run_dynamic(cfg, progress=False), []]
     for _ in range(ap_repeats):
         for name, cfg in cfgs.items():
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             run_dynamic(cfg, progress=False)
-            results[name][1].append(time.perf_counter() - t0)
-    rows = [(name, min(walls), ds.attrs["steps"], ds.attrs["dt"], summarize(ds))
+            results[name][1].append((time.perf_counter() - t0, time.process_time() - c0))
+    rows = [(name, min(w for w, _ in walls), min(c for _, c in walls), ds.attrs["steps"], ds.attrs["dt"], summarize(ds))
             for name, (ds, walls) in results.items()]
-    ref = rows[0][1] / rows[0][2]
-    print(f"{'variant':24s} {'steps':>7s} {'dt (us)':>8s} {'us/step':>8s} {'ratio':>6s} {'balance':>9s} {'identity':>9s}")
-    for name, wall, steps, dt, s in rows:
-        per = wall / steps
-        print(f"{name:24s} {steps:7d} {dt * 1e6:8.3f} {per * 1e6:8.2f} {per / ref:6.2f} "
+    ref_w, ref_c = rows[0][1] / rows[0][3], rows[0][2] / rows[0][3]
+    print(f"{'variant':24s} {'steps':>6s} {'dt (us)':>8s} {'wall us/step':>12s} {'ratio':>6s} {'cpu us/step':>11s} "
+          f"{'ratio':>6s} {'balance':>9s} {'identity':>9s}")
+    for name, wall, cpu, steps, dt, s in rows:
+        w, c = wall / steps, cpu / steps
+        print(f"{name:24s} {steps:6d} {dt * 1e6:8.3f} {w * 1e6:12.1f} {w / ref_w:6.2f} {c * 1e6:11.1f} {c / ref_c:6.2f} "
               f"{s['max_energy_balance_error']:9.2e} {s['energy_identity_error']:9.2e}")
-
 
 if __name__ == "__main__":
     main()

@@ -179,3 +179,60 @@ def test_quasistatic_cascade_refuses_the_dynamic_models(over, key):
 
     with pytest.raises(ConfigError, match=rf"^{key} must be "):
         simulate(load_config(overrides={"geometry.n_ridges": 2, **over}))
+
+
+def test_modal_prony_maps_balance_energy_exactly():
+    from ridgedyn.physics.viscoelastic import ModalPronyMaps, modal_prony_maps
+
+    series = from_material(_cfg().material)
+    omega = 2 * np.pi * np.array([80.0, 700.0, 5000.0])
+    h = 1e-4
+    maps = modal_prony_maps(series, omega, c=np.array([0.0, 30.0, 300.0]), h=h)
+    rng = np.random.default_rng(3)
+    q, v = rng.standard_normal(3), 1e3 * rng.standard_normal(3)
+    hv = rng.standard_normal((3, 3))
+    g0, g1 = 1e5 * rng.standard_normal(3), 1e5 * rng.standard_normal(3)
+    x0 = np.concatenate([q[:, None], v[:, None], hv], axis=1)
+    x1 = np.einsum("kij,kj->ki", maps.A, x0) + maps.B0 * g0[:, None] + maps.B1 * g1[:, None]
+    z0 = np.concatenate([x0, g0[:, None], ((g1 - g0) / h)[:, None]], axis=1)
+    quad = lambda Q: np.einsum("ki,kij,kj->k", z0, Q, z0)  # noqa: E731
+    E0 = ModalPronyMaps.stored_energy(series, omega, x0[:, 0], x0[:, 1], x0[:, 2:])
+    E1 = ModalPronyMaps.stored_energy(series, omega, x1[:, 0], x1[:, 1], x1[:, 2:])
+    np.testing.assert_allclose(E1 - E0 + quad(maps.Qd) + quad(maps.Qv), quad(maps.Qw), rtol=1e-9,
+                               atol=1e-12 * np.abs(E0).max())
+    assert np.all(quad(maps.Qv) > 0)
+
+
+ERR_MODAL = 2e-5   # measured 8.7e-6 (second order: 2.2e-6 at dt / 2)
+
+
+def test_explicit_solver_follows_the_exact_modal_prony_solution():
+    """Lowest mode started from rest-relaxed arms (h = g u0): the explicit run's modal coordinate follows the
+    exact (matrix-exponential) modal solution of the Prony skin; an independent check of the per-DOF recursion."""
+    from ridgedyn.fem.assembly import natural_frequencies
+    from ridgedyn.physics.viscoelastic import modal_prony_maps
+
+    cfg = _cfg(**{"dynamic.damping_ratio": 0.0, "dynamic.sample_rate": 20000.0, "dynamic.duration": 0.02,
+                  "output.field_rate": 20000.0, "dynamic.chunk_samples": 400})
+    model = build_model(cfg)
+    f, modes = natural_frequencies(model.fe.K, model.fe.M_lumped, model.free, 1, return_modes=True)
+    su = build_setup(cfg, model).with_system(apex_y=build_setup(cfg, model).system.apex_y + 1.0)
+    phi = modes[:, 0]
+    u0 = phi * 1e-6 / np.abs(phi).max()
+    # at rest at t = 0: the half-step velocity v_{-1/2} = -dt/2 a_0 (else an O(omega dt) start-up error)
+    v0 = np.zeros_like(u0)
+    v0[su.free] = 0.5 * su.dt * (model.fe.K @ u0)[su.free] / np.asarray(su.system.m)[su.free]
+    ds = run_dynamic(cfg, setup=su, initial_state=su.system.initial_state(u0=u0, v0=v0), progress=False)
+    q_fe = ds["field_u"].values @ (model.fe.M_lumped * phi)
+    q0 = float(u0 @ (model.fe.M_lumped * phi))
+    T = 1.0 / cfg.dynamic.sample_rate
+    maps = modal_prony_maps(su.prony, 2 * np.pi * f, c=0.0, h=T)
+    x = np.concatenate([[q0, 0.0], su.prony.g * q0])
+    q_ex = []
+    for _ in range(q_fe.size):
+        q_ex.append(x[0])
+        x = maps.A[0] @ x
+    q_ex = np.array(q_ex)
+    err = np.abs(q_fe - q_ex).max() / abs(q0)
+    assert err < ERR_MODAL
+    assert np.abs(q_ex[-200:]).max() < 0.9 * abs(q0)       # the arms did relax and damp the mode

@@ -55,7 +55,10 @@ class FluidLayer(eqx.Module):
     Attributes
     ----------
     dofs : int (nb,)
-        y-DOFs of the skin's inner face; ``w`` (nb,) their volume weights ``b`` (m^2).
+        y-DOFs of the skin's inner face; ``w`` (nb,) their volume weights (m^2).
+    b, mb : (ndof,)
+        The volume vector ``b`` at full length, and ``M^-1 b`` (0 on constrained DOFs): dense
+        products cost less in the step than gathers and scatters of the base DOFs.
     kappa : float
         ``K_f / V`` (Pa/m^3).
     area : float
@@ -70,6 +73,8 @@ class FluidLayer(eqx.Module):
 
     dofs: jnp.ndarray
     w: jnp.ndarray
+    b: jnp.ndarray
+    mb: jnp.ndarray
     kappa: jnp.ndarray = eqx.field(converter=jnp.asarray)
     area: jnp.ndarray = eqx.field(converter=jnp.asarray)
     core_mass: jnp.ndarray = eqx.field(converter=jnp.asarray)

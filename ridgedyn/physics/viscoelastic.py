@@ -229,3 +229,95 @@ class ViscoelasticOperator(eqx.Module):
 def operator(series: PronySeries) -> ViscoelasticOperator:
     """The JAX :class:`ViscoelasticOperator` of ``series``."""
     return ViscoelasticOperator(jnp.asarray(series.g), jnp.asarray(series.tau), jnp.asarray(series.g_inf))
+
+
+@dataclass(frozen=True)
+class ModalPronyMaps:
+    """Exact one-step maps of mass-normalised modes of a Prony skin (for a reduced-order solver).
+
+    For ``K``-proportional relaxation the modes of ``(K, M)`` stay uncoupled, and each mode ``k``
+    (angular frequency ``w`` of the instantaneous stiffness) carries ``n`` modal internal variables
+    ``h_i`` (the projections of the per-DOF ``h_i``):
+
+        q' = v,
+        v' = -w^2 (g_inf q + sum_i h_i) - c v + g(t),
+        h_i' = g_i v - h_i / tau_i,
+
+    with ``c = 2 zeta w`` any extra (Rayleigh) damping and ``g(t)`` the modal force, linear over the
+    step (``"linear"`` hold) or held at its end value (``"constant"``). With the augmented state
+    ``z = (q, v, h_1..h_n, g, g')`` and its constant generator, ``z(h) = exp(F h) z(0)`` exactly.
+
+    Attributes
+    ----------
+    A : (m, 2+n, 2+n)
+        Transition of ``x = (q, v, h_1..h_n)`` over the step.
+    B0, B1 : (m, 2+n)
+        Response to the start and end force (``x1 = A x0 + B0 g0 + B1 g1``).
+    Qd, Qv, Qw : (m, 4+n, 4+n)
+        Gramians of the Rayleigh loss, the viscous loss and the force work over the step,
+        quadratic forms of ``z0 = (q, v, h, g0, (g1 - g0) / h)`` (linear hold) or ``(q, v, h, g1, 0)``.
+    """
+
+    A: np.ndarray
+    B0: np.ndarray
+    B1: np.ndarray
+    Qd: np.ndarray
+    Qv: np.ndarray
+    Qw: np.ndarray
+
+    @staticmethod
+    def stored_energy(series: PronySeries, omega, q, v, h):
+        """Kinetic plus stored energy (J) of modes ``(q, v)`` (m,) with internal variables ``h`` (m, n)."""
+        w2 = np.asarray(omega) ** 2
+        return 0.5 * v * v + 0.5 * w2 * series.g_inf * q * q + 0.5 * w2 * np.sum(h * h / series.g, axis=-1)
+
+
+def modal_prony_maps(series: PronySeries, omega, c, h: float, hold: str = "linear") -> ModalPronyMaps:
+    """:class:`ModalPronyMaps` for modes ``omega`` (m,) (rad/s, instantaneous modulus), damping ``c`` (m,) (1/s), step ``h`` (s)."""
+    from scipy.linalg import expm
+
+    if hold not in ("linear", "constant"):
+        raise ValueError(f"hold must be 'linear' or 'constant', got {hold!r}")
+    omega = np.atleast_1d(np.asarray(omega, float))
+    c = np.broadcast_to(np.asarray(c, float), omega.shape)
+    n = series.g.size
+    nx, nz = 2 + n, 4 + n
+    m = omega.size
+    A = np.zeros((m, nx, nx))
+    B0 = np.zeros((m, nx))
+    B1 = np.zeros((m, nx))
+    Qd, Qv, Qw = (np.zeros((m, nz, nz)) for _ in range(3))
+    ig, igp = 2 + n, 3 + n                      # positions of g and g' in z
+
+    def van_loan(F, Q):
+        C = np.zeros((2 * nz, 2 * nz))
+        C[:nz, :nz] = -F.T
+        C[:nz, nz:] = Q
+        C[nz:, nz:] = F
+        E = expm(C * h)
+        G = E[nz:, nz:].T @ E[:nz, nz:]
+        return 0.5 * (G + G.T)
+
+    for k in range(m):
+        w2 = omega[k] ** 2
+        F = np.zeros((nz, nz))
+        F[0, 1] = 1.0
+        F[1, 0], F[1, 1], F[1, 2:2 + n], F[1, ig] = -w2 * series.g_inf, -c[k], -w2, 1.0
+        F[2:2 + n, 1] = series.g
+        F[2:2 + n, 2:2 + n] = np.diag(-1.0 / series.tau)
+        F[ig, igp] = 1.0
+        E = expm(F * h)
+        A[k] = E[:nx, :nx]
+        if hold == "linear":
+            B0[k] = E[:nx, ig] - E[:nx, igp] / h
+            B1[k] = E[:nx, igp] / h
+        else:
+            B1[k] = E[:nx, ig]
+        qd = np.zeros((nz, nz))
+        qd[1, 1] = c[k]
+        qv = np.zeros((nz, nz))
+        qv[2:2 + n, 2:2 + n] = np.diag(w2 / (series.g * series.tau))
+        qw = np.zeros((nz, nz))
+        qw[1, ig] = qw[ig, 1] = 0.5
+        Qd[k], Qv[k], Qw[k] = van_loan(F, qd), van_loan(F, qv), van_loan(F, qw)
+    return ModalPronyMaps(A, B0, B1, Qd, Qv, Qw)

@@ -328,7 +328,7 @@ class ExplicitSystem(eqx.Module):
         s_new, s_old = st.s, st.s_prev
         if self.fluid is not None:
             fl = self.fluid
-            s_new = st.s + dt * (jnp.dot(fl.w, v1[fl.dofs]) - (fl.area * vc1 if self.force_mode else 0.0))
+            s_new = st.s + dt * (jnp.dot(fl.b, v1) - (fl.area * vc1 if self.force_mode else 0.0))
             s_old = st.s
         new = State(st.n + 1, u1, v1, Ku1, Kv1, fn, ft, cstate, slip, w_damp, w_fric, w_ext, w_contact,
                     st.e0, st.bad_step, w_impact, h1, H1, w_visc, w_arm, s_new, s_old, uc1, vc1)
@@ -352,14 +352,14 @@ class ExplicitSystem(eqx.Module):
         dt, fl = self.dt, self.fluid
         acc = f * self.minv
         ac0 = fcore / fl.core_mass if self.force_mode else jnp.asarray(0.0)
-        bv = jnp.dot(fl.w, (st.v + dt * acc)[fl.dofs])
+        bv = jnp.dot(fl.b, st.v + dt * acc)
         if self.force_mode:
             bv = bv - fl.area * (st.vc + dt * ac0)
         s_star = st.s + dt * bv
         ck = dt * dt * fl.bmb * fl.kappa
         s1 = (s_star - 0.25 * ck * (2 * st.s + st.s_prev)) / (1 + 0.25 * ck)
         pbar = -fl.kappa * 0.25 * (s1 + 2 * st.s + st.s_prev)
-        acc = acc.at[fl.dofs].add(self.minv[fl.dofs] * pbar * fl.w)
+        acc = acc + pbar * fl.mb
         ac = ac0 - pbar * fl.area / fl.core_mass if self.force_mode else ac0
         return acc, ac, s1
 

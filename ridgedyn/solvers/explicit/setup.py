@@ -288,6 +288,8 @@ def _fluid_layer(cfg: Config, fe, minv: np.ndarray, width: float, force: bool):
     area = width * fe.depth
     volume = fluid_core.layer_volume(area, c.fluid_thickness)
     kappa = c.fluid_bulk_modulus / volume
+    b = np.zeros(fe.ndof)
+    b[dofs] = w
     bmb = float(np.sum(w * w * minv[dofs])) + (area * area / cfg.loading.core_mass if force else 0.0)
     kl = fluid_core.compactness(c.fluid_bulk_modulus, c.fluid_density, max(width, c.fluid_thickness),
                                 0.5 * cfg.dynamic.sample_rate)
@@ -295,9 +297,7 @@ def _fluid_layer(cfg: Config, fe, minv: np.ndarray, width: float, force: bool):
         warnings.warn(f"the fluid layer spans k L = {kl:.2g} at the Nyquist frequency ({0.5 * cfg.dynamic.sample_rate:g} Hz): "
                       f"it is not acoustically compact there, so the lumped (uniform) pressure is approximate; raise "
                       f"core.fluid_bulk_modulus or lower dynamic.sample_rate", AcousticCompactnessWarning, stacklevel=3)
-    b = np.zeros(fe.ndof)
-    b[dofs] = w
-    layer = fluid_core.FluidLayer(jnp.asarray(dofs), jnp.asarray(w), kappa, area,
+    layer = fluid_core.FluidLayer(jnp.asarray(dofs), jnp.asarray(w), jnp.asarray(b), jnp.asarray(minv * b), kappa, area,
                                   cfg.loading.core_mass if force else 0.0, bmb, volume)
     return layer, b, kappa
 
