@@ -131,8 +131,9 @@ def test_sliding_on_the_fluid_core(sliding, mode):
     if mode == "force":
         assert load == pytest.approx(0.1, rel=1e-3)
         assert ds["core_position"].values[-1] > 0
-    assert s["energy_identity_error"] < 1e-9
-    assert s["max_energy_balance_error"] < 1e-3
+    assert s["energy_identity_error"] < 1e-12                  # measured 3e-15 / 7e-15
+    assert s["max_energy_balance_error"] < 1e-12               # elastic skin: see summarize()
+    assert abs(s["impact_fraction"]) < 1e-3                   # measured -5.2e-5 / -1.7e-5
     assert s["slip_events"] > 0 and s["max_penetration"] == 0.0
 
 

@@ -107,10 +107,13 @@ def test_loss_per_cycle_is_the_analytic_loss_modulus(freq):
     assert diss[n] - diss[n - n_per] == pytest.approx(ref, rel=1e-5)
 
 
+STICK_SLIP = {"geometry.n_ridges": 4, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.01,
+              "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3}
+
+
 @pytest.fixture(scope="module")
 def stick_slip_prony():
-    cfg = _cfg(**{"geometry.n_ridges": 4, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2,
-                  "dynamic.duration": 0.01, "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3})
+    cfg = _cfg(**STICK_SLIP)
     return cfg, run_dynamic(cfg, progress=False)
 
 
@@ -122,12 +125,21 @@ def test_energy_balance_books_the_viscous_dissipation(stick_slip_prony):
     # the discrete identity holds to round-off ...
     assert s["energy_identity_error"] < 1e-9
     # ... and the balance, whose viscous term is integrated independently, closes to what was measured
-    # (1.6e-4 of the dissipation) while the viscous dissipation is a share of it the check would see
-    assert s["max_energy_balance_error"] < 1e-3
+    # (1.2e-5 of the dissipation) while the viscous dissipation is a share of it the check would see
+    assert s["max_energy_balance_error"] < 3e-5
     diss = ds["damping_dissipated"].values[-1] + ds["viscous_dissipated"].values[-1] \
         + ds["friction_dissipated"].values[-1] + ds["impact_dissipated"].values[-1]
-    assert ds["viscous_dissipated"].values[-1] / diss > 20 * s["max_energy_balance_error"]
+    assert ds["viscous_dissipated"].values[-1] / diss > 1000 * s["max_energy_balance_error"]
     assert np.all(np.diff(ds["viscous_dissipated"].values) >= 0)
+
+
+def test_viscous_energy_balance_converges_at_second_order(stick_slip_prony):
+    """The balance's gap (closed-form arm dissipation against the centred work on the arms) is O(dt^2):
+    measured 1.21e-5, 2.86e-6, 6.85e-7 at dt, dt/2, dt/4."""
+    cfg, ds = stick_slip_prony
+    fine = run_dynamic(cfg.replace(**{"dynamic.dt": 0.5 * ds.attrs["dt"]}), progress=False)
+    ratio = summarize(ds)["max_energy_balance_error"] / summarize(fine)["max_energy_balance_error"]
+    assert 3.6 < ratio < 4.6
 
 
 def test_calibration_reproduces_the_defaults_and_the_measured_loss():

@@ -33,7 +33,8 @@ jax.config.update("jax_enable_x64", True)
 
 
 _STATE_FIELDS = ("n", "u", "v", "Ku", "Kv", "fn", "ft", "cstate", "slip", "w_damp", "w_fric", "w_ext",
-                 "w_contact", "e0", "bad_step", "w_impact", "h", "H", "w_visc", "w_arm", "s", "s_prev", "uc", "vc")
+                 "w_contact", "e0", "bad_step", "w_impact", "h", "H", "w_visc", "w_arm", "psi_half", "visc_half", "s", "s_prev",
+                 "uc", "vc")
 
 
 def _state_to_dict(st: State) -> dict:

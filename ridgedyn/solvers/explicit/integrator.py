@@ -144,7 +144,11 @@ class State(eqx.Module):
     h, H : (n_terms, ndof)
         Prony internal variables ``h_i`` at ``t_n`` and ``K h_i`` (empty for an elastic skin).
     w_visc, w_arm : float
-        Viscous dissipation (exact per step) and centred work of the body on the Maxwell arms (J).
+        Viscous dissipation up to ``t_n`` (exact per step) and centred work of the body on the Maxwell
+        arms (J).
+    psi_half, visc_half : float
+        The arms' stored energy and the viscous dissipation at ``t_{n-1/2}`` (means of the step ends),
+        the time of the discrete energy ``E*`` (J).
     s, s_prev : float
         Fluid volume change at ``t_n`` and ``t_{n-1}`` (m^3; fluid core).
     uc, vc : float
@@ -171,6 +175,8 @@ class State(eqx.Module):
     H: jnp.ndarray
     w_visc: jnp.ndarray
     w_arm: jnp.ndarray
+    psi_half: jnp.ndarray
+    visc_half: jnp.ndarray
     s: jnp.ndarray
     s_prev: jnp.ndarray
     uc: jnp.ndarray
@@ -250,16 +256,18 @@ class ExplicitSystem(eqx.Module):
         Ku, Kv = self.K(u), self.K(v)
         z = jnp.zeros(nc)
         zero = jnp.asarray(0.0)
+        psi0 = zero
         if self.visco is not None:
             h = self.visco.g[:, None] * u[None, :]
             H = self.visco.g[:, None] * Ku[None, :]
+            psi0 = 0.5 * jnp.sum(self.visco.g) * jnp.dot(u, Ku)
         else:
             h = H = jnp.zeros((0, nd))
         s0 = jnp.dot(self.fluid.w, u[self.fluid.dofs]) if self.fluid is not None else zero
         s_prev = s0 - self.dt * jnp.dot(self.fluid.w, v[self.fluid.dofs]) if self.fluid is not None else zero
         s = State(jnp.asarray(0, jnp.int64), u, v, Ku, Kv, z, z, jnp.zeros(nc, jnp.int32), z,
                   *(jnp.asarray(0.0) for _ in range(4)), jnp.asarray(0.0), jnp.asarray(-1, jnp.int64),
-                  zero, h, H, zero, zero, s0, s_prev, zero, zero)
+                  zero, h, H, zero, zero, psi0, zero, s0, s_prev, zero, zero)
         return eqx.tree_at(lambda q: q.e0, s, self.energy(s)[2])
 
     def internal_force(self, st: State):
@@ -316,13 +324,19 @@ class ExplicitSystem(eqx.Module):
             w_ext = w_ext + dt * vc * fcore
             w_contact = w_contact + dt * vc * fcore  # w_contact: work of every external force on the body
         h1, H1, w_visc, w_arm = st.h, st.H, st.w_visc, st.w_arm
+        psi_half, visc_half = st.psi_half, st.visc_half
         if self.visco is not None:
             a, b, c_hh, c_hd, c_dd = self.visco.coefficients(dt)
             hH = jnp.einsum("ij,ij->i", st.h, st.H)
             hKd = dt * (st.h @ Kv1)
             dKd = dt * dt * jnp.dot(v1, Kv1)
-            w_visc = st.w_visc + jnp.sum(c_hh * hH + c_hd * hKd + c_dd * dKd)
+            dD = jnp.sum(c_hh * hH + c_hd * hKd + c_dd * dKd)
+            w_visc = st.w_visc + dD
             w_arm = st.w_arm + dt * jnp.sum(st.H @ vbar)
+            # h_{n+1}.K h_{n+1} from the recursion (K symmetric), then the step's midpoint values
+            hH1 = a * a * hH + 2 * a * b * hKd + b * b * dKd
+            psi_half = 0.25 * jnp.sum((hH + hH1) / self.visco.g)
+            visc_half = st.w_visc + 0.5 * dD
             h1 = a[:, None] * st.h + b[:, None] * (dt * v1)[None, :]
             H1 = a[:, None] * st.H + b[:, None] * (dt * Kv1)[None, :]
         s_new, s_old = st.s, st.s_prev
@@ -331,7 +345,8 @@ class ExplicitSystem(eqx.Module):
             s_new = st.s + dt * (jnp.dot(fl.b, v1) - (fl.area * vc1 if self.force_mode else 0.0))
             s_old = st.s
         new = State(st.n + 1, u1, v1, Ku1, Kv1, fn, ft, cstate, slip, w_damp, w_fric, w_ext, w_contact,
-                    st.e0, st.bad_step, w_impact, h1, H1, w_visc, w_arm, s_new, s_old, uc1, vc1)
+                    st.e0, st.bad_step, w_impact, h1, H1, w_visc, w_arm, psi_half, visc_half, s_new, s_old,
+                    uc1, vc1)
         ke = 0.5 * jnp.dot(self.m, v1 * v1)
         bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
         bad = ~jnp.isfinite(ke) | (ke > bound)
@@ -367,8 +382,8 @@ class ExplicitSystem(eqx.Module):
     def energy(self, st: State):
         """``(kinetic, strain, total)`` (J) of the discrete invariant at ``t_{n-1/2}``.
 
-        ``strain`` is the stored energy: elastic (of ``g_inf K`` for a viscoelastic skin, at
-        ``t_{n-1/2}``), plus the Maxwell arms' ``sum h_i.K h_i / (2 g_i)`` (at ``t_n``), plus the
+        ``strain`` is the stored energy at ``t_{n-1/2}``: elastic (of ``g_inf K`` for a viscoelastic
+        skin), plus the Maxwell arms' ``sum h_i.K h_i / (2 g_i)`` (mean of the step ends), plus the
         fluid's ``kappa ((s_{n-1} + s_n) / 2)^2 / 2``. See :meth:`energy_parts`.
         """
         kin, el, arms, fluid = self.energy_parts(st)
@@ -396,7 +411,7 @@ class ExplicitSystem(eqx.Module):
         arms = fluid = jnp.asarray(0.0)
         if self.visco is not None:
             strain = g_inf * strain
-            arms = 0.5 * jnp.sum(jnp.einsum("ij,ij->i", st.h, st.H) / self.visco.g)
+            arms = st.psi_half
         if self.fluid is not None:
             fluid = self.fluid.energy(0.5 * (st.s + st.s_prev))
         return kin, strain, arms, fluid

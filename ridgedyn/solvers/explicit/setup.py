@@ -347,7 +347,7 @@ class Sampler(eqx.Module):
             penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=core_position,
             probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2])
         if sys.visco is not None:
-            out.update(viscous_dissipated=st.w_visc, viscous_work=st.w_arm, viscous_stored=sys.energy_parts(st)[2])
+            out.update(viscous_dissipated=st.visc_half, viscous_work=st.w_arm, viscous_stored=st.psi_half)
         if sys.fluid is not None:
             out.update(fluid_energy=sys.energy_parts(st)[3])
         if self.fields:
