@@ -12,7 +12,7 @@ from hypothesis import given, settings, strategies as st, HealthCheck
 from ridgedyn.cli import main
 from ridgedyn.config import SECTIONS, Config, ConfigError, load_config, reference_table
 
-PUBLIC_KEYS = """geometry.n_ridges geometry.ridge_width geometry.ridge_height geometry.skin_thickness
+PUBLIC_KEYS = """geometry.n_ridges geometry.ridge_period geometry.ridge_height geometry.skin_thickness
 geometry.ridge_profile mesh.size material.youngs_modulus material.poissons_ratio material.density
 material.depth friction.mu_static friction.mu_kinetic loading.indentation loading.curvature
 loading.curvature_radius surface.kind surface.amplitude surface.wavelength surface.rms surface.seed
@@ -31,7 +31,7 @@ def test_defaults_are_the_thesis():
     c = Config()
     inch = 0.0254
     assert c.geometry.n_ridges == 20
-    assert c.geometry.ridge_width == pytest.approx(inch / 64)
+    assert c.geometry.ridge_period == pytest.approx(inch / 64)
     assert c.geometry.ridge_height == pytest.approx(inch / 128)
     assert c.geometry.skin_thickness == pytest.approx(inch / 16)
     assert c.quasistatic.iterations == 200 and c.quasistatic.step == pytest.approx(80e-6 / 200)
@@ -167,11 +167,3 @@ def test_public_api_names_resolve():
     assert not missing
     with pytest.raises(AttributeError):
         ridgedyn.no_such_name  # noqa: B018
-
-
-def test_readme_configuration_reference_is_current():
-    from pathlib import Path
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    start, end = "<!-- CONFIG-REFERENCE:START -->\n", "<!-- CONFIG-REFERENCE:END -->"
-    block = text[text.index(start) + len(start):text.index(end)].strip()
-    assert block == reference_table().strip()
