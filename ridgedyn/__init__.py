@@ -5,7 +5,7 @@ The package is layered; each layer imports only from the layers above it in this
 
 1. foundation: :mod:`ridgedyn.errors`, :mod:`ridgedyn.interrupts`, :mod:`ridgedyn.files`, :mod:`ridgedyn.config`
 2. :mod:`ridgedyn.fem`: geometry, mesh, P2 assembly, the skin model
-3. :mod:`ridgedyn.physics`: contact and friction laws, damping, surfaces, scans, sensors
+3. :mod:`ridgedyn.physics`: contact and friction laws, damping, surfaces, scans, sensors, the Prony skin, the fluid core
 4. solvers: the top-level package :mod:`quasistatic` (the thesis cascade) and :mod:`ridgedyn.solvers`
 5. :mod:`ridgedyn.results`: netCDF datasets, export
 6. :mod:`ridgedyn.analysis`: spectra, Pacinian weighting, the BioTac-like channel
@@ -37,6 +37,8 @@ _LAZY = {
     "rayleigh_coefficients": "ridgedyn.physics.damping", "stable_time_step": "ridgedyn.physics.damping",
     "ScanProtocol": "ridgedyn.physics.scan", "make_scan": "ridgedyn.physics.scan",
     "Surface": "ridgedyn.physics.surfaces", "make_surface": "ridgedyn.physics.surfaces",
+    "PronySeries": "ridgedyn.physics.viscoelastic", "calibrate_magnitudes": "ridgedyn.physics.viscoelastic",
+    "skin_modes": "ridgedyn.physics.fluid_core",
     # solvers
     "build_setup": "ridgedyn.solvers.run", "run_dynamic": "ridgedyn.solvers.run",
     "run_batch": "ridgedyn.solvers.run", "summarize_run": "ridgedyn.solvers.run",
