@@ -176,10 +176,12 @@ def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case):
     compared to 1e-12 so that another BLAS/XLA build still passes)."""
     ref = np.load(GOLDEN)
     ds = run_dynamic(load_config(preset="dynamic", overrides=CASES[case]), progress=False)
+    renamed = {"base_patch_pressure": "base_sensor_pressure"}
     for key in ref.files:
         name, var = key.split("/")
         if name != case:
             continue
+        var = renamed.get(var, var)
         scale = max(np.abs(ref[key]).max(), 1e-300)
         np.testing.assert_allclose(ds[var].values, ref[key], rtol=0, atol=1e-12 * scale, err_msg=var)
 

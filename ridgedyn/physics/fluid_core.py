@@ -105,11 +105,10 @@ def volume_weights(fe) -> tuple[np.ndarray, np.ndarray]:
 
 def fixed_dofs(model) -> np.ndarray:
     """DOFs held by the core when the skin floats on the fluid: the x-DOFs of the ``left`` and ``right`` faces."""
-    from ridgedyn.fem.model import node_dof_pairs
+    from ridgedyn.fem.model import boundary_dof_pairs
 
     fe = model.fe
-    side = np.union1d(fe.dofs_on("left"), fe.dofs_on("right"))
-    return np.sort(node_dof_pairs(fe, side)[:, 0])
+    return np.unique(np.concatenate([boundary_dof_pairs(fe, side)[:, 0] for side in ("left", "right")]))
 
 
 def layer_volume(area: float, thickness: float) -> float:
