@@ -11,6 +11,7 @@ from ridgedyn.config.schema import (
     Config,
     ConfigError,
     ContactConfig,
+    CoreConfig,
     DynamicConfig,
     FrictionConfig,
     GeometryConfig,
@@ -31,7 +32,7 @@ from ridgedyn.config.schema import (
 
 __all__ = [
     "Config", "ConfigError", "PRESETS", "SECTIONS", "INCH", "load_config", "from_dict", "parse_overrides",
-    "parse_value", "reference_table", "GeometryConfig", "MeshConfig", "MaterialConfig", "ContactConfig",
+    "parse_value", "reference_table", "GeometryConfig", "MeshConfig", "MaterialConfig", "CoreConfig", "ContactConfig",
     "FrictionConfig", "LoadingConfig", "SurfaceConfig", "ScanConfig", "QuasistaticConfig", "DynamicConfig",
     "SpectrumConfig", "OutputConfig",
 ]
