@@ -4,8 +4,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ridgedyn.config import Config, ConfigError
+from ridgedyn.config import Config
 from ridgedyn.files import provenance
+from ridgedyn.physics.preflight import check_quasistatic
 
 from quasistatic.cascade import FrictionRule, History, run_stepping
 from quasistatic.events import run_events
@@ -17,8 +18,7 @@ def friction_rule(cfg: Config) -> FrictionRule:
     """The tip friction of ``cfg.friction`` (``law``, ``mu_static``, ``mu_kinetic``)."""
     fr = cfg.friction
     if fr.weakening_velocity != 0.0 or fr.pressure_exponent != 1.0:
-        raise ConfigError("friction.weakening_velocity must be 0 and friction.pressure_exponent 1 for the "
-                          "quasi-static cascade (rate-independent Coulomb only)")
+        check_quasistatic(cfg)  # raises, naming the key
     return FrictionRule(fr.mu_static, fr.mu_kinetic if fr.law == "coulomb" else 0.0, fr.law)
 
 
@@ -41,11 +41,7 @@ def simulate(cfg: Config, model=None, system: TipSystem | None = None) -> Histor
     ``model`` (a :class:`ridgedyn.fem.model.SkinModel`) and ``system`` may be passed to reuse them
     across runs that share the mesh (they must match ``cfg``'s geometry, mesh and material).
     """
-    if cfg.contact.nodes != "tips":
-        raise ConfigError(f"contact.nodes must be 'tips' for the quasi-static cascade, got {cfg.contact.nodes!r}")
-    if cfg.geometry.ridge_profile == "flat":
-        raise ConfigError("geometry.ridge_profile must be 'triangle' or 'rounded' for the quasi-static cascade "
-                          "(the flat profile has no ridge tips), got 'flat'")
+    check_quasistatic(cfg)  # tip contact, ridged profile, rate-independent friction, finger radius
     if model is None:
         from ridgedyn.fem.model import build_model
         model = build_model(cfg)

@@ -13,6 +13,12 @@ The package is layered; each layer imports only from the layers above it in this
 
 The foundation is imported eagerly; the other public names below are re-exported lazily
 (PEP 562), so ``import ridgedyn`` and the command line start fast.
+
+Importing ridgedyn changes no global state of the host process. The explicit dynamics needs JAX in
+64-bit mode: the command line switches it on; a Python user calls :func:`enable_x64` (or sets the
+environment variable ``JAX_ENABLE_X64=1``) before creating JAX arrays, otherwise
+:func:`~ridgedyn.solvers.run.run_dynamic` refuses to start with a message saying so. Figures are
+drawn with whatever matplotlib backend the host has chosen (the command line uses ``Agg``).
 """
 from __future__ import annotations
 
@@ -21,6 +27,16 @@ import importlib
 from ridgedyn._version import __version__
 from ridgedyn.config import PRESETS, Config, load_config
 from ridgedyn.errors import ConfigError, NumericalBlowUp, OutputError, RunInterrupted, UsageError
+
+def enable_x64() -> None:
+    """Switch JAX to 64-bit floats (``jax_enable_x64``), which the explicit dynamics needs.
+
+    A process-wide setting: call it once, before creating any JAX array.
+    """
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+
 
 #: Lazily re-exported public names, grouped by layer: name -> defining module.
 _LAZY = {
@@ -58,7 +74,7 @@ _LAZY = {
 _RENAMED = {"summarize_run": "summarize", "analyze_spectrum": "analyze"}
 
 __all__ = [
-    "__version__", "Config", "PRESETS", "load_config",
+    "__version__", "Config", "PRESETS", "load_config", "enable_x64",
     "ConfigError", "UsageError", "OutputError", "NumericalBlowUp", "RunInterrupted",
     *_LAZY,
 ]

@@ -1,4 +1,4 @@
-"""Files: provenance, atomic writes (JSON, CSV, any writer callback), output-directory checks.
+"""Files: provenance, atomic writes (JSON, CSV, any writer callback), output-directory checks, the CSV reader.
 
 Every file is written to a temporary name in its destination folder and then
 renamed into place (``os.replace`` is atomic on POSIX), so a crash never
@@ -12,6 +12,7 @@ import json
 import os
 import platform
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
@@ -28,8 +29,9 @@ def provenance(config=None, **extra: Any) -> dict[str, str]:
     -------
     dict
         ``ridgedyn_version``, ``created`` (UTC ISO 8601), ``python``,
-        ``platform`` and, given a config, ``config`` (full resolved JSON) and
-        ``config_hash``; plus ``extra`` (stringified).
+        ``platform`` and, given a config, ``config`` (full resolved JSON), ``config_hash`` and
+        ``preset`` (the preset the values were resolved from, ``"none"`` for the built-in
+        defaults); plus ``extra`` (stringified).
     """
     out = {
         "ridgedyn_version": __version__,
@@ -40,6 +42,7 @@ def provenance(config=None, **extra: Any) -> dict[str, str]:
     if config is not None:
         out["config"] = config.to_json()
         out["config_hash"] = config.hash()
+        out["preset"] = getattr(config, "preset", "") or "none"
     out.update({k: str(v) for k, v in extra.items()})
     return out
 
@@ -138,3 +141,93 @@ def write_csv(path: str | Path, columns: dict[str, np.ndarray], header_note: str
     return atomic_write(path, _w)
 
 
+@dataclass(frozen=True)
+class CSVTable:
+    """Numeric rows of a CSV file (:func:`read_csv`).
+
+    Attributes
+    ----------
+    data : ndarray, shape (n_rows, n_columns)
+        The values; an empty cell is NaN (so that callers refuse or fill it, naming the row).
+    lines : ndarray of int, shape (n_rows,)
+        1-based line number of each row in the file, for messages.
+    header : tuple of str
+        Cells of the last non-numeric line before the first numeric row (empty when there is none).
+    empty : ndarray of bool, shape (n_rows, n_columns)
+        Where a cell was empty.
+    """
+
+    data: np.ndarray
+    lines: np.ndarray
+    header: tuple
+    empty: np.ndarray
+
+    def first_nonfinite(self, column: int) -> tuple[int, str] | None:
+        """``(line, text)`` of the first row whose ``column`` is NaN/inf/empty, or None."""
+        bad = np.nonzero(~np.isfinite(self.data[:, column]))[0]
+        if not bad.size:
+            return None
+        v = self.data[bad[0], column]
+        return int(self.lines[bad[0]]), ("an empty cell" if self.empty[bad[0], column] else repr(float(v)))
+
+
+def read_csv(path: str | Path, columns: int, error: type[Exception], label: str) -> CSVTable:
+    """Read the numeric columns of a small CSV file: the package's one CSV reader.
+
+    Lines that are blank or start with ``#`` are skipped; non-numeric lines before the first numeric
+    row are a header; cells are separated by ``,`` (or ``;``); the first ``columns`` cells of each row
+    are read (``nan``/``inf`` are numbers; an empty cell is NaN). Anything else raises ``error`` with a
+    one-line message that starts with ``label`` and names the line.
+
+    Parameters
+    ----------
+    path : path
+    columns : int
+        Number of leading columns every row must have.
+    error : exception class
+        Raised on bad input (e.g. :class:`ridgedyn.errors.ConfigError` for a configured file).
+    label : str
+        How messages name the file, e.g. ``"surface.file 'p.csv'"``.
+
+    Returns
+    -------
+    CSVTable
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise error(f"{label} does not exist or is not a file")
+    try:
+        text = p.read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise error(f"{label} is not a text (UTF-8) CSV file") from None
+    except OSError as exc:
+        raise error(f"{label} cannot be read: {exc.strerror or exc}") from None
+    rows, lines, empty = [], [], []
+    header: tuple = ()
+    for no, line in enumerate(text.splitlines(), 1):
+        s = line.strip()
+        if not s or s.startswith("#"):
+            continue
+        cells = [c.strip() for c in s.replace(";", ",").split(",")]
+        if len(cells) < columns:
+            if not rows:  # a one-cell title line before the data
+                header = tuple(cells)
+                continue
+            raise error(f"{label}: line {no} has {len(cells)} column(s), expected {columns}: {s[:40]!r}")
+        vals, gaps = [], []
+        try:
+            for c in cells[:columns]:
+                gaps.append(c == "")
+                vals.append(float("nan") if c == "" else float(c))
+        except ValueError:
+            if not rows and not all(gaps):
+                header = tuple(cells)
+                continue
+            raise error(f"{label}: line {no} is not numeric: {s[:40]!r}") from None
+        rows.append(vals)
+        lines.append(no)
+        empty.append(gaps)
+    if not rows:
+        raise error(f"{label} holds no numeric rows of {columns} columns")
+    return CSVTable(np.asarray(rows, dtype=float), np.asarray(lines, dtype=np.int64), header,
+                    np.asarray(empty, dtype=bool))

@@ -4,7 +4,8 @@ import pytest
 from scipy.integrate import cumulative_trapezoid
 
 from ridgedyn.config import ConfigError, load_config
-from ridgedyn.physics.scan import ScanProtocol, make_load, make_scan, smooth_ramp
+from ridgedyn.physics.preflight import check_scan
+from ridgedyn.physics.scan import ScanProtocol, make_load, scan_of as make_scan, smooth_ramp
 
 
 def _cfg(**kw):
@@ -43,8 +44,11 @@ def test_reverse_and_vshape():
 
 
 def test_reverse_before_ramps_refused():
+    cfg = _cfg(**{"scan.profile": "reverse", "scan.reverse_time": 1e-3})
     with pytest.raises(ConfigError, match="scan.reverse_time"):
-        make_scan(_cfg(**{"scan.profile": "reverse", "scan.reverse_time": 1e-3}))
+        check_scan(cfg)                          # the validation pass names the key
+    with pytest.raises(ValueError, match="before the end of the ramps"):
+        make_scan(cfg)                           # the numerics still refuse it
 
 
 def test_knots_validation():
@@ -55,7 +59,7 @@ def test_knots_validation():
 def test_smooth_ramp_and_load():
     r = np.asarray(smooth_ramp(np.array([-1.0, 0.0, 0.5, 1.0, 2.0]), 1.0))
     np.testing.assert_allclose(r, [0, 0, 0.5, 1, 1], atol=1e-15)
-    ld = make_load(_cfg(**{"loading.mode": "force", "loading.normal_force": 0.3}))
+    ld = make_load(_cfg(**{"loading.mode": "force", "loading.normal_force": 0.3}).loading)
     assert ld.force and float(ld.value(1.0)) == pytest.approx(0.3)
-    ld = make_load(_cfg(**{"loading.indentation": 3e-6}))
+    ld = make_load(_cfg(**{"loading.indentation": 3e-6}).loading)
     assert not ld.force and float(ld.value(2.5e-3)) == pytest.approx(1.5e-6)

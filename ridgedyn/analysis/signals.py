@@ -130,34 +130,23 @@ def load_dataset(path: str | Path):
 
 
 def load_csv(path: str | Path, name: str = "value") -> Signal:
-    """Read a CSV of ``time`` (s), value; header/comment lines are skipped."""
+    """Read a CSV of ``time`` (s), value; header/comment lines are skipped (:func:`ridgedyn.files.read_csv`).
+
+    A header cell ``name (unit)`` in the second column gives the unit.
+    """
+    from ridgedyn.errors import UsageError
+    from ridgedyn.files import read_csv
+
     p = Path(path)
-    if not p.is_file():
-        raise _usage(f"signal file {str(p)!r} does not exist or is not a file")
-    rows = []
+    label = f"signal file {str(p)!r}"
+    t = read_csv(p, 2, UsageError, label)
     unit = "?"
-    with open(p) as fh:
-        for line in fh:
-            s = line.strip()
-            if not s or s.startswith("#"):
-                continue
-            parts = [c.strip() for c in s.replace(";", ",").split(",")]
-            try:
-                rows.append([float(c) for c in parts[:2]])
-            except ValueError:
-                if rows:
-                    raise _usage(f"{str(p)!r}: non-numeric row {s[:40]!r}") from None
-                if len(parts) >= 2 and "(" in parts[1] and parts[1].endswith(")"):
-                    unit = parts[1][parts[1].index("(") + 1:-1]
-                continue
-            if len(parts) < 2:
-                raise _usage(f"{str(p)!r}: expected two columns time,value, got {s[:40]!r}")
-    if not rows:
-        raise _usage(f"{str(p)!r} holds no numeric rows time,value")
-    a = np.asarray(rows, dtype=float)
-    if not np.all(np.isfinite(a[:, 1])):
-        raise _usage(f"{str(p)!r}: the values contain NaN or infinite entries")
-    x, fs, t0 = _uniform(a[:, 0], a[:, 1], str(p))
+    if len(t.header) >= 2 and "(" in t.header[1] and t.header[1].endswith(")"):
+        unit = t.header[1][t.header[1].index("(") + 1:-1]
+    bad = t.first_nonfinite(1)
+    if bad is not None:
+        raise _usage(f"{label}: line {bad[0]} has value {bad[1]}; the values must be finite numbers")
+    x, fs, t0 = _uniform(t.data[:, 0], t.data[:, 1], str(p))
     return Signal(values=x, fs=fs, t0=t0, name=name, unit=unit, source=str(p))
 
 

@@ -86,9 +86,6 @@ def animate_run(ds, cfg, path: str | Path, *, magnify: float | None = None, fps:
     -------
     Path
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
     from matplotlib import animation
 

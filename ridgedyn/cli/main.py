@@ -60,8 +60,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _process_settings() -> None:
+    """What the command line sets for its own process (a library import sets nothing):
+    64-bit JAX (the explicit dynamics needs it; worker processes inherit the environment variable)
+    and the file-only ``Agg`` matplotlib backend unless one is chosen (``MPLBACKEND``)."""
+    import os
+
+    os.environ["JAX_ENABLE_X64"] = "1"
+    if "jax" in sys.modules:
+        sys.modules["jax"].config.update("jax_enable_x64", True)
+    if not os.environ.get("MPLBACKEND"):
+        import matplotlib
+
+        matplotlib.use("Agg")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
+    _process_settings()
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):

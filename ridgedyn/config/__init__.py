@@ -24,13 +24,14 @@ from ridgedyn.config.schema import (
     SurfaceConfig,
     from_dict,
     load_config,
+    resolve_preset,
     parse_overrides,
     parse_value,
     reference_table,
 )
 
 __all__ = [
-    "Config", "ConfigError", "PRESETS", "SECTIONS", "INCH", "load_config", "from_dict", "parse_overrides",
+    "Config", "ConfigError", "PRESETS", "SECTIONS", "INCH", "load_config", "resolve_preset", "from_dict", "parse_overrides",
     "parse_value", "reference_table", "GeometryConfig", "MeshConfig", "MaterialConfig", "ContactConfig",
     "FrictionConfig", "LoadingConfig", "SurfaceConfig", "ScanConfig", "QuasistaticConfig", "DynamicConfig",
     "SpectrumConfig", "OutputConfig",

@@ -109,6 +109,9 @@ class MeshConfig(_Section):
     tip_refinement: int = _p(2, "-", "passes of local refinement around each ridge apex (trapezoid: each summit edge)", lo=0, hi=10)
     tip_refinement_radius: float = _p(100e-6, "m", "radius of the first local refinement pass (halved each pass)",
                                       lo=0, lo_open=True, hi=0.01)
+    max_dofs: int = _p(2_000_000, "-", "refuse meshes whose estimated DOF count exceeds this (meshing, assembly and the "
+                       "modes solve took 5.3 kB per DOF at 2e5 DOFs: 2e6 DOFs is about 11 GB, under half of a 24 GB "
+                       "machine); raise it on a larger machine", lo=1, hi=10**12)
 
 
 @dataclass(frozen=True)
@@ -169,7 +172,9 @@ class SurfaceConfig(_Section):
     lambda_max: float = _p(2e-3, "m", "long cutoff wavelength of the random surface", lo=0, lo_open=True, hi=10)
     length: float = _p(0.02, "m", "length of the generated random profile", lo=0, lo_open=True, hi=100)
     seed: int = _p(0, "-", "random seed (reproducible surfaces)", lo=0, hi=2**32 - 1)
-    file: str = _p("", "-", "CSV of x,z (m) for kind = file")
+    file: str = _p("", "-", "CSV of x,z (m) for kind = file: x increasing, heights in metres")
+    fill: str = _p("none", "-", "missing (NaN/empty) heights of the file: none (refused, naming the line) or interpolate "
+                   "(linear from the neighbours, with a warning giving the count)", choices=("none", "interpolate"))
 
 
 @dataclass(frozen=True)
@@ -268,8 +273,13 @@ class Config:
     dynamic: DynamicConfig = field(default_factory=DynamicConfig)
     spectrum: SpectrumConfig = field(default_factory=SpectrumConfig)
     output: OutputConfig = field(default_factory=OutputConfig)
+    #: Name of the preset the values were resolved from ("" = none: the built-in defaults). A record
+    #: only (provenance): it is not part of the values, the hash or equality.
+    preset: str = field(default="", compare=False)
 
     def __post_init__(self):
+        if not isinstance(self.preset, str):
+            raise ConfigError(f"preset must be a string, got {self.preset!r}")
         _cross_checks(self)
 
     def to_dict(self) -> dict:
@@ -280,10 +290,11 @@ class Config:
         return json.dumps(self.to_dict(), sort_keys=True)
 
     def to_toml(self) -> str:
-        """The resolved configuration as TOML text (loads back to an equal Config)."""
+        """The resolved configuration as TOML text (loads back to an equal Config, with its ``preset`` recorded)."""
         import tomli_w
 
-        return tomli_w.dumps(self.to_dict())
+        head = f"preset = {json.dumps(self.preset)}\n\n" if self.preset else ""
+        return head + tomli_w.dumps(self.to_dict())
 
     def hash(self) -> str:
         """Stable SHA-256 prefix of the resolved configuration."""
@@ -291,7 +302,7 @@ class Config:
 
     def replace(self, **overrides: Any) -> "Config":
         """Return a copy with dotted-key overrides, e.g. ``replace(**{"friction.mu_static": 0.3})``."""
-        return from_dict(self.to_dict(), overrides)
+        return dataclasses.replace(from_dict(self.to_dict(), overrides), preset=self.preset)
 
 
 def _cross_checks(c: Config) -> None:
@@ -369,35 +380,50 @@ def from_dict(data: dict, overrides: dict[str, Any] | None = None) -> Config:
     return Config(**kwargs)
 
 
+def resolve_preset(cli: str | None, file: str | None, default: str | None) -> str | None:
+    """The one preset rule of every command: ``--preset``, else the file's ``preset`` key, else ``default``.
+
+    ``default`` is the command's own (``"dynamic"`` for dynamic runs: the ``dynamic`` command,
+    ``sweep --mode dynamic`` and the main job's dynamic stage; none otherwise).
+    """
+    for name in (cli, file, default):
+        if name is not None:
+            return name
+    return None
+
+
 def load_config(path: str | Path | None = None, overrides: dict[str, Any] | list[str] | None = None,
-                preset: str | None = None) -> Config:
+                preset: str | None = None, default_preset: str | None = None) -> Config:
     """Load a configuration.
 
     Parameters
     ----------
     path
-        TOML file, or ``None`` for the built-in defaults.
+        TOML file, or ``None`` for the built-in defaults. Besides its sections it may name its preset
+        with a top-level ``preset = "name"`` key.
     overrides
         Dotted-key overrides, as a dict or as ``--set`` strings.
     preset
-        Name of a built-in preset (:data:`PRESETS`) applied before file and overrides.
+        Name of a built-in preset (:data:`PRESETS`) applied before file and overrides; overrides the
+        file's ``preset`` key.
+    default_preset
+        Preset used when neither ``preset`` nor the file names one (:func:`resolve_preset`).
+
+    Returns
+    -------
+    Config
+        With the preset it was resolved from in ``Config.preset`` ("" for none).
 
     Raises
     ------
     ConfigError
-        On a missing or malformed file, an unknown key, a wrong type or an out-of-range value.
+        On a missing or malformed file, an unknown key or preset, a wrong type or an out-of-range value.
     """
     if isinstance(overrides, list):
         overrides = parse_overrides(overrides)
     from ridgedyn.config.presets import PRESETS
 
-    data: dict = {}
-    if preset is not None:
-        if preset not in PRESETS:
-            raise ConfigError(f"preset must be one of {', '.join(PRESETS)}, got {preset!r}")
-        for dotted, val in PRESETS[preset].items():
-            sec, _, key = dotted.partition(".")
-            data.setdefault(sec, {})[key] = val
+    file_data: dict = {}
     if path is not None:
         p = Path(path)
         if not p.is_file():
@@ -406,12 +432,25 @@ def load_config(path: str | Path | None = None, overrides: dict[str, Any] | list
             file_data = tomllib.loads(p.read_bytes().decode("utf-8"))
         except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
             raise ConfigError(f"config file {str(p)!r} is not valid TOML: {str(exc).splitlines()[0]}") from None
+    file_preset = file_data.pop("preset", None)
+    if file_preset is not None and not (isinstance(file_preset, str) and file_preset in PRESETS):
+        raise ConfigError(f"preset (top-level key of {str(path)!r}) must be one of {', '.join(PRESETS)}, "
+                          f"got {file_preset!r}")
+    preset = resolve_preset(preset, file_preset, default_preset)
+    data: dict = {}
+    if preset is not None:
+        if preset not in PRESETS:
+            raise ConfigError(f"preset must be one of {', '.join(PRESETS)}, got {preset!r}")
+        for dotted, val in PRESETS[preset].items():
+            sec, _, key = dotted.partition(".")
+            data.setdefault(sec, {})[key] = val
+    if path is not None:
         for sec, vals in file_data.items():
             if isinstance(vals, dict) and isinstance(data.get(sec), dict):
                 data[sec] = {**data[sec], **vals}
             else:
                 data[sec] = vals
-    return from_dict(data, overrides)
+    return dataclasses.replace(from_dict(data, overrides), preset=preset or "")
 
 
 def reference_table() -> str:

@@ -15,6 +15,7 @@ then maps the ridge nodes vertically onto the flat-topped profile.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -199,6 +200,99 @@ def summit_edge_map(x: np.ndarray, g: RidgeGeometry, spacing: float) -> np.ndarr
     return axis + np.sign(x - axis) * mapped
 
 
+def refinement_levels(g: RidgeGeometry, size: float) -> int:
+    """Uniform refinement passes of the ``ridge_width/2`` grid until its spacing is at most ``size`` (m)."""
+    return max(0, math.ceil(math.log2(g.ridge_width / 2) - math.log2(size) - 1e-9))  # no overflow for tiny sizes
+
+
+#: Triangles a local refinement pass adds around one centre, as a function of ``rho = r / h`` (radius of
+#: the pass over the local grid spacing; both halve each pass): fitted to meshes of the triangle and
+#: trapezoid profiles for rho in [0.2, 16] (tests/test_preflight.py checks the DOF estimate).
+_ADDED_PER_CENTRE = (16.0, 8.0, 4.5)
+
+
+def estimate_dofs(g: RidgeGeometry, config: MeshConfig) -> float:
+    """Number of DOFs :func:`build_mesh` + P2 assembly will give, estimated without meshing.
+
+    The uniform part is exact: ``T0 = 2 (2 nx ny + nx_ridges) 4**levels`` triangles (coarse grid of the
+    two halves, refined ``levels`` times). Each local refinement pass adds about
+    ``16 + 8 rho + 4.5 rho**2`` triangles per refinement centre (``rho`` = pass radius / local grid
+    spacing), at most quadrupling the mesh. P2 vector DOFs are ``2 (V + E) = 2 (2 T + E_boundary + 1)``
+    (Euler's formula), with ``E_boundary`` from the section's perimeter over the grid spacing.
+    Within a factor 1.5 of the real count on the meshes tested; a float, so that absurd inputs
+    (``mesh.size = 1e-30``) give a huge finite number instead of an overflow.
+
+    Parameters
+    ----------
+    g : RidgeGeometry
+    config : MeshConfig
+
+    Returns
+    -------
+    float
+        Estimated DOF count.
+    """
+    nx = g.n_ridges
+    dx = g.ridge_width / 2
+    ny = max(1, round(g.skin_thickness / dx))
+    coarse = 2 * nx * ny + (0 if g.profile == "flat" else nx)
+    levels = min(refinement_levels(g, config.size), 400)  # 4**400: far above any limit, still a finite float
+    spacing = dx / 2.0 ** levels
+    tris = 2.0 * coarse * 4.0 ** levels
+    centres = 2 * ((nx + 1) // 2) * (2 if g.profile == "trapezoid" else 1)
+    a, b, c = _ADDED_PER_CENTRE
+    rho = config.tip_refinement_radius / spacing
+    for _ in range(config.tip_refinement):
+        tris = min(tris + centres * (a + b * rho + c * rho ** 2), 4.0 * tris)
+    boundary = 2.0 * (g.width + g.skin_thickness) / spacing
+    return 2.0 * (2.0 * tris + boundary + 1.0)
+
+
+#: Measured peak memory of meshing, P2 assembly and the shift-invert modes solve, per DOF (bytes; 5.3 kB at
+#: 2e5 DOFs, 5.8 kB at 5e4).
+BYTES_PER_DOF = 5.3e3
+
+
+def check_mesh_size(g: RidgeGeometry, config: MeshConfig) -> float:
+    """Refuse (before meshing) a mesh that cannot be built or whose estimated DOF count exceeds ``config.max_dofs``.
+
+    Returns
+    -------
+    float
+        The estimated DOF count (:func:`estimate_dofs`).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``mesh.size``, the estimate, the limit, the coarsest size that fits and how to raise the limit.
+    """
+    check_grid(g, config)
+    n = estimate_dofs(g, config)
+    limit = config.max_dofs
+    if n <= limit:
+        return n
+    half = g.ridge_width / 2
+    fits = None
+    for level in range(min(refinement_levels(g, config.size), 400) - 1, -1, -1):
+        size = half / 2.0 ** level
+        if estimate_dofs(g, dataclasses.replace(config, size=size)) <= limit:
+            fits = size
+            break
+    hint = (f"a mesh.size of at least {fits:.3g} m fits" if fits is not None else
+            "no mesh.size fits with this geometry.n_ridges and mesh.tip_refinement")
+    raise ConfigError(
+        f"mesh.size = {config.size:.3g} m (geometry.n_ridges = {g.n_ridges}, mesh.tip_refinement = "
+        f"{config.tip_refinement}) gives an estimated {n:.3g} DOFs, above mesh.max_dofs = {limit} "
+        f"(about {n * BYTES_PER_DOF / 2**30:.3g} GiB); {hint}, or raise the limit with --set mesh.max_dofs=N "
+        f"on a machine with about {BYTES_PER_DOF / 1e3:.1f} kB of memory per DOF")
+
+
+def check_grid(g: RidgeGeometry, config: MeshConfig) -> None:
+    """Raise :class:`ConfigError` where the profile cannot be meshed at ``config.size`` (before meshing)."""
+    if g.profile == "trapezoid":
+        _summit_grid_line(g, (g.ridge_width / 2) / 2.0 ** min(refinement_levels(g, config.size), 400))
+
+
 def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> SkinMesh:
     """Build the ridged-skin mesh.
 
@@ -214,11 +308,17 @@ def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> Ski
     Returns
     -------
     SkinMesh
+
+    Raises
+    ------
+    ConfigError
+        The estimated DOF count exceeds ``config.max_dofs`` or the profile cannot be meshed at this size.
     """
     config = config or MeshConfig()
     g = geometry
+    check_mesh_size(g, config)
     m = _coarse_half(g)
-    levels = max(0, math.ceil(math.log2((g.ridge_width / 2) / config.size) - 1e-9))
+    levels = refinement_levels(g, config.size)
     if levels:
         m = m.refined(levels)
     spacing = (g.ridge_width / 2) / 2 ** levels

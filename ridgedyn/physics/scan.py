@@ -24,7 +24,7 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 
-from ridgedyn.config import ConfigError, Config
+from ridgedyn.config import Config, LoadingConfig, ScanConfig
 
 
 class ScanProtocol(eqx.Module):
@@ -72,24 +72,32 @@ class ScanProtocol(eqx.Module):
         return sk + vk * tau + 0.5 * a * tau**2
 
 
-def make_scan(cfg: Config) -> ScanProtocol:
-    """The scan protocol of ``cfg.scan`` over ``cfg.dynamic.duration``, starting after ``loading.ramp_time``."""
-    sc = cfg.scan
-    V, r, T = sc.velocity, sc.ramp_time, cfg.dynamic.duration
-    t0 = cfg.loading.ramp_time
-    if sc.profile == "constant":
+def make_scan(scan: ScanConfig, duration: float, start: float) -> ScanProtocol:
+    """The scan protocol of the ``[scan]`` section over ``duration`` (s), the motion starting at ``start`` (s).
+
+    The configuration is validated before (:func:`ridgedyn.physics.preflight.check_scan`); here an
+    impossible reversal time is a plain :class:`ValueError`.
+
+    Parameters
+    ----------
+    scan : ScanConfig
+    duration : float
+        Length of the run (s), ``dynamic.duration``.
+    start : float
+        When the surface starts moving (s): the end of the normal-load ramp, ``loading.ramp_time``.
+    """
+    V, r, T, t0 = scan.velocity, scan.ramp_time, duration, start
+    if scan.profile == "constant":
         return ScanProtocol.from_knots([0.0, t0, t0 + r], [0.0, 0.0, V])
-    if sc.profile == "reverse":
-        tr = sc.reverse_time or (t0 + r + 0.5 * (T - t0 - r))
+    if scan.profile == "reverse":
+        tr = scan.reverse_time or (t0 + r + 0.5 * (T - t0 - r))
         if tr < t0 + r:
-            raise ConfigError(f"scan.reverse_time must be 0 or in [{t0 + r:g}, inf) (after the load and velocity ramps), "
-                              f"got {sc.reverse_time!r}")
+            raise ValueError(f"reversal at {tr:g} s is before the end of the ramps ({t0 + r:g} s)")
         return ScanProtocol.from_knots([0.0, t0, t0 + r, tr, tr + r], [0.0, 0.0, V, V, -V])
-    if sc.profile == "vshape":
-        half = sc.reverse_time or 0.5 * (T - t0)
+    if scan.profile == "vshape":
+        half = scan.reverse_time or 0.5 * (T - t0)
         if half <= 0:
-            raise ConfigError(f"scan.reverse_time must be > 0 for profile 'vshape' when the load ramp fills the run, "
-                              f"got {sc.reverse_time!r}")
+            raise ValueError(f"the half period of the to-and-fro scan must be > 0, got {half:g} s")
         n_half = int(np.ceil(max(T - t0, half) / half)) + 1
         t, v = [0.0, t0], [0.0, 0.0]
         for k in range(n_half):
@@ -97,7 +105,12 @@ def make_scan(cfg: Config) -> ScanProtocol:
             t += [t0 + (k + 0.5) * half, t0 + (k + 1) * half]
             v += [sign * V, 0.0]
         return ScanProtocol.from_knots(t, v)
-    raise ConfigError(f"scan.profile must be one of constant, reverse, vshape, got {sc.profile!r}")  # pragma: no cover
+    raise ValueError(f"unknown scan profile {scan.profile!r}")  # pragma: no cover - the schema's choices
+
+
+def scan_of(cfg: Config) -> ScanProtocol:
+    """:func:`make_scan` of a whole configuration (``scan``, ``dynamic.duration``, ``loading.ramp_time``)."""
+    return make_scan(cfg.scan, cfg.dynamic.duration, cfg.loading.ramp_time)
 
 
 def smooth_ramp(t, ramp_time: float):
@@ -123,9 +136,8 @@ class LoadProtocol(eqx.Module):
         return self.target * smooth_ramp(t, self.ramp_time)
 
 
-def make_load(cfg: Config) -> LoadProtocol:
-    """Load protocol of ``cfg.loading`` (``mode``: displacement -> indentation, force -> normal_force)."""
-    ld = cfg.loading
+def make_load(ld: LoadingConfig) -> LoadProtocol:
+    """Load protocol of the ``[loading]`` section (``mode``: displacement -> indentation, force -> normal_force)."""
     if ld.mode == "force":
         return LoadProtocol(float(ld.normal_force), float(ld.ramp_time), True)
     return LoadProtocol(float(ld.indentation), float(ld.ramp_time), False)

@@ -12,6 +12,7 @@ time loop).
 """
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import equinox as eqx
@@ -121,29 +122,72 @@ def random_selfaffine(rms: float, hurst: float, lambda_min: float, lambda_max: f
     return Surface(0.0, dx, jnp.asarray(z))
 
 
-def from_file(path: str | Path) -> Surface:
+#: Largest peak-to-valley height (m) and x span (m) a measured profile may have: beyond them the
+#: numbers are almost certainly not metres (a profile in um or mm read as m).
+MAX_PROFILE_HEIGHT = 1e-2
+MAX_PROFILE_SPAN = 1.0
+
+#: Largest number of points of the uniform table a measured profile is resampled on.
+MAX_TABLE_POINTS = 1 << 24
+
+
+class ProfileFillWarning(UserWarning):
+    """Missing heights of a measured profile were filled by interpolation (``surface.fill``)."""
+
+
+def from_file(path: str | Path, fill: str = "none") -> Surface:
     """Measured profile: a CSV of ``x, z`` in metres (``#`` comments, optional header), resampled uniformly.
 
-    Outside the measured range the height is held at the end values.
+    The rows must be in increasing x. Outside the measured range the height is held at the end
+    values. Refused with :class:`ConfigError` naming the file and the line: a NaN, infinite or empty
+    value (unless ``fill = "interpolate"``, which fills missing heights linearly from their
+    neighbours and warns with the count), x not increasing, fewer than two rows, numbers implausible
+    in metres (a peak-to-valley height above :data:`MAX_PROFILE_HEIGHT` or an x span above
+    :data:`MAX_PROFILE_SPAN`), or a sample spacing so fine that the uniform table would exceed
+    :data:`MAX_TABLE_POINTS` points.
+
+    Parameters
+    ----------
+    path : path
+    fill : {"none", "interpolate"}
+        ``surface.fill``.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"surface.file {str(p)!r} does not exist or is not a file")
-    try:
-        data = np.genfromtxt(p, delimiter=",", comments="#", invalid_raise=True)
-    except ValueError as exc:
-        raise ConfigError(f"surface.file {str(p)!r} is not a CSV of x,z: {exc}") from None
-    data = np.atleast_2d(data)
-    data = data[np.all(np.isfinite(data), axis=1)] if data.ndim == 2 and data.shape[1] >= 2 else data
-    if data.ndim != 2 or data.shape[1] < 2 or data.shape[0] < 2:
-        raise ConfigError(f"surface.file {str(p)!r} must hold at least two rows of x,z numbers")
-    x, z = data[:, 0], data[:, 1]
-    order = np.argsort(x)
-    x, z = x[order], z[order]
-    if np.any(np.diff(x) <= 0):
-        raise ConfigError(f"surface.file {str(p)!r}: x values must be distinct")
-    dx = float(np.min(np.diff(x)))
-    n = int(np.floor((x[-1] - x[0]) / dx)) + 1
+    from ridgedyn.files import read_csv
+
+    label = f"surface.file {str(path)!r}"
+    t = read_csv(path, 2, ConfigError, label)
+    x, z = t.data[:, 0].copy(), t.data[:, 1].copy()
+    bad_x = t.first_nonfinite(0)
+    if bad_x is not None:
+        raise ConfigError(f"{label}: line {bad_x[0]} has x = {bad_x[1]}; every x must be a finite number (m)")
+    bad_z = t.first_nonfinite(1)
+    if bad_z is not None:
+        missing = ~np.isfinite(z)
+        if fill != "interpolate" or missing.all():
+            raise ConfigError(f"{label}: line {bad_z[0]} has z = {bad_z[1]} ({int(missing.sum())} such row(s)); "
+                              f"remove them or set surface.fill = 'interpolate' to fill them from their neighbours")
+    if x.size < 2:
+        raise ConfigError(f"{label} must hold at least two rows of x,z numbers")
+    step = np.diff(x)
+    if np.any(step <= 0):
+        i = int(np.nonzero(step <= 0)[0][0])
+        raise ConfigError(f"{label}: x must increase from row to row: line {t.lines[i + 1]} has x = {x[i + 1]!r} "
+                          f"after {x[i]!r} on line {t.lines[i]}")
+    if bad_z is not None:
+        missing = ~np.isfinite(z)
+        z[missing] = np.interp(x[missing], x[~missing], z[~missing])
+        warnings.warn(f"{label}: filled {int(missing.sum())} missing height(s) by linear interpolation "
+                      f"(surface.fill = 'interpolate')", ProfileFillWarning, stacklevel=2)
+    span, ptv = float(x[-1] - x[0]), float(z.max() - z.min())
+    if ptv > MAX_PROFILE_HEIGHT or span > MAX_PROFILE_SPAN:
+        raise ConfigError(f"{label}: heights span {ptv:.4g} m over an x span of {span:.4g} m; the file is read in "
+                          f"metres (at most {MAX_PROFILE_HEIGHT:g} m of height and {MAX_PROFILE_SPAN:g} m of x): "
+                          f"convert a profile in um or mm (x 1e-6, x 1e-3)")
+    dx = float(np.min(step))
+    n = int(np.floor(span / dx)) + 1 if span / dx < MAX_TABLE_POINTS else MAX_TABLE_POINTS + 1
+    if n > MAX_TABLE_POINTS:
+        raise ConfigError(f"{label}: the finest x spacing ({dx:.3g} m) over {span:.3g} m would need more than "
+                          f"{MAX_TABLE_POINTS} table points; resample the profile more coarsely")
     xs = x[0] + dx * np.arange(n)
     return Surface(float(x[0]), dx, jnp.asarray(np.interp(xs, x, z)), periodic=False)
 
@@ -168,5 +212,5 @@ def make_surface(cfg: SurfaceConfig) -> Surface:
     if cfg.kind == "file":
         if not cfg.file:
             raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
-        return from_file(cfg.file)
+        return from_file(cfg.file, cfg.fill)
     raise ConfigError(f"surface.kind must be one of flat, sine, random, file, got {cfg.kind!r}")  # pragma: no cover

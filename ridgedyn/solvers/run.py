@@ -27,7 +27,6 @@ from ridgedyn.solvers.explicit.setup import DynamicSetup, build_setup, element_o
 from ridgedyn.solvers.explicit.integrator import State, make_chunk_runner, make_diffrax_runner, run_chunk_batch
 from ridgedyn.fem.model import SkinModel, build_model
 
-jax.config.update("jax_enable_x64", True)
 
 
 
@@ -248,7 +247,9 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
     Returns
     -------
     list of xarray.Dataset
-        In the order of ``cfgs``; each as :func:`run_dynamic` returns it.
+        In the order of ``cfgs``; each as :func:`run_dynamic` returns it. A run that blew up is
+        returned up to the last good sample with ``attrs["complete"] = 0`` and the message
+        :func:`run_dynamic` would have raised in ``attrs["blowup"]``.
     """
     cfgs = list(cfgs)
     models: dict = {}
@@ -293,6 +294,7 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
             if bad[j] >= 0:
                 keep = max(0, (int(bad[j]) - 1) // sus[j].n_sub) + 1
                 results[i] = to_dataset(sus[j], _concat(own, keep, max(sus[j].field_every, 1)), False)
+                results[i].attrs["blowup"] = blowup_message(sus[j], int(bad[j]))  # a failed run, not a result
             else:
                 results[i] = to_dataset(sus[j], _concat(own, sus[j].n_samples, max(sus[j].field_every, 1)), True,
                                         final)

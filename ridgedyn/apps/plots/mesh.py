@@ -1,10 +1,7 @@
 """Mesh figure."""
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
 
 def plot_mesh(model, zoom_ridges: int = 3):

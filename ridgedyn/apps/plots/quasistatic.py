@@ -15,8 +15,6 @@ from ridgedyn.results.io import save_figure
 
 
 def _fig(w=7.0, h=4.2):
-    import matplotlib
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
     return plt.subplots(figsize=(w, h))
 

@@ -1,10 +1,7 @@
 """Spectrum figures: PSD with band and peaks, spectrogram, overlaid spectra."""
 from __future__ import annotations
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 import numpy as np  # noqa: E402
 
 

@@ -30,9 +30,6 @@ def plot_sweep(ds, metric: str):
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     dims = json.loads(ds.attrs.get("sweep_dims", "[]"))

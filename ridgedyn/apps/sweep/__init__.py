@@ -117,6 +117,7 @@ def run_sweep(base_cfg: Config, params: Sequence[tuple[str, list]] | Sequence[st
     if not callable(mode) and mode not in RUNNERS and ":" not in str(mode):
         raise ConfigError(f"--mode must be one of {', '.join(sorted(RUNNERS))} or module:function, got {mode!r}")
     runner_arg = mode
+    _preflight_points(points, mode, in_process=batch or workers == 1)
     out = ensure_output_dir(out_dir)
     ensure_output_dir(out / "points")
     todo = [p for p in points if not is_finished(out, p)]
@@ -191,6 +192,28 @@ def run_sweep(base_cfg: Config, params: Sequence[tuple[str, list]] | Sequence[st
                        path=path, figure=fig_path, errors=errors)
 
 
+#: Stages each built-in mode runs (checked for every point before any point runs).
+MODE_STAGES = {"quasistatic": ("mesh", "quasistatic"), "dynamic": ("mesh", "dynamic")}
+
+
+def _preflight_points(points, mode, in_process: bool) -> None:
+    """Refuse the sweep before anything runs if any point's configuration cannot run in ``mode``."""
+    from ridgedyn.physics.preflight import preflight
+
+    stages = MODE_STAGES.get(mode) if isinstance(mode, str) else None
+    if stages is None:
+        return
+    if mode == "dynamic" and in_process:
+        from ridgedyn.solvers.explicit.setup import require_x64
+
+        require_x64()
+    for p in points:
+        try:
+            preflight(p.config, stages)
+        except ConfigError as exc:
+            raise ConfigError(f"{exc} (sweep point {p.label()})") from None
+
+
 def _run_batched(out: Path, todo: list, progress: bool) -> tuple[int, dict]:
     """Run dynamic points through ``run_batch`` (vmapped groups), saving each; a failing batch falls
     back to running its points one by one so that one bad point cannot sink the others."""
@@ -206,7 +229,11 @@ def _run_batched(out: Path, todo: list, progress: bool) -> tuple[int, dict]:
         datasets = None
     wall = (time.perf_counter() - t0) / len(todo)
     for i, p in enumerate(todo):
-        if datasets is not None:
+        if datasets is not None and not int(datasets[i].attrs.get("complete", 1)):
+            # one rule with the unbatched path: a blow-up is a failed point (retried on a re-run)
+            outcome = PointOutcome(error=f"NumericalBlowUp: {datasets[i].attrs.get('blowup', 'numerical blow-up')}",
+                                   wall_time=wall)
+        elif datasets is not None:
             outcome = PointOutcome(datasets[i], dynamics.summarize(datasets[i]), wall_time=wall)
         else:
             outcome = execute_point("dynamic", p.config.to_json())

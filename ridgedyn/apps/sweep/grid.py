@@ -40,8 +40,15 @@ def run_quasistatic(cfg: Config):
 
 
 def run_dynamic(cfg: Config):
-    """Runner of ``mode = "dynamic"``: ``ridgedyn.solvers.run.run_dynamic`` + ``summarize``."""
+    """Runner of ``mode = "dynamic"``: ``ridgedyn.solvers.run.run_dynamic`` + ``summarize``.
+
+    It runs in the sweep's own worker processes (or in the caller's, which :func:`run_sweep` has
+    checked is in 64-bit mode), so it switches JAX to 64 bits for the worker.
+    """
+    from ridgedyn import enable_x64
     from ridgedyn.solvers import run as dynamics
+
+    enable_x64()
 
     ds = dynamics.run_dynamic(cfg, progress=False)  # the sweep has its own progress bar
     return ds, dynamics.summarize(ds)

@@ -11,11 +11,54 @@ def add_config_args(p: argparse.ArgumentParser, output: str | None = "results") 
     p.add_argument("config", nargs="?", default=None, metavar="CONFIG", help="TOML configuration (default: built-in)")
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help="override one key (repeatable), e.g. --set friction.mu_static=0.3")
-    p.add_argument("--preset", default=None, choices=sorted(PRESETS), help="start from a named preset")
+    p.add_argument("--preset", default=None, choices=sorted(PRESETS),
+                   help="start from a named preset (overrides the file's top-level preset key; default: the "
+                        "file's, else the command's own: dynamic for dynamic runs, none otherwise)")
     if output is not None:
         p.add_argument("-o", "--output", default=output, metavar="DIR", help=f"output folder (default: {output})")
 
 
-def config_from_args(args: argparse.Namespace) -> Config:
-    """Resolve preset, file and ``--set`` overrides into a validated Config."""
-    return load_config(args.config, overrides=list(args.set), preset=args.preset)
+#: The preset of a dynamic run when neither ``--preset`` nor the file names one (flat-topped ridges in
+#: surface contact on the coarse mesh). The same for ``dynamic``, ``sweep --mode dynamic`` and the main
+#: job's dynamic stage.
+DYNAMIC_PRESET = "dynamic"
+
+#: Default preset of each kind of run (:func:`ridgedyn.config.resolve_preset`).
+MODE_PRESETS = {"dynamic": DYNAMIC_PRESET}
+
+
+def config_from_args(args: argparse.Namespace, mode: str | None = None, extra: list[str] | None = None) -> Config:
+    """Resolve preset, file and ``--set`` overrides into a validated Config, as every command does.
+
+    The preset is ``--preset``, else the file's top-level ``preset`` key, else the default of the
+    kind of run ``mode`` (:data:`MODE_PRESETS`; none for quasi-static runs and mesh commands).
+    ``extra`` overrides go before the user's ``--set`` ones.
+    """
+    return load_config(args.config, overrides=[*(extra or []), *args.set], preset=args.preset,
+                       default_preset=MODE_PRESETS.get(mode))
+
+
+#: Estimated DOF count above which a command says, before meshing, that building will take a while.
+ANNOUNCE_DOFS = 50_000
+
+
+def check_stages(cfg: Config, stages, command: str, context: str = ""):
+    """Run the validation pass for ``stages`` before anything runs; announce a large mesh on stderr.
+
+    ``context`` is appended to a refusal's message (e.g. which stage of the main job refused).
+    """
+    import sys
+
+    from ridgedyn.errors import ConfigError
+    from ridgedyn.physics.preflight import preflight
+
+    try:
+        report = preflight(cfg, stages)
+    except ConfigError as exc:
+        if not context:
+            raise
+        raise ConfigError(f"{exc} ({context})") from None
+    if report.dofs > ANNOUNCE_DOFS:
+        print(f"{command}: input checked; building a mesh of about {report.dofs:.3g} DOFs "
+              f"(about {report.memory_bytes / 2**30:.2g} GiB), which takes a while", file=sys.stderr, flush=True)
+    return report

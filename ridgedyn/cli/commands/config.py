@@ -16,6 +16,8 @@ def register(sub) -> None:
     show = actions.add_parser("show", help="validate and print the resolved configuration as TOML")
     add_config_args(show, output=None)
     show.add_argument("--hash", action="store_true", help="print only the configuration hash")
+    show.add_argument("--mode", default=None, choices=["quasistatic", "dynamic"],
+                      help="resolve as a run of this kind does (dynamic: the dynamic preset unless one is named)")
     show.set_defaults(func=run_show)
     ref = actions.add_parser("reference", help="print every key with unit, default and allowed range (Markdown)")
     ref.set_defaults(func=run_reference)
@@ -29,7 +31,7 @@ def _missing_action(args) -> int:
 
 
 def run_show(args) -> int:
-    cfg = config_from_args(args)
+    cfg = config_from_args(args, mode=args.mode)
     if args.hash:
         print(cfg.hash())
     else:

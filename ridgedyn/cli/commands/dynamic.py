@@ -6,17 +6,15 @@ import sys
 import time
 
 from ridgedyn.apps.outputs import write_dynamic_outputs as write_outputs
-from ridgedyn.cli.commands.common import add_config_args, config_from_args
+from ridgedyn.cli.commands.common import DYNAMIC_PRESET, add_config_args, check_stages, config_from_args
 
-
-#: Preset under a dynamic run when none is named (the thesis's tips, no tip refinement).
-DEFAULT_PRESET = "dynamic"
+#: Preset under a dynamic run when neither --preset nor the file names one (the same rule as every command).
+DEFAULT_PRESET = DYNAMIC_PRESET
 
 
 def register(sub) -> None:
     p = sub.add_parser("dynamic", help=f"explicit dynamic sliding run (default preset: {DEFAULT_PRESET})")
     add_config_args(p)
-    p.set_defaults(preset=DEFAULT_PRESET)
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from DIR/dynamic.ckpt.npz")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -26,7 +24,8 @@ def run(args) -> int:
     from ridgedyn.solvers.run import NumericalBlowUp, RunInterrupted, build_setup, run_dynamic
     from ridgedyn.files import ensure_output_dir
 
-    cfg = config_from_args(args)
+    cfg = config_from_args(args, mode="dynamic")
+    check_stages(cfg, ["mesh", "dynamic"], "dynamic")
     out = ensure_output_dir(args.output)
     ckpt = out / "dynamic.ckpt.npz"
     setup = build_setup(cfg)

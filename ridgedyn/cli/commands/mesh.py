@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from ridgedyn.apps.outputs import write_mesh_outputs
 from ridgedyn.files import ensure_output_dir
-from ridgedyn.cli.commands.common import add_config_args, config_from_args
+from ridgedyn.cli.commands.common import add_config_args, check_stages, config_from_args
 
 
 def register(sub) -> None:
@@ -16,6 +16,7 @@ def run(args) -> int:
     from ridgedyn.fem.model import build_model
 
     cfg = config_from_args(args)
+    check_stages(cfg, ["mesh"], "mesh")
     out = ensure_output_dir(args.output)
     q = write_mesh_outputs(build_model(cfg), cfg, out)
     print(f"dofs: {q['dofs']} (free {q['free_dofs']}), vertices: {q['vertices']}, elements: {q['elements']}")

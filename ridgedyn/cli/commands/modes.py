@@ -1,7 +1,7 @@
 """``ridgedyn modes``: lowest natural frequencies (Hz) of the skin with its base fixed."""
 from __future__ import annotations
 
-from ridgedyn.cli.commands.common import add_config_args, config_from_args
+from ridgedyn.cli.commands.common import add_config_args, check_stages, config_from_args
 
 
 def register(sub) -> None:
@@ -20,6 +20,7 @@ def run(args) -> int:
     if not 1 <= args.n <= 100:
         raise ConfigError(f"-n must be in [1, 100], got {args.n}")
     cfg = config_from_args(args)
+    check_stages(cfg, ["mesh"], "modes")
     m = build_model(cfg)
     f = natural_frequencies(m.fe.K, m.fe.M_lumped if args.lumped else m.fe.M, m.free, args.n)
     for x in f:

@@ -18,7 +18,7 @@ def register(sub) -> None:
 
 
 def run_quasistatic(args) -> int:
-    from ridgedyn.cli.commands.common import config_from_args
+    from ridgedyn.cli.commands.common import check_stages, config_from_args
     from ridgedyn.files import ensure_output_dir, write_json
     from ridgedyn.results.io import write_netcdf
     from ridgedyn.fem.model import build_model
@@ -27,6 +27,7 @@ def run_quasistatic(args) -> int:
     from quasistatic.results import run, summary
 
     cfg = config_from_args(args)
+    check_stages(cfg, ["mesh", "quasistatic"], "quasistatic")
     out = ensure_output_dir(args.output)
     t0 = time.perf_counter()
     model = build_model(cfg)

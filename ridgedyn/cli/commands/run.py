@@ -6,10 +6,14 @@ Stages, each writing into its own sub-folder of ``-o DIR`` as soon as it finishe
 1. ``mesh/``: the thesis mesh (figure, ParaView file) and its lowest natural frequencies;
 2. ``quasistatic/``: the thesis's stick/slip cascade on its own settings;
 3. ``dynamic/``: explicit dynamic sliding of the ridged skin over a random rough
-   surface (the ``dynamic`` command's default preset underneath your configuration;
-   the surface is ``random`` unless your configuration names one);
+   surface (the preset is resolved as for every dynamic run: ``--preset``, else the file's
+   ``preset`` key, else ``dynamic``; the surface is ``random`` unless your configuration names one);
 4. ``spectrum/``: the spectrum of the fluid-pressure proxy of stage 3, with the
    Pacinian band marked.
+
+Every stage's configuration is validated (:mod:`ridgedyn.physics.preflight`, and the dynamic
+stage's time step on its assembled mesh) before the first stage runs: bad input exits 2 with
+nothing written.
 """
 from __future__ import annotations
 
@@ -17,8 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from ridgedyn.cli.commands.common import add_config_args
-from ridgedyn.cli.commands.dynamic import DEFAULT_PRESET
+from ridgedyn.cli.commands.common import add_config_args, check_stages, config_from_args
 
 STAGES = ("mesh", "quasistatic", "dynamic", "spectrum")
 
@@ -51,15 +54,26 @@ def _say(msg: str) -> None:
 
 
 def run(args) -> int:
-    from ridgedyn.config import load_config
     from ridgedyn.files import ensure_output_dir
 
-    # resolve (and so validate) every stage's configuration before anything runs
-    cfg_thesis = load_config(args.config, overrides=list(args.set), preset=args.preset)
-    dyn_over = list(args.set) if _names_surface(args) else ["surface.kind=random", *args.set]
-    cfg_dyn = load_config(args.config, overrides=dyn_over, preset=args.preset or DEFAULT_PRESET)
-    out = ensure_output_dir(args.output)
     stages = [s for s in STAGES if s not in args.skip]
+    # resolve and validate every stage's configuration before anything runs
+    cfg_thesis = config_from_args(args)
+    dyn_extra = [] if _names_surface(args) else ["surface.kind=random"]
+    cfg_dyn = config_from_args(args, mode="dynamic", extra=dyn_extra)
+    for stage in stages:
+        cfg = cfg_thesis if stage in ("mesh", "quasistatic") else cfg_dyn
+        check_stages(cfg, [stage], "run", context=f"main job stage '{stage}'; --skip {stage} leaves it out")
+    setup = None
+    if "dynamic" in stages:  # the time-step check needs the dynamic stage's assembled mesh
+        from ridgedyn.errors import ConfigError
+        from ridgedyn.solvers.explicit.setup import build_setup
+
+        try:
+            setup = build_setup(cfg_dyn)
+        except ConfigError as exc:
+            raise ConfigError(f"{exc} (main job stage 'dynamic'; --skip dynamic leaves it out)") from None
+    out = ensure_output_dir(args.output)
     n = len(stages)
     t_all = time.perf_counter()
     ds_dyn = None
@@ -71,7 +85,7 @@ def run(args) -> int:
         elif stage == "quasistatic":
             line = _stage_quasistatic(cfg_thesis, sub)
         elif stage == "dynamic":
-            ds_dyn, line = _stage_dynamic(cfg_dyn, sub, progress=not args.no_progress)
+            ds_dyn, line = _stage_dynamic(cfg_dyn, sub, progress=not args.no_progress, setup=setup)
         else:
             if ds_dyn is None:
                 from ridgedyn.results.io import read_netcdf
@@ -117,13 +131,13 @@ def _stage_quasistatic(cfg, out: Path) -> str:
             f"{s['transition_distance'] * 1e6:.1f} um, sum of tip normal forces {s['sum_normal_force_initial']:.3f} N")
 
 
-def _stage_dynamic(cfg, out: Path, progress: bool):
+def _stage_dynamic(cfg, out: Path, progress: bool, setup=None):
     from ridgedyn.solvers.run import run_dynamic
     from ridgedyn.apps.outputs import write_dynamic_outputs as write_outputs
 
     t0 = time.perf_counter()
     ckpt = out / "dynamic.ckpt.npz"
-    ds = run_dynamic(cfg, progress=progress, checkpoint_path=ckpt)
+    ds = run_dynamic(cfg, setup=setup, progress=progress, checkpoint_path=ckpt)
     s = write_outputs(out, ds, cfg, time.perf_counter() - t0)  # the same files as `ridgedyn dynamic`
     if ckpt.exists():
         ckpt.unlink()

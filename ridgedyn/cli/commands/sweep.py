@@ -41,7 +41,7 @@ def run(args) -> int:
 
     if args.workers is not None and not 1 <= args.workers <= 4096:
         raise ConfigError(f"--workers must be in [1, 4096], got {args.workers}")
-    cfg = config_from_args(args)
+    cfg = config_from_args(args, mode=args.mode)  # the same preset rule as the command of that mode
     res = run_sweep(cfg, list(args.param), args.mode, args.output, zip=args.zip, workers=args.workers,
                     scheduler=args.scheduler, progress=not args.no_progress, metric=args.metric, batch=args.batch)
     print(f"{res.total} points: {res.done} run, {res.skipped} already finished (skipped), {res.failed} failed")

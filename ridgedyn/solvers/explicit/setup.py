@@ -17,10 +17,17 @@ from ridgedyn.solvers.explicit.mass_scaling import MassScaling, scale_to_time_st
 from ridgedyn.solvers.explicit.integrator import (ElementOperator, ExplicitSystem, State)
 from ridgedyn.fem.model import SkinModel, build_model
 from ridgedyn.physics.sensors import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
-from ridgedyn.physics.scan import make_load, make_scan
+from ridgedyn.physics.preflight import check_dynamic, check_mesh, check_time_step
+from ridgedyn.physics.scan import make_load, scan_of
 from ridgedyn.physics.surfaces import make_surface, shortest_wavelength
 
-jax.config.update("jax_enable_x64", True)
+
+
+def require_x64() -> None:
+    """Raise unless JAX computes in 64-bit floats (the explicit solver's energy balance needs them)."""
+    if not jax.config.jax_enable_x64:
+        raise RuntimeError("ridgedyn's explicit dynamics needs 64-bit JAX: call ridgedyn.enable_x64() (or set the "
+                           "environment variable JAX_ENABLE_X64=1) before creating any JAX array")
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,12 +194,16 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     Raises
     ------
     ConfigError
-        A user ``dynamic.dt`` above the stable limit; flat skin with ``contact.nodes = 'tips'``;
-        an inconsistent ``output.field_rate``.
+        Whatever :func:`ridgedyn.physics.preflight.check_dynamic` refuses (checked first, before
+        meshing); a user ``dynamic.dt`` above the stable limit; a ``dynamic.sample_rate`` forcing the
+        step more than ten times below the stable one (:func:`~ridgedyn.physics.preflight.check_time_step`).
+    RuntimeError
+        JAX is not in 64-bit mode (:func:`ridgedyn.enable_x64`).
     """
-    if cfg.geometry.ridge_profile == "flat" and cfg.contact.nodes == "tips":
-        raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no tips), "
-                          "got 'tips'")
+    require_x64()
+    if model is None:
+        check_mesh(cfg)
+    check_dynamic(cfg)
     model = model or build_model(cfg)
     fe = model.fe
     dyn = cfg.dynamic
@@ -213,6 +224,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
         m = np.array(fe.M_lumped, dtype=float)
         omega_max = max_angular_frequency(fe.K, m, model.free)
     dt_stable = stable_time_step(omega_max, alpha, beta)
+    check_time_step(cfg, dt_stable)
     T = 1.0 / dyn.sample_rate
     dt, n_sub = choose_time_step(dyn.dt, dt_stable, dyn.safety, T)
     n_samples = max(1, int(round(dyn.duration / T)))
@@ -234,24 +246,15 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
         element_operator(fe), jnp.asarray(m), jnp.asarray(minv), jnp.asarray(core), float(core_mass),
         float(cfg.loading.core_mass), float(alpha), float(beta), float(dt),
         jnp.asarray(cd[:, 0]), jnp.asarray(cd[:, 1]), jnp.asarray(locs[0, cd[:, 0]]), jnp.asarray(locs[1, cd[:, 1]]),
-        float(geo.apex_y), make_surface(cfg.surface), make_scan(cfg), make_load(cfg), law,
+        float(geo.apex_y), make_surface(cfg.surface), scan_of(cfg), make_load(cfg.loading), law,
         float(dyn.blowup_factor), force)
     width = float(geo.width)
-    probe_y = geo.skin_thickness - dyn.probe_depth
-    if not 0 < probe_y < geo.skin_thickness:
-        raise ConfigError(f"dynamic.probe_depth must be in [0, {geo.skin_thickness:g}) (inside the slab), "
-                          f"got {dyn.probe_depth!r}")
-    probe_y = min(probe_y, geo.skin_thickness * (1 - 1e-9))
+    probe_y = min(geo.skin_thickness - dyn.probe_depth, geo.skin_thickness * (1 - 1e-9))  # checked: inside the slab
     pts = np.vstack([model.tip_x, np.full(model.n_ridges, probe_y)])
     probes = stress_probes(fe, pts)
     patch = base_patch(model, dyn.sensor_x * width, dyn.sensor_width)
     fr = cfg.output.field_rate
-    field_every = 0
-    if fr > 0:
-        field_every = int(round(dyn.sample_rate / fr))
-        if field_every < 1 or abs(field_every * fr - dyn.sample_rate) > 1e-9 * dyn.sample_rate:
-            raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
-                              f"(sample_rate / k for an integer k >= 1), got {fr!r}")
+    field_every = int(round(dyn.sample_rate / fr)) if fr > 0 else 0  # checked: an integer divisor
     return DynamicSetup(cfg, system, model, cd, dt, dt_stable, omega_max, alpha, beta, n_sub, n_samples,
                         base_y, width * fe.depth, probes, patch, field_every, scaling)
 

@@ -1,0 +1,230 @@
+"""One validation pass before any run: every check that needs more than a key's own type and range.
+
+:class:`~ridgedyn.config.Config` checks each key (type, range, choices) and the cross-field rules
+that are pure arithmetic on the configuration. What needs the geometry, the mesh size, a surface
+file or the sample rate is checked here, for every stage a command will run, *before* any stage
+runs, so bad input is refused in seconds with one line naming the key (:class:`ConfigError`,
+exit status 2 on the command line) instead of failing after minutes of work:
+
+``mesh``
+    the profile can be meshed at ``mesh.size`` (trapezoid summits); the DOF count estimated without
+    meshing (:func:`ridgedyn.fem.mesh.estimate_dofs`) is at most ``mesh.max_dofs``.
+``quasistatic``
+    tip contact on a ridged profile, rate-independent Coulomb friction, a finger radius wider than
+    the half-section for the curved indentation rules.
+``dynamic``
+    surface contact for flat skin, the stress probes inside the slab, ``output.field_rate`` dividing
+    ``dynamic.sample_rate``, the scan's reversal times, the random surface's cut-offs, a readable
+    measured profile (:func:`ridgedyn.physics.surfaces.from_file`) and its length against the scan
+    travel. The time-step check needs the assembled mesh (its stable step) and is
+    :func:`check_time_step`, called by :func:`ridgedyn.solvers.explicit.setup.build_setup` before
+    anything is integrated.
+``spectrum``
+    the band of interest below the Nyquist frequency of the run's samples, the analysis start inside
+    the run, the BioTac-like channel's band below half its rate.
+
+:func:`preflight` runs the checks of the stages named; every command calls it for all the stages it
+will run before the first one starts.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from typing import Iterable
+
+import numpy as np
+
+from ridgedyn.config import Config, ConfigError
+from ridgedyn.fem.geometry import RidgeGeometry
+from ridgedyn.fem.mesh import BYTES_PER_DOF, check_mesh_size  # noqa: F401 (BYTES_PER_DOF re-exported)
+
+#: Stages a command may run, in the main job's order.
+STAGES = ("mesh", "quasistatic", "dynamic", "spectrum")
+
+#: A requested output sample period forcing the step more than this factor below the stable step is refused.
+MAX_STEP_REDUCTION = 10.0
+
+
+class ProfileLengthWarning(UserWarning):
+    """A measured profile is shorter than the stretch of surface the contact nodes pass over."""
+
+
+@dataclass(frozen=True)
+class PreflightReport:
+    """What :func:`preflight` found.
+
+    Attributes
+    ----------
+    stages : tuple of str
+        The stages checked.
+    dofs : float
+        Estimated DOF count of the mesh (0 when no stage meshes).
+    """
+
+    stages: tuple
+    dofs: float = 0.0
+
+    @property
+    def memory_bytes(self) -> float:
+        """Estimated peak memory of meshing, assembly and a modes solve (bytes)."""
+        return self.dofs * BYTES_PER_DOF
+
+
+def check_mesh(cfg: Config) -> float:
+    """Refuse a mesh that cannot be built or would exceed ``mesh.max_dofs``; return the estimated DOF count."""
+    return check_mesh_size(RidgeGeometry.from_config(cfg.geometry), cfg.mesh)
+
+
+def check_quasistatic(cfg: Config) -> None:
+    """What the quasi-static cascade needs: tip contact, ridge tips, rate-independent Coulomb friction."""
+    if cfg.contact.nodes != "tips":
+        raise ConfigError(f"contact.nodes must be 'tips' for the quasi-static cascade, got {cfg.contact.nodes!r}")
+    if cfg.geometry.ridge_profile not in ("triangle", "rounded"):
+        raise ConfigError("geometry.ridge_profile must be 'triangle' or 'rounded' for the quasi-static cascade "
+                          f"(it loads the ridge tips), got {cfg.geometry.ridge_profile!r}")
+    fr = cfg.friction
+    if fr.weakening_velocity != 0.0:
+        raise ConfigError("friction.weakening_velocity must be 0 for the quasi-static cascade (rate-independent "
+                          f"Coulomb only), got {fr.weakening_velocity!r}")
+    if fr.pressure_exponent != 1.0:
+        raise ConfigError("friction.pressure_exponent must be 1 for the quasi-static cascade (rate-independent "
+                          f"Coulomb only), got {fr.pressure_exponent!r}")
+    ld = cfg.loading
+    if ld.curvature != "flat":
+        g = RidgeGeometry.from_config(cfg.geometry)
+        reach = float(np.abs(g.apex_x - g.width / 2).max())
+        if ld.curvature_radius <= reach:
+            raise ConfigError(f"loading.curvature_radius must be in ({reach:.4g}, 10] (wider than the "
+                              f"half-section) for the {ld.curvature!r} rule, got {ld.curvature_radius!r}")
+
+
+def check_scan(cfg: Config) -> None:
+    """Reversal times of the ``reverse`` and ``vshape`` scan profiles."""
+    sc, t0, T = cfg.scan, cfg.loading.ramp_time, cfg.dynamic.duration
+    if sc.profile == "reverse" and sc.reverse_time and sc.reverse_time < t0 + sc.ramp_time:
+        raise ConfigError(f"scan.reverse_time must be 0 or in [{t0 + sc.ramp_time:g}, inf) (after the load and "
+                          f"velocity ramps), got {sc.reverse_time!r}")
+    if sc.profile == "vshape" and not sc.reverse_time and T <= t0:
+        raise ConfigError(f"scan.reverse_time must be > 0 for profile 'vshape' when the load ramp fills the run, "
+                          f"got {sc.reverse_time!r}")
+
+
+def check_surface(cfg: Config):
+    """Build (and so validate) the surface of ``cfg.surface``; warn if a measured profile is too short.
+
+    Returns
+    -------
+    Surface
+    """
+    from ridgedyn.physics.scan import scan_of
+    from ridgedyn.physics.surfaces import make_surface
+
+    s = cfg.surface
+    if s.kind == "random":
+        if not s.lambda_min < s.lambda_max:
+            raise ConfigError(f"surface.lambda_min must be in (0, surface.lambda_max={s.lambda_max:g}), "
+                              f"got {s.lambda_min!r}")
+        if s.lambda_max > s.length:
+            raise ConfigError(f"surface.lambda_max must be in (surface.lambda_min, surface.length={s.length:g}], "
+                              f"got {s.lambda_max!r}")
+        # the table has 8 points per lambda_min over the length, rounded up to a power of two
+        n = 2.0 ** np.ceil(np.log2(8 * s.length / s.lambda_min))
+        if n > 2 ** 26:
+            raise ConfigError(f"surface.lambda_min must be at least {8 * s.length / 2**26:.3g} m for "
+                              f"surface.length = {s.length:g} m (the table would have {n:.3g} points), "
+                              f"got {s.lambda_min!r}")
+    if s.kind == "file" and not s.file:
+        raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
+    surf = make_surface(s)
+    if s.kind == "file":
+        g = RidgeGeometry.from_config(cfg.geometry)
+        t = np.linspace(0.0, cfg.dynamic.duration, 2001)
+        pos = np.asarray(scan_of(cfg).position(t))
+        need_lo, need_hi = 0.0 - float(pos.max()), g.width - float(pos.min())
+        have_lo, have_hi = float(surf.x0), float(surf.x0) + float(surf.dx) * (surf.z.shape[0] - 1)
+        if need_lo < have_lo - 1e-12 or need_hi > have_hi + 1e-12:
+            warnings.warn(
+                f"surface.file {s.file!r} covers x in [{have_lo:.6g}, {have_hi:.6g}] m, but the skin "
+                f"(width {g.width:.4g} m) passes over [{need_lo:.6g}, {need_hi:.6g}] m during the scan; beyond the "
+                f"ends the height is held at the end values (a flat continuation)", ProfileLengthWarning, stacklevel=3)
+    return surf
+
+
+def check_dynamic(cfg: Config) -> None:
+    """Everything the explicit dynamic run needs that can be checked before meshing."""
+    g = cfg.geometry
+    if g.ridge_profile == "flat" and cfg.contact.nodes == "tips":
+        raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no "
+                          "tips), got 'tips'")
+    dyn = cfg.dynamic
+    if not dyn.probe_depth < g.skin_thickness:
+        raise ConfigError(f"dynamic.probe_depth must be in [0, {g.skin_thickness:g}) (inside the slab: "
+                          f"geometry.skin_thickness), got {dyn.probe_depth!r}")
+    fr = cfg.output.field_rate
+    if fr > 0:
+        k = int(round(dyn.sample_rate / fr))
+        if k < 1 or abs(k * fr - dyn.sample_rate) > 1e-9 * dyn.sample_rate:
+            raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
+                              f"(sample_rate / k for an integer k >= 1), got {fr!r}")
+    check_scan(cfg)
+    check_surface(cfg)
+
+
+def check_time_step(cfg: Config, dt_stable: float) -> None:
+    """Refuse an output sample period that forces the step far below the stable step.
+
+    The step divides the sample period ``1 / dynamic.sample_rate``; a period shorter than
+    ``dt_stable / MAX_STEP_REDUCTION`` makes it the step, and the run that many times slower than it
+    needs to be.
+
+    Parameters
+    ----------
+    cfg : Config
+    dt_stable : float
+        Stable step (s) of the assembled system, damping included.
+    """
+    T = 1.0 / cfg.dynamic.sample_rate
+    if T * MAX_STEP_REDUCTION < dt_stable:
+        raise ConfigError(
+            f"dynamic.sample_rate must be in (0, {MAX_STEP_REDUCTION / dt_stable:.4g}] Hz for this mesh: "
+            f"{cfg.dynamic.sample_rate:g} Hz forces the step to dt = {T:.4g} s, more than "
+            f"{MAX_STEP_REDUCTION:g}x below the stable step {dt_stable:.4g} s")
+
+
+def check_spectrum(cfg: Config) -> None:
+    """The spectrum of a dynamic run of ``cfg``: band below Nyquist, start inside the run, sensor band."""
+    sp, dyn = cfg.spectrum, cfg.dynamic
+    nyq = dyn.sample_rate / 2
+    if sp.band_high > nyq * (1 + 1e-12):
+        raise ConfigError(f"spectrum.band_high must be in ({sp.band_low:g}, {nyq:g}] Hz (the Nyquist frequency of "
+                          f"dynamic.sample_rate = {dyn.sample_rate:g} Hz), got {sp.band_high!r}")
+    if sp.start_time >= dyn.duration:
+        raise ConfigError(f"spectrum.start_time must be in [0, {dyn.duration:g}) s (inside dynamic.duration), "
+                          f"got {sp.start_time!r}")
+    if sp.sensor == "biotac":
+        if not sp.sensor_band_low < sp.sensor_band_high:
+            raise ConfigError(f"spectrum.sensor_band_low must be in (0, spectrum.sensor_band_high="
+                              f"{sp.sensor_band_high:g}), got {sp.sensor_band_low!r}")
+        if not sp.sensor_band_high < sp.sensor_rate / 2:
+            raise ConfigError(f"spectrum.sensor_band_high must be in (0, {sp.sensor_rate / 2:g}) (half of "
+                              f"spectrum.sensor_rate), got {sp.sensor_band_high!r}")
+
+
+_CHECKS = {"quasistatic": check_quasistatic, "dynamic": check_dynamic, "spectrum": check_spectrum}
+
+
+def preflight(cfg: Config, stages: Iterable[str]) -> PreflightReport:
+    """Run every check of the named ``stages`` (see :data:`STAGES`); raise :class:`ConfigError` on the first failure.
+
+    Every stage meshes except ``spectrum``; the mesh is checked first (it is the cheapest refusal of
+    the most expensive mistake).
+    """
+    stages = tuple(stages)
+    unknown = [s for s in stages if s not in STAGES]
+    if unknown:
+        raise ValueError(f"unknown stage(s) {unknown}; stages are {STAGES}")
+    dofs = check_mesh(cfg) if any(s != "spectrum" for s in stages) else 0.0
+    for s in stages:
+        if s in _CHECKS:
+            _CHECKS[s](cfg)
+    return PreflightReport(stages, dofs)
