@@ -26,6 +26,10 @@ from ridgedyn.config import load_config
 from ridgedyn.solvers.run import build_setup, make_runner, run_batch, run_dynamic
 from ridgedyn.fem.model import build_model
 
+import ridgedyn  # noqa: E402
+
+ridgedyn.enable_x64()  # the explicit dynamics needs 64-bit JAX
+
 
 def scipy_loop(K, minv, dt, n):
     """Bare central difference: v += dt M^-1 (-K u); u += dt v (one CSR product per step)."""

@@ -50,6 +50,9 @@ def main():
     from ridgedyn.config import load_config
     from ridgedyn.apps.sweep.executors import default_workers
     from ridgedyn.apps.sweep import run_sweep
+    from ridgedyn import enable_x64
+
+    enable_x64()  # dynamic points run in this process too: 64-bit JAX
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--points", type=int, default=16)

@@ -25,6 +25,10 @@ from test_dynamics_slow import COHERENT, _band  # noqa: E402
 from ridgedyn.config import load_config  # noqa: E402
 from ridgedyn.solvers.run import build_setup, run_dynamic, summarize  # noqa: E402
 
+import ridgedyn  # noqa: E402
+
+ridgedyn.enable_x64()  # the explicit dynamics needs 64-bit JAX
+
 
 def richardson(q0: float, q1: float, q2: float) -> tuple[float, float]:
     """Observed order (in halvings of h) and extrapolated limit of three equally refined values."""

@@ -15,6 +15,10 @@ from scipy.signal import welch
 from ridgedyn.config import load_config
 from ridgedyn.solvers.run import run_dynamic, summarize
 
+import ridgedyn  # noqa: E402
+
+ridgedyn.enable_x64()  # the explicit dynamics needs 64-bit JAX
+
 HERE = Path(__file__).parent
 
 

@@ -4,8 +4,9 @@ Every study builds configurations from a preset (``--preset``, default
 :data:`STUDY_PRESET`: the sharp-apex ``dynamic_sharp`` the README's study numbers
 were measured with; ``--preset dynamic`` runs the mesh-converged flat-topped ridges) plus its own
 overrides, runs :func:`ridgedyn.solvers.run.run_dynamic` (results cached as
-netCDF under ``OUT/runs/<config hash>.nc``, so a study can be re-analysed or
-resumed without re-simulating), analyses signals with
+netCDF under ``CACHE/<config hash>-<version>-<source hash>.nc``, keyed on the package version
+and every package source file, so a study can be re-analysed or resumed without re-simulating
+and never reuses a run of other code), analyses signals with
 :func:`ridgedyn.analysis.spectra.analyze` and writes a Markdown table, a JSON file
 and figures into ``OUT``.
 
@@ -23,10 +24,13 @@ from pathlib import Path
 
 import numpy as np
 
+import ridgedyn
 from ridgedyn.config import INCH, Config, load_config, parse_overrides
 from ridgedyn.files import ensure_output_dir, write_json
 from ridgedyn.results.io import read_netcdf, save_figure, write_netcdf
 from ridgedyn.analysis.spectra import analyze
+
+ridgedyn.enable_x64()  # the explicit dynamics needs 64-bit JAX (a script is an entry point)
 
 #: Preset the README's study tables were measured with (sharp apexes in point contact).
 STUDY_PRESET = "dynamic_sharp"
@@ -66,23 +70,25 @@ def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = Fa
     return cfg.replace(**{"dynamic.duration": start + analysed, "spectrum.start_time": start})
 
 
-#: Modules whose source defines a dynamic run's result (the cache key includes their hash).
-SOLVER_MODULES = ("dynamics", "contact", "integrator", "probes", "damping", "scan", "surfaces", "fe", "model", "mesh")
-
-
 def solver_version() -> str:
-    """Short SHA-256 of the solver's source files, so cached runs never mix solver versions."""
+    """Key of the code that produced a cached run: the package version plus a SHA-256 of every source file.
+
+    Every ``*.py`` file of the ``ridgedyn`` and ``quasistatic`` packages is hashed (path and content,
+    in sorted order), so any change of the code, in whatever module, gives a new key and cached runs
+    never mix code versions.
+    """
     import hashlib
 
+    import quasistatic
     import ridgedyn
 
-    h = hashlib.sha256()
-    root = Path(ridgedyn.__file__).parent
-    for name in SOLVER_MODULES:
-        f = root / f"{name}.py"
-        if f.is_file():
+    h = hashlib.sha256(ridgedyn.__version__.encode())
+    for pkg in (ridgedyn, quasistatic):
+        root = Path(pkg.__file__).parent
+        for f in sorted(root.rglob("*.py")):
+            h.update(str(f.relative_to(root.parent)).encode())
             h.update(f.read_bytes())
-    return h.hexdigest()[:10]
+    return f"{ridgedyn.__version__}-{h.hexdigest()[:10]}"
 
 
 def simulate(cfg: Config, cache: Path, use_cache: bool = True):

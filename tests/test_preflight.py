@@ -1,0 +1,176 @@
+"""The validation pass before any run (ridgedyn.physics.preflight): bad input is refused in seconds, before
+any stage writes anything, with one line naming the key; the DOF estimate is checked against real meshes."""
+import contextlib
+import io
+import itertools
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from ridgedyn.cli import main
+from ridgedyn.config import ConfigError, load_config
+from ridgedyn.fem.assembly import assemble_elasticity
+from ridgedyn.fem.geometry import RidgeGeometry
+from ridgedyn.fem.mesh import build_mesh, estimate_dofs
+from ridgedyn.physics.preflight import check_time_step, preflight
+
+#: the DOF estimate is within this factor of the real count (measured: 0.75 .. 1.12 on these meshes)
+DOF_FACTOR = 1.5
+
+
+def _run(argv):
+    out, err = io.StringIO(), io.StringIO()
+    t0 = time.perf_counter()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            rc = main(argv)
+        except SystemExit as exc:
+            rc = exc.code
+    return rc, out.getvalue(), err.getvalue(), time.perf_counter() - t0
+
+
+CASES = list(itertools.product(["thesis", "dynamic"], [
+    {"geometry.n_ridges": 3}, {"geometry.n_ridges": 7, "mesh.tip_refinement": 5},
+    {"geometry.n_ridges": 4, "mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 300e-6},
+    {"geometry.n_ridges": 4, "mesh.size": 5e-5}, {"geometry.n_ridges": 4, "mesh.tip_refinement": 8},
+    {"geometry.n_ridges": 5, "geometry.ridge_profile": "flat", "contact.nodes": "surface"},
+]))
+
+
+@pytest.mark.parametrize("preset,ov", CASES, ids=[f"{p}-{i}" for i, (p, _) in enumerate(CASES)])
+def test_dof_estimate_matches_real_meshes(preset, ov):
+    cfg = load_config(preset=preset, overrides=ov)
+    g = RidgeGeometry.from_config(cfg.geometry)
+    fe = assemble_elasticity(build_mesh(g, cfg.mesh).mesh, E=1.0, nu=0.3, rho=1.0, depth=1.0, plane="strain")
+    ratio = estimate_dofs(g, cfg.mesh) / fe.ndof
+    assert 1 / DOF_FACTOR < ratio < DOF_FACTOR, ratio
+
+
+def test_dof_estimate_of_the_default_uniform_mesh_is_exact():
+    cfg = load_config(preset="dynamic")
+    g = RidgeGeometry.from_config(cfg.geometry)
+    fe = assemble_elasticity(build_mesh(g, cfg.mesh).mesh, E=1.0, nu=0.3, rho=1.0, depth=1.0, plane="strain")
+    assert estimate_dofs(g, cfg.mesh) == fe.ndof
+
+
+@pytest.mark.parametrize("sets", [["mesh.size=1e-30"], ["geometry.n_ridges=400", "mesh.size=1e-6"],
+                                  ["mesh.size=5e-324"]])
+@pytest.mark.parametrize("command", ["mesh", "modes", "quasistatic", "dynamic", "run"])
+def test_unbuildable_mesh_refused_within_seconds(tmp_path, command, sets):
+    argv = [command, *[a for s in sets for a in ("--set", s)]] + ([] if command == "modes" else ["-o", str(tmp_path / "o")])
+    rc, out, err, wall = _run(argv)
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1, err
+    assert "mesh.max_dofs" in lines[0] and "mesh.size" in lines[0] and "--set mesh.max_dofs=" in lines[0]
+    assert wall < 10.0
+    assert not (tmp_path / "o").exists()  # refused before anything was written
+
+
+def test_max_dofs_is_honoured_and_can_be_raised():
+    cfg = load_config(overrides={"geometry.n_ridges": 3})
+    n = preflight(cfg, ["mesh"]).dofs
+    with pytest.raises(ConfigError, match="mesh.max_dofs"):
+        preflight(cfg.replace(**{"mesh.max_dofs": int(n) - 1}), ["mesh"])
+    with pytest.raises(ConfigError, match="mesh.max_dofs"):  # build_mesh checks too (Python API)
+        build_mesh(RidgeGeometry.from_config(cfg.geometry), cfg.replace(**{"mesh.max_dofs": int(n) - 1}).mesh)
+    assert preflight(cfg.replace(**{"mesh.max_dofs": int(n) + 1}), ["mesh"]).dofs == n
+
+
+def test_real_process_refuses_a_huge_mesh():
+    proc = subprocess.run([sys.executable, "-m", "ridgedyn", "modes", "--set", "geometry.n_ridges=400",
+                           "--set", "mesh.size=1e-6"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and "mesh.max_dofs" in proc.stderr
+
+
+def test_main_job_validates_every_stage_before_the_first(tmp_path):
+    """``run --preset dynamic``: the quasi-static stage cannot use surface contact: exit 2, nothing written."""
+    rc, out, err, wall = _run(["run", "--preset", "dynamic", "-o", str(tmp_path / "job"), "--no-progress"])
+    assert rc == 2 and "contact.nodes" in err and "quasistatic" in err and "--skip quasistatic" in err
+    assert len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "job").exists()
+
+
+def test_main_job_refuses_a_bad_dynamic_stage_before_the_mesh_stage(tmp_path):
+    rc, out, err, wall = _run(["run", "--set", "geometry.n_ridges=3", "--set", "dynamic.sample_rate=1e9",
+                               "-o", str(tmp_path / "job"), "--no-progress"])
+    assert rc == 2 and "dynamic.sample_rate" in err and not (tmp_path / "job").exists()
+
+
+def test_main_job_spectrum_band_above_nyquist_refused_first(tmp_path):
+    rc, out, err, wall = _run(["run", "--set", "geometry.n_ridges=3", "--set", "dynamic.sample_rate=800",
+                               "-o", str(tmp_path / "job"), "--no-progress"])
+    assert rc == 2 and "spectrum.band_high" in err and "400" in err and not (tmp_path / "job").exists()
+
+
+def test_absurd_sample_rate_refused_naming_both_steps(tmp_path):
+    rc, out, err, wall = _run(["dynamic", "--set", "geometry.n_ridges=3", "--set", "dynamic.sample_rate=1e9",
+                               "-o", str(tmp_path), "--no-progress"])
+    line = err.strip().splitlines()[-1]
+    assert rc == 2 and "dynamic.sample_rate" in line and "dt = 1e-09 s" in line and "stable step" in line
+    assert wall < 10.0
+
+
+def test_time_step_rule_boundary():
+    cfg = load_config()
+    dt_stable = 1e-6
+    check_time_step(cfg.replace(**{"dynamic.sample_rate": 0.99e7}), dt_stable)   # 10.1x: dt = T / n_sub, fine
+    with pytest.raises(ConfigError, match=r"dynamic.sample_rate must be in \(0, 1e\+07\] Hz"):
+        check_time_step(cfg.replace(**{"dynamic.sample_rate": 1.01e7}), dt_stable)
+
+
+@pytest.mark.parametrize("ov,key", [
+    ({"geometry.ridge_profile": "flat"}, "contact.nodes"),
+    ({"dynamic.probe_depth": 0.002}, "dynamic.probe_depth"),
+    ({"output.field_rate": 3000.0}, "output.field_rate"),
+    ({"scan.profile": "reverse", "scan.reverse_time": 1e-3}, "scan.reverse_time"),
+    ({"surface.kind": "random", "surface.lambda_min": 3e-3}, "surface.lambda_min"),
+    ({"surface.kind": "random", "surface.lambda_max": 0.05}, "surface.lambda_max"),
+    ({"surface.kind": "random", "surface.lambda_min": 1e-9, "surface.lambda_max": 2e-9}, "surface.lambda_min"),
+    ({"surface.kind": "file"}, "surface.file"),
+    ({"geometry.ridge_profile": "trapezoid", "mesh.size": 1e-2}, "mesh.size"),
+    ({"geometry.ridge_profile": "trapezoid", "geometry.top_width": 1e-5}, "geometry.top_width"),
+])
+def test_dynamic_stage_checks_before_meshing(ov, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        preflight(load_config(overrides={"contact.nodes": "surface", **ov} if "contact.nodes" not in key
+                              else ov), ["mesh", "dynamic"])
+
+
+@pytest.mark.parametrize("ov,key", [
+    ({"contact.nodes": "surface"}, "contact.nodes"),
+    ({"geometry.ridge_profile": "flat"}, "geometry.ridge_profile"),
+    ({"friction.weakening_velocity": 0.01}, "friction.weakening_velocity"),
+    ({"friction.pressure_exponent": 0.5}, "friction.pressure_exponent"),
+    ({"loading.curvature": "thesis", "loading.curvature_radius": 1e-4}, "loading.curvature_radius"),
+])
+def test_quasistatic_stage_checks(ov, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        preflight(load_config(overrides=ov), ["quasistatic"])
+
+
+def test_probe_depth_zero_is_allowed_as_documented():
+    preflight(load_config(overrides={"dynamic.probe_depth": 0.0, "geometry.n_ridges": 3}), ["dynamic"])
+
+
+def test_sweep_refuses_a_bad_point_before_any_point_runs(tmp_path):
+    from ridgedyn.apps.sweep import run_sweep
+
+    base = load_config(preset="dynamic", overrides={"geometry.n_ridges": 3, "dynamic.duration": 1e-3})
+    with pytest.raises(ConfigError, match=r"dynamic\.sample_rate.*sweep point|mesh\.max_dofs.*sweep point"):
+        run_sweep(base, ["mesh.size=1e-4,1e-30"], "dynamic", tmp_path / "s", workers=1, progress=False)
+    assert not (tmp_path / "s").exists()
+
+
+def test_large_mesh_is_announced_before_meshing(capsys):
+    from ridgedyn.cli.commands.common import check_stages
+
+    check_stages(load_config(overrides={"mesh.size": 2e-5}), ["mesh"], "mesh")
+    err = capsys.readouterr().err
+    assert err.startswith("mesh: input checked; building a mesh of about") and "DOFs" in err
+    check_stages(load_config(), ["mesh"], "mesh")
+    assert capsys.readouterr().err == ""
+    assert np.isfinite(preflight(load_config(), ["mesh"]).memory_bytes)
