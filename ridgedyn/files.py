@@ -207,7 +207,7 @@ def read_csv(path: str | Path, columns: int, error: type[Exception], label: str)
     CSVTable
     """
     p = Path(path)
-    if not p.is_file():
+    if not str(path) or not p.is_file():
         raise error(f"{label} does not exist or is not a file")
     try:
         text = p.read_bytes().decode("utf-8")

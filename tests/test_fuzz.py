@@ -1,8 +1,12 @@
-"""Fuzzing the configuration loader and the CLI: every input either runs (exit 0) or exits 2 with one
-stderr line naming the offending field, file or argument -- never a traceback.
+"""Fuzzing the configuration loader and the CLI: every input either runs (exit 0, or starts its run)
+or exits 2 with one stderr line naming the offending field, file or argument -- within 10 s, never a
+hang, never a traceback.
 
-About 700 random inputs run in-process through ``ridgedyn.cli.main`` (``config show``, cheap: nothing
-is built), plus a handful of real ``python -m ridgedyn modes`` subprocesses with bad input.
+Random inputs run in-process through ``ridgedyn.cli.main``: TOML documents (odd values, wrong
+nesting), ``--set`` overrides, measured-profile CSV files (``config check``: the validation pass, nothing
+built), and the arguments of every command (the work each would start is replaced by a sentinel, so
+a case "runs" when it gets past all validation to where the work begins); plus a handful of real
+``python -m ridgedyn modes`` subprocesses with bad input.
 """
 import contextlib
 import io
@@ -11,9 +15,11 @@ import re
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import fields
 from pathlib import Path
 
+import numpy as np
 import pytest
 import tomli_w
 from hypothesis import HealthCheck, event, given, settings, strategies as st
@@ -63,11 +69,27 @@ key_value = st.one_of(known_key_value(), known_key_value(), st.tuples(
     st.builds(lambda s, k: f"{s}.{k}", names, st.text(min_size=0, max_size=8)), values))
 
 
+_leaf = st.one_of(scalars, st.lists(scalars, max_size=2))
+_deep = st.recursive(_leaf, lambda inner: st.one_of(
+    st.dictionaries(st.one_of(st.sampled_from(SECTION_NAMES + sorted({k.partition(".")[2] for k in KNOWN})),
+                              st.text(max_size=4)), inner, max_size=3),
+    st.lists(st.dictionaries(st.sampled_from(SECTION_NAMES), inner, max_size=2), min_size=1, max_size=2)),
+    max_leaves=8)
+#: documents with sections inside sections, keys one level too high or too low, arrays of tables,
+#: a section given as a value, odd ``preset`` keys
+wrong_nesting = st.dictionaries(
+    st.one_of(st.sampled_from(SECTION_NAMES + ["preset"]), st.sampled_from(sorted(KNOWN)),
+              st.sampled_from(sorted({k.partition(".")[2] for k in KNOWN}))),
+    st.one_of(_deep, st.sampled_from(sorted(PRESETS) + ["nope", ""])), max_size=4)
+
+
 @st.composite
 def toml_documents(draw):
     """Bytes of a config file: structured TOML with odd content, plain junk, or nothing."""
     kind = draw(st.sampled_from(["structured", "structured", "structured", "empty", "binary", "text",
-                                 "toplevel", "truncated"]))
+                                 "toplevel", "truncated", "nested", "nested"]))
+    if kind == "nested":
+        return tomli_w.dumps(draw(wrong_nesting)).encode(), set(SECTION_NAMES) | set(KNOWN) | {"preset"}
     if kind == "empty":
         return b"", set()
     if kind == "binary":
@@ -127,7 +149,8 @@ def _check(argv, used, path=None):
     assert _prefix.match(line), line
     names_it = (any(k in line for k in KNOWN) or any(u and (u in line or repr(u)[1:-1] in line) for u in used) or
                 (path is not None and str(path) in line) or "--set" in line or "--preset" in line or
-                "argument" in line or "unknown section" in line)
+                "argument" in line or "unknown section" in line or "empty key" in line or
+                "empty section name" in line)
     assert names_it, (line, used)
     return rc
 
@@ -218,4 +241,172 @@ def test_config_reference_and_show_hash():
     rc, out, err = _run(["config", "show", "--hash", "--set", "friction.mu_static=0.3"])
     assert rc == 0 and out.strip() == Config().replace(**{"friction.mu_static": 0.3}).hash()
     rc, out, err = _run(["config"])
-    assert rc == 2 and err.strip() == "error: config needs an action: show or reference"
+    assert rc == 2 and err.strip() == "error: config needs an action: show, check or reference"
+
+
+@pytest.mark.parametrize("argv,expect", [
+    (["--set", "=1"], "--set expects section.key=value, got '=1' (an empty key before '=')"),
+    (["--set", " = 1"], "(an empty key before '=')"),
+    (["--set", ".=1"], "unknown key '.' (an empty section name)"),
+    (["--set", "geometry.=1"], "unknown key 'geometry.' (no key name after the section)"),
+    (["TOML:[geometry]\n\"\" = 1\n"], "an empty key name in [geometry]"),
+    (["TOML:\"\" = 1\n"], "an empty section name"),
+    (["TOML:[\"\"]\nx = 1\n"], "an empty section name"),
+])
+def test_empty_keys_are_reported_clearly(tmp_path, argv, expect):
+    p = tmp_path / "c.toml"
+    argv = [a for a in argv]
+    if argv[0].startswith("TOML:"):
+        p.write_text(argv[0][5:])
+        argv = [str(p)]
+    rc, out, err = _run(["config", "show", *argv])
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and expect in err, err
+
+
+# ------------------------------------------------------------------ measured-profile CSV files
+
+_cell = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr), st.just(""),
+                  st.sampled_from(["nan", "NaN", "inf", "-inf", "x", "z (m)", "1e-6", "0", "-0", "1e308", "---"]),
+                  st.floats(-1e-3, 1e-3).map(repr), st.text(max_size=5))
+
+
+@st.composite
+def profile_csv(draw):
+    """Text of a profile file: mostly plausible x,z rows (in m, um or mm), with drop-outs, junk and disorder."""
+    kind = draw(st.sampled_from(["rows", "rows", "rows", "junk", "binary"]))
+    if kind == "binary":
+        return draw(st.binary(max_size=300))
+    if kind == "junk":
+        return draw(st.text(max_size=300)).encode("utf-8", "surrogatepass")
+    n = draw(st.integers(0, 60))
+    scale = draw(st.sampled_from([1.0, 1.0, 1e3, 1e6]))
+    x = np.sort(draw(st.lists(st.floats(-2e-3, 4e-2), min_size=n, max_size=n))) if draw(st.booleans()) else \
+        np.linspace(-2e-3, draw(st.floats(1e-4, 4e-2)), n)
+    z = 1e-6 * np.sin(2 * np.pi * x / 1e-3)
+    rows = [f"{float(a * scale)!r},{float(b * scale)!r}" for a, b in zip(x, z)]
+    for _ in range(draw(st.integers(0, 4))):  # drop-outs, junk cells, swapped or extra rows
+        if rows:
+            i = draw(st.integers(0, len(rows) - 1))
+            how = draw(st.sampled_from(["z", "x", "swap", "extra", "short"]))
+            a, _, b = rows[i].partition(",")
+            if how == "z":
+                rows[i] = f"{a},{draw(_cell)}"
+            elif how == "x":
+                rows[i] = f"{draw(_cell)},{b}"
+            elif how == "swap" and i + 1 < len(rows):
+                rows[i], rows[i + 1] = rows[i + 1], rows[i]
+            elif how == "extra":
+                rows.insert(i, ",".join(draw(st.lists(_cell, max_size=4))))
+            else:
+                rows[i] = a
+    head = draw(st.sampled_from(["", "x,z\n", "# profilometer\nx (m),z (m)\n", "x;z\n"]))
+    sep = draw(st.sampled_from([",", ",", ";"]))
+    return (head + "\n".join(r.replace(",", sep) for r in rows) + "\n").encode()
+
+
+def _contract(rc, out, err, wall, names):
+    """The CLI contract: exit 0 (warnings allowed) or 2 with one line naming the input; within 10 s."""
+    assert "Traceback" not in err and "Traceback" not in out
+    assert wall < 10.0, wall
+    assert rc in (0, 2), (rc, err)
+    lines = [ln for ln in err.splitlines() if ln.strip() and not ln.startswith("warning: ")]
+    if rc == 0:
+        assert lines == [], err
+        return
+    assert len(lines) == 1, err
+    assert _prefix.match(lines[0]) and any(n in lines[0] for n in names), (lines[0], names)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+@given(data=profile_csv(), fill=st.sampled_from(["none", "interpolate"]))
+def test_surface_file_fuzz(data, fill):
+    path = TMP / "profile.csv"
+    path.write_bytes(data)
+    t0 = time.perf_counter()
+    rc, out, err = _run(["config", "check", "--set", "surface.kind=file", "--set", f"surface.file='{path}'",
+                         "--set", f"surface.fill={fill}", "--set", "geometry.n_ridges=3"])
+    event(f"exit {rc}")
+    _contract(rc, out, err, time.perf_counter() - t0, [str(path), "surface.file"])
+
+
+# ------------------------------------------------------------------ the arguments of every command
+
+
+class _WouldRun(Exception):
+    """Raised where a command's real work would begin: the input passed every check."""
+
+
+def _would_run(*a, **k):
+    raise _WouldRun
+
+
+def _commands():
+    from ridgedyn.cli.main import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if a.__class__.__name__ == "_SubParsersAction")
+    out = {}
+    for name, p in sub.choices.items():
+        opts = [o for a in p._actions for o in a.option_strings if o not in ("-h", "--help")]
+        out[name] = sorted(set(opts))
+    return out
+
+
+COMMANDS = _commands()
+_TOML = TMP / "ok.toml"
+_TOML.write_text("[geometry]\nn_ridges = 3\n")
+_SIGNAL = TMP / "signal.csv"
+_SIGNAL.write_text("time,pressure\n" + "\n".join(f"{i / 1000!r},{float(np.sin(i / 7))!r}" for i in range(64)) + "\n")
+tokens = st.one_of(
+    st.sampled_from(["show", "check", "reference", "thesis", "dynamic", "quasistatic", "pressure", "normal_force",
+                     str(_TOML), str(_SIGNAL), str(TMP / "missing.nc"), str(TMP / "out"), "0", "1", "-1", "3", "1e9",
+                     "nan", "", "--", "-x", "friction.mu_static=0.2,0.3", "friction.mu_static=0:1:3",
+                     "probe=0", "local", "tcp://127.0.0.1:1"]),
+    set_args.map(lambda xs: xs[0] if xs else "geometry.n_ridges=3"),
+    st.text(max_size=8))
+
+
+@st.composite
+def command_lines(draw):
+    name = draw(st.sampled_from(sorted(COMMANDS)))
+    argv = [name]
+    for _ in range(draw(st.integers(0, 3))):
+        argv.append(draw(tokens))  # positionals (or junk)
+    for opt in draw(st.lists(st.sampled_from(COMMANDS[name] or ["--bogus"]), max_size=5)):
+        argv.append(opt)
+        if draw(st.integers(0, 4)):
+            argv.append(draw(tokens))
+    if name not in ("config",) and draw(st.booleans()):
+        argv += ["--set", "geometry.n_ridges=3"]  # keep what a valid case would mesh small
+    return argv
+
+
+@settings(max_examples=250, deadline=None, suppress_health_check=list(HealthCheck), database=None)
+@given(argv=command_lines())
+def test_every_command_argument_fuzz(argv):
+    import ridgedyn.apps.reproduce
+    import ridgedyn.apps.sweep
+    import ridgedyn.cli.commands.mesh
+    import ridgedyn.fem.model
+    import ridgedyn.files
+    import ridgedyn.solvers.explicit.setup
+
+    t0 = time.perf_counter()
+    with pytest.MonkeyPatch.context() as mp:
+        # where the work of each command begins (after all of its validation)
+        for mod in (ridgedyn.files, ridgedyn.cli.commands.mesh, ridgedyn.apps.sweep):
+            mp.setattr(mod, "ensure_output_dir", _would_run)
+        for mod in (ridgedyn.fem.model, ridgedyn.solvers.explicit.setup):
+            mp.setattr(mod, "build_model", _would_run)
+        mp.setattr(ridgedyn.apps.reproduce, "reproduce_thesis", _would_run)
+        try:
+            rc, out, err = _run(argv)
+        except _WouldRun:
+            event("would run")
+            assert time.perf_counter() - t0 < 10.0
+            return
+    event(f"exit {rc}")
+    names = [t for t in argv if t] + [repr(t)[1:-1] for t in argv if t] + [repr(t) for t in argv]
+    names += ["argument", "--set", "--param", "--mode", "--preset"]
+    names += [k for k in KNOWN] + [str(TMP)]
+    _contract(rc, out, err, time.perf_counter() - t0, names)

@@ -119,8 +119,8 @@ def from_dataset(ds, name: str, select: dict[str, int] | None = None, source: st
 def load_dataset(path: str | Path):
     """Open a netCDF run file fully into memory; a missing or unreadable file raises UsageError."""
     p = Path(path)
-    if not p.is_file():
-        raise _usage(f"run file {str(p)!r} does not exist or is not a file")
+    if not str(path) or not p.is_file():
+        raise _usage(f"run file {str(path)!r} does not exist or is not a file")
     from ridgedyn.results.io import read_netcdf
 
     try:
@@ -138,7 +138,7 @@ def load_csv(path: str | Path, name: str = "value") -> Signal:
     from ridgedyn.files import read_csv
 
     p = Path(path)
-    label = f"signal file {str(p)!r}"
+    label = f"signal file {str(path)!r}"
     t = read_csv(p, 2, UsageError, label)
     unit = "?"
     if len(t.header) >= 2 and "(" in t.header[1] and t.header[1].endswith(")"):

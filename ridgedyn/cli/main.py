@@ -33,9 +33,14 @@ COMMANDS = [
 
 
 
+def _one_line(text: str) -> str:
+    """``text`` with line breaks and other non-printable characters escaped, so a message stays one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2 (argparse's own convention)
-        self.exit(2, f"usage error: {message}\n")
+        self.exit(2, f"usage error: {_one_line(message)}\n")
 
 
 class _Terminated(Exception):
@@ -48,7 +53,7 @@ def _on_sigterm(signum, frame):
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings on the command line: one line, no source path."""
-    print(f"warning: {message}", file=sys.stderr if file is None else file)
+    print(f"warning: {_one_line(message)}", file=sys.stderr if file is None else file)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -91,10 +96,10 @@ def main(argv: list[str] | None = None) -> int:
             interrupts.check()  # a SIGINT swallowed by a finaliser still ends as an interrupt
             return status
     except ConfigError as exc:
-        print(f"config error: {exc}", file=sys.stderr)
+        print(f"config error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except (OutputError, UsageError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted (SIGINT): finished results were kept", file=sys.stderr)

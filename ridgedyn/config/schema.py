@@ -347,6 +347,8 @@ def parse_overrides(items: list[str] | None) -> dict[str, Any]:
         if "=" not in item:
             raise ConfigError(f"--set expects section.key=value, got {item!r}")
         key, _, val = item.partition("=")
+        if not key.strip():
+            raise ConfigError(f"--set expects section.key=value, got {item!r} (an empty key before '=')")
         out[key.strip()] = parse_value(val.strip())
     return out
 
@@ -358,14 +360,18 @@ def from_dict(data: dict, overrides: dict[str, Any] | None = None) -> Config:
     merged: dict[str, dict] = {}
     for sec, vals in data.items():
         if sec not in SECTIONS:
-            raise ConfigError(f"unknown section {sec!r}; allowed: {', '.join(SECTIONS)}")
+            what = "an empty section name" if sec == "" else f"unknown section {sec!r}"
+            raise ConfigError(f"{what}; allowed: {', '.join(SECTIONS)}")
         if not isinstance(vals, dict):
             raise ConfigError(f"section {sec!r} must be a table of keys, got {vals!r}")
         merged[sec] = dict(vals)
     for dotted, val in (overrides or {}).items():
         sec, _, key = dotted.partition(".")
         if sec not in SECTIONS or not key:
-            raise ConfigError(f"unknown key {dotted!r}; keys look like section.key with section in: {', '.join(SECTIONS)}")
+            why = ("an empty key" if not dotted.strip() else "an empty section name" if not sec else
+                   "no key name after the section" if sec in SECTIONS else "unknown section")
+            raise ConfigError(f"unknown key {dotted!r} ({why}); keys look like section.key with section in: "
+                              f"{', '.join(SECTIONS)}")
         merged.setdefault(sec, {})[key] = val
     kwargs = {}
     for sec, vals in merged.items():
@@ -374,8 +380,9 @@ def from_dict(data: dict, overrides: dict[str, Any] | None = None) -> Config:
         for k in vals:
             if k not in known:
                 name = f"{sec}.{k}"  # repr() when it holds control/line-break characters: one-line message
-                raise ConfigError(f"unknown key {name if name.isprintable() else repr(name)}; "
-                                  f"allowed in [{sec}]: {', '.join(sorted(known))}")
+                what = (f"an empty key name in [{sec}]" if k == "" else
+                        f"unknown key {name if name.isprintable() else repr(name)}")
+                raise ConfigError(f"{what}; allowed in [{sec}]: {', '.join(sorted(known))}")
         kwargs[sec] = cls(**vals)
     return Config(**kwargs)
 
@@ -426,8 +433,8 @@ def load_config(path: str | Path | None = None, overrides: dict[str, Any] | list
     file_data: dict = {}
     if path is not None:
         p = Path(path)
-        if not p.is_file():
-            raise ConfigError(f"config file {str(p)!r} does not exist or is not a file")
+        if not str(path) or not p.is_file():
+            raise ConfigError(f"config file {str(path)!r} does not exist or is not a file")
         try:
             file_data = tomllib.loads(p.read_bytes().decode("utf-8"))
         except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:

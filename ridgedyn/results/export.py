@@ -47,8 +47,8 @@ def load_run(path: str | Path):
     from ridgedyn.results.io import read_netcdf
 
     p = Path(path)
-    if not p.is_file():
-        raise UsageError(f"RUN.nc {str(p)!r} does not exist or is not a file")
+    if not str(path) or not p.is_file():
+        raise UsageError(f"RUN.nc {str(path)!r} does not exist or is not a file")
     try:
         ds = read_netcdf(p)
     except Exception as exc:  # h5py/xarray raise many types for a non-netCDF file

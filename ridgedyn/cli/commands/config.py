@@ -2,8 +2,11 @@
 
 ``ridgedyn config show [CONFIG] [--set ...] [--preset ...]`` validates and
 prints what a run would use (loads back to the same configuration and hash);
-``ridgedyn config reference`` prints the table of every key, unit and range.
-Nothing is built or solved, so it is also the cheap way to check an input file.
+``ridgedyn config reference`` prints the table of every key, unit and range;
+``ridgedyn config check [CONFIG] [--set ...] [--mode ...]`` runs the validation pass of a run of
+that kind (:mod:`ridgedyn.physics.preflight`: mesh size, surface file, stage requirements) and
+prints the estimated DOF count. Nothing is built or solved, so these are the cheap way to check an
+input file.
 """
 from __future__ import annotations
 
@@ -19,6 +22,11 @@ def register(sub) -> None:
     show.add_argument("--mode", default=None, choices=["quasistatic", "dynamic"],
                       help="resolve as a run of this kind does (dynamic: the dynamic preset unless one is named)")
     show.set_defaults(func=run_show)
+    chk = actions.add_parser("check", help="run the validation pass of a run (nothing is built) and print its size")
+    add_config_args(chk, output=None)
+    chk.add_argument("--mode", default="dynamic", choices=sorted(CHECK_STAGES),
+                     help="the kind of run to check for (default: dynamic)")
+    chk.set_defaults(func=run_check)
     ref = actions.add_parser("reference", help="print every key with unit, default and allowed range (Markdown)")
     ref.set_defaults(func=run_reference)
     p.set_defaults(func=_missing_action)
@@ -27,7 +35,7 @@ def register(sub) -> None:
 def _missing_action(args) -> int:
     from ridgedyn.errors import UsageError
 
-    raise UsageError("config needs an action: show or reference")
+    raise UsageError("config needs an action: show, check or reference")
 
 
 def run_show(args) -> int:
@@ -37,6 +45,20 @@ def run_show(args) -> int:
     else:
         print(f"# ridgedyn resolved configuration, hash {cfg.hash()}")
         print(cfg.to_toml(), end="")
+    return 0
+
+
+#: Stages each kind of run goes through (what ``config check --mode`` validates).
+CHECK_STAGES = {"mesh": ("mesh",), "quasistatic": ("mesh", "quasistatic"), "dynamic": ("mesh", "dynamic", "spectrum")}
+
+
+def run_check(args) -> int:
+    from ridgedyn.physics.preflight import preflight
+
+    cfg = config_from_args(args, mode=args.mode)
+    report = preflight(cfg, CHECK_STAGES[args.mode])
+    print(f"ok: {', '.join(report.stages)} (preset {cfg.preset or 'none'}); about {report.dofs:.3g} DOFs, "
+          f"{report.memory_bytes / 2**30:.2g} GiB; hash {cfg.hash()}")
     return 0
 
 
