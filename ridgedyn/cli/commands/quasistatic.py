@@ -1,6 +1,7 @@
 """``ridgedyn quasistatic`` and ``ridgedyn reproduce thesis`` sub-commands."""
 from __future__ import annotations
 
+import sys
 import time
 
 
@@ -31,6 +32,9 @@ def run_quasistatic(args) -> int:
     out = ensure_output_dir(args.output)
     t0 = time.perf_counter()
     model = build_model(cfg)
+    q = cfg.quasistatic
+    print(f"quasistatic: {model.fe.ndof} dofs, {model.n_ridges} tips, {q.iterations} iterations of "
+          f"{q.step * 1e6:g} um ({q.method})", file=sys.stderr, flush=True)
     ds = run(cfg, model)
     summ = summary(ds)
     write_netcdf(ds, out / "quasistatic.nc", cfg)
