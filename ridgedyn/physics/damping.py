@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 
-from ridgedyn.config import ConfigError
 
 
 def rayleigh_coefficients(zeta: float, f1: float, f2: float) -> tuple[float, float]:
@@ -53,12 +52,12 @@ def choose_time_step(dt_user: float, dt_stable: float, safety: float, sample_per
 
     Raises
     ------
-    ConfigError
-        When ``dt_user`` exceeds the stable limit.
+    ValueError
+        When ``dt_user`` exceeds the stable limit (a configuration is refused before, naming
+        ``dynamic.dt``: :func:`ridgedyn.physics.preflight.check_time_step`).
     """
     if dt_user > dt_stable:
-        raise ConfigError(f"dynamic.dt must be in [0, {dt_stable:.4g}] (the stable limit of this mesh, material and "
-                          f"damping), got {dt_user!r}")
+        raise ValueError(f"time step {dt_user!r} s above the stable limit {dt_stable:.4g} s")
     target = dt_user if dt_user > 0 else safety * dt_stable
     n_sub = max(1, int(math.ceil(sample_period / target * (1 - 1e-12))))
     return sample_period / n_sub, n_sub

@@ -171,7 +171,7 @@ def check_dynamic(cfg: Config) -> None:
 
 
 def check_time_step(cfg: Config, dt_stable: float) -> None:
-    """Refuse an output sample period that forces the step far below the stable step.
+    """Refuse a user step above the stable one, and an output sample period that forces the step far below it.
 
     The step divides the sample period ``1 / dynamic.sample_rate``; a period shorter than
     ``dt_stable / MAX_STEP_REDUCTION`` makes it the step, and the run that many times slower than it
@@ -183,6 +183,9 @@ def check_time_step(cfg: Config, dt_stable: float) -> None:
     dt_stable : float
         Stable step (s) of the assembled system, damping included.
     """
+    if cfg.dynamic.dt > dt_stable:
+        raise ConfigError(f"dynamic.dt must be in [0, {dt_stable:.4g}] (the stable limit of this mesh, material and "
+                          f"damping), got {cfg.dynamic.dt!r}")
     T = 1.0 / cfg.dynamic.sample_rate
     if T * MAX_STEP_REDUCTION < dt_stable:
         raise ConfigError(
