@@ -26,9 +26,9 @@ def run(args) -> int:
 
     cfg = config_from_args(args, mode="dynamic")
     check_stages(cfg, ["mesh", "dynamic"], "dynamic")
+    setup = build_setup(cfg)  # the time-step checks need the assembled mesh: before anything is written
     out = ensure_output_dir(args.output)
     ckpt = out / "dynamic.ckpt.npz"
-    setup = build_setup(cfg)
     print(f"dynamic: {setup.model.fe.ndof} dofs, {setup.contact_dofs.shape[0]} contact nodes, dt = {setup.dt:.4g} s "
           f"(stable {setup.dt_stable:.4g} s), {setup.n_samples * setup.n_sub} steps, "
           f"{setup.n_samples} samples at {1 / setup.sample_period:g} Hz", file=sys.stderr)
