@@ -1,7 +1,7 @@
 """Shared plumbing of the ``examples/study_*.py`` scripts: configs, cached dynamic runs, spectra, tables.
 
 Every study builds configurations from a preset (``--preset``, default
-:data:`STUDY_PRESET`: the sharp-apex ``dynamic_sharp`` the README's study numbers
+:data:`STUDY_PRESET`: the sharp-apex ``dynamic_sharp`` the study numbers of docs/studies.md
 were measured with; ``--preset dynamic`` runs the mesh-converged flat-topped ridges) plus its own
 overrides, runs :func:`ridgedyn.solvers.run.run_dynamic` (results cached as
 netCDF under ``CACHE/<config hash>-<version>-<source hash>.nc``, keyed on the package version
@@ -32,7 +32,7 @@ from ridgedyn.analysis.spectra import analyze
 
 ridgedyn.enable_x64()  # the explicit dynamics needs 64-bit JAX (a script is an entry point)
 
-#: Preset the README's study tables were measured with (sharp apexes in point contact).
+#: Preset the study tables of docs/studies.md were measured with (sharp apexes in point contact).
 STUDY_PRESET = "dynamic_sharp"
 
 #: Time the loading (5 ms) and scan (2 ms) ramps take in the dynamic preset, plus 3 ms to settle.
