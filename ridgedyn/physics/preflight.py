@@ -10,8 +10,8 @@ exit status 2 on the command line) instead of failing after minutes of work:
     the profile can be meshed at ``mesh.size`` (trapezoid summits); the DOF count estimated without
     meshing (:func:`ridgedyn.fem.mesh.estimate_dofs`) is at most ``mesh.max_dofs``.
 ``quasistatic``
-    tip contact on a ridged profile, rate-independent Coulomb friction, a finger radius wider than
-    the half-section for the curved indentation rules.
+    tip contact on a ridged profile, an elastic skin on a rigid core, rate-independent Coulomb
+    friction, a finger radius wider than the half-section for the curved indentation rules.
 ``dynamic``
     surface contact for flat skin, the stress probes inside the slab, ``output.field_rate`` dividing
     ``dynamic.sample_rate``, the scan's reversal times, the random surface's cut-offs, a readable
@@ -82,6 +82,12 @@ def check_quasistatic(cfg: Config) -> None:
     if cfg.geometry.ridge_profile not in ("triangle", "rounded"):
         raise ConfigError("geometry.ridge_profile must be 'triangle' or 'rounded' for the quasi-static cascade "
                           f"(it loads the ridge tips), got {cfg.geometry.ridge_profile!r}")
+    if cfg.material.model != "elastic":
+        raise ConfigError(f"material.model must be 'elastic' for the quasi-static cascade (a Prony skin is a "
+                          f"dynamic model), got {cfg.material.model!r}")
+    if cfg.core.model != "rigid":
+        raise ConfigError(f"core.model must be 'rigid' for the quasi-static cascade (its base is fixed), "
+                          f"got {cfg.core.model!r}")
     fr = cfg.friction
     if fr.weakening_velocity != 0.0:
         raise ConfigError("friction.weakening_velocity must be 0 for the quasi-static cascade (rate-independent "
