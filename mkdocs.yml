@@ -61,6 +61,7 @@ nav:
       - Dynamic runs: guide/dynamic-runs.md
       - Spectra and the sensor: guide/spectra.md
       - Sweeps: guide/sweeps.md
+      - Input validation: guide/input-validation.md
       - Configuration reference: guide/configuration.md
   - Theory and methods:
       - Quasi-static thesis cascade: theory/cascade.md

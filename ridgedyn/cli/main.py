@@ -34,14 +34,19 @@ COMMANDS = [
 
 
 
+def _one_line(text: str) -> str:
+    """``text`` with line breaks and other non-printable characters escaped, so a message stays one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2 (argparse's own convention)
-        self.exit(2, f"usage error: {message}\n")
+        self.exit(2, f"usage error: {_one_line(message)}\n")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings on the command line: one line, no source path."""
-    print(f"warning: {message}", file=sys.stderr if file is None else file)
+    print(f"warning: {_one_line(message)}", file=sys.stderr if file is None else file)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,8 +58,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _process_settings() -> None:
+    """What the command line sets for its own process (a library import sets nothing):
+    64-bit JAX (the explicit dynamics needs it; worker processes inherit the environment variable)
+    and the file-only ``Agg`` matplotlib backend unless one is chosen (``MPLBACKEND``)."""
+    import os
+
+    os.environ["JAX_ENABLE_X64"] = "1"
+    if "jax" in sys.modules:
+        sys.modules["jax"].config.update("jax_enable_x64", True)
+    if not os.environ.get("MPLBACKEND"):
+        import matplotlib
+
+        matplotlib.use("Agg")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status."""
+    _process_settings()
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
@@ -68,10 +89,10 @@ def main(argv: list[str] | None = None) -> int:
             interrupts.check()  # a signal swallowed by a finaliser still ends as an interrupt
             return status
     except ConfigError as exc:
-        print(f"config error: {exc}", file=sys.stderr)
+        print(f"config error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except (OutputError, UsageError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except RunInterrupted as exc:  # a run that stopped at a clean point (its checkpoint written)
         return _interrupted(exc.signum)

@@ -1,7 +1,7 @@
 """``ridgedyn modes``: lowest natural frequencies (Hz) of the skin on its core (base fixed, or floating on the fluid core)."""
 from __future__ import annotations
 
-from ridgedyn.cli.commands.common import add_config_args, config_from_args
+from ridgedyn.cli.commands.common import add_config_args, check_stages, config_from_args
 
 
 def register(sub) -> None:
@@ -20,6 +20,7 @@ def run(args) -> int:
     if not 1 <= args.n <= 100:
         raise ConfigError(f"-n must be in [1, 100], got {args.n}")
     cfg = config_from_args(args)
+    check_stages(cfg, ["mesh"], "modes")
     m = build_model(cfg)
     f = skin_modes(m, cfg.core, args.n, lumped=args.lumped)
     for x in f:

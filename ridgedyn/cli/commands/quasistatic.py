@@ -1,6 +1,7 @@
 """``ridgedyn quasistatic`` and ``ridgedyn reproduce thesis`` sub-commands."""
 from __future__ import annotations
 
+import sys
 import time
 
 
@@ -18,7 +19,7 @@ def register(sub) -> None:
 
 
 def run_quasistatic(args) -> int:
-    from ridgedyn.cli.commands.common import config_from_args
+    from ridgedyn.cli.commands.common import check_stages, config_from_args
     from ridgedyn.files import ensure_output_dir, write_json
     from ridgedyn.results.io import write_netcdf
     from ridgedyn.fem.model import build_model
@@ -27,9 +28,13 @@ def run_quasistatic(args) -> int:
     from quasistatic.results import run, summary
 
     cfg = config_from_args(args)
+    check_stages(cfg, ["mesh", "quasistatic"], "quasistatic")
     out = ensure_output_dir(args.output)
     t0 = time.perf_counter()
     model = build_model(cfg)
+    q = cfg.quasistatic
+    print(f"quasistatic: {model.fe.ndof} dofs, {model.n_ridges} tips, {q.iterations} iterations of "
+          f"{q.step * 1e6:g} um ({q.method})", file=sys.stderr, flush=True)
     ds = run(cfg, model)
     summ = summary(ds)
     write_netcdf(ds, out / "quasistatic.nc", cfg)
