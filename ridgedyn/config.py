@@ -217,6 +217,20 @@ class DynamicConfig(_Section):
     sensor_x: float = _p(0.5, "-", "centre of the base pressure patch, fraction of the section width", lo=0, hi=1)
     sensor_width: float = _p(1e-3, "m", "width of the base pressure patch", lo=0, lo_open=True, hi=1)
     blowup_factor: float = _p(100.0, "-", "stop when kinetic energy exceeds this times the energy put in", lo=1, hi=1e12)
+    solver: str = _p("explicit", "-", "dynamic solver: explicit (central difference on the full mesh, the reference) or "
+                     "modal (modes below modal_cutoff + residual flexibility, exact modal step, contact solved on the "
+                     "contact DOFs; see docs/theory/modal.md)", choices=("explicit", "modal"))
+    modal_cutoff: float = _p(10000.0, "Hz", "modal solver: keep every mode up to this frequency (the rest enters as "
+                             "residual static flexibility)", lo=0, lo_open=True, hi=1e7)
+    modal_dt: float = _p(0.0, "s", "modal solver: time step, at most the sample period (0 = the sample period; else "
+                         "rounded down to divide it)", lo=0, hi=1)
+    modal_reach: float = _p(50e-6, "m", "modal solver: contact nodes within this height of the apex level enter the "
+                            "contact solve (the others are checked to stay clear; 0 = every contact node)", lo=0, hi=1)
+    modal_tol: float = _p(1e-10, "-", "modal solver: contact residual tolerance, relative to the total normal force",
+                          lo=0, lo_open=True, hi=1e-2)
+    modal_max_iter: int = _p(30, "-", "modal solver: Newton iterations per step at most", lo=1, hi=1000)
+    modal_cache: bool = _p(True, "-", "modal solver: cache modes and residual flexibility on disk ($RIDGEDYN_CACHE_DIR "
+                           "or ~/.cache/ridgedyn)")
 
 
 @dataclass(frozen=True)

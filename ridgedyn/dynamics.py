@@ -45,16 +45,27 @@ class NumericalBlowUp(RuntimeError):
         self.dataset = dataset
 
 
-_STATE_FIELDS = ("n", "u", "v", "Ku", "Kv", "fn", "ft", "cstate", "slip", "w_damp", "w_fric", "w_ext",
-                 "w_contact", "e0", "bad_step")
+def _state_to_dict(st) -> dict:
+    import dataclasses
+
+    return {f.name: np.asarray(getattr(st, f.name)) for f in dataclasses.fields(st)}
 
 
-def _state_to_dict(st: State) -> dict:
-    return {k: np.asarray(getattr(st, k)) for k in _STATE_FIELDS}
+def _state_from_dict(d: dict, like=None):
+    """The state of ``d``, of the type of ``like`` (the explicit :class:`State` by default)."""
+    import dataclasses
+
+    cls = State if like is None else type(like)
+    return cls(*(jnp.asarray(d[f.name]) for f in dataclasses.fields(cls)))
 
 
-def _state_from_dict(d: dict) -> State:
-    return State(*(jnp.asarray(d[k]) for k in _STATE_FIELDS))
+def build_any_setup(cfg: Config, model: SkinModel | None = None):
+    """The set-up of ``cfg.dynamic.solver``: :class:`DynamicSetup` (explicit) or a modal set-up."""
+    if cfg.dynamic.solver == "modal":
+        from .solvers.modal.setup import build_modal_setup
+
+        return build_modal_setup(cfg, model)
+    return build_setup(cfg, model)
 
 
 def _concat(chunks: list[dict], n: int, field_every: int) -> dict:
@@ -77,7 +88,7 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
     units = dict(pressure="Pa", base_patch_pressure="Pa", normal_force="N", friction_force="N", contact_fn="N",
                  contact_ft="N", contact_state="0 separated, 1 stick, 2 slip", surface_position="m", kinetic="J",
                  strain="J", damping_dissipated="J", friction_dissipated="J", external_work="J", penetration="m",
-                 body_work="J", impact_dissipated="J",
+                 body_work="J", impact_dissipated="J", solver_residual="N", solver_iterations="-",
                  core_position="m", probe_sxx="Pa", probe_syy="Pa", probe_sxy="Pa", field_u="m", field_v="m/s")
     data = {}
     for k, a in outs.items():
@@ -107,7 +118,12 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  core_area=setup.core_area, patch_area=setup.patch.area, patch_centre=setup.patch.centre,
                  patch_width=setup.patch.width, ndof=int(setup.model.fe.ndof),
                  added_mass_fraction=setup.mass_scaling.added_mass_fraction if setup.mass_scaling else 0.0,
-                 mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0)
+                 mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0,
+                 solver=getattr(setup, "solver", "explicit"))
+    if attrs["solver"] == "modal":
+        attrs.update(n_modes=int(setup.basis.n_modes), modal_cutoff=float(cfg.dynamic.modal_cutoff),
+                     contact_candidates=int(setup.candidates.size), modal_setup_seconds=float(setup.setup_seconds),
+                     modal_cache_hit=int(setup.basis.cached))
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -136,8 +152,11 @@ class _Signals:
 
 
 def make_runner(setup: DynamicSetup, progress: bool = False):
-    """The jitted chunk runner of ``setup`` (driver from ``dynamic.driver``)."""
-    sampler = make_sampler(setup, fields=setup.field_every > 0)
+    """The jitted chunk runner of ``setup`` (driver from ``dynamic.driver``), explicit or modal."""
+    if getattr(setup, "solver", "explicit") == "modal":
+        sampler = setup.sampler
+    else:
+        sampler = make_sampler(setup, fields=setup.field_every > 0)
     S = min(setup.config.dynamic.chunk_samples, setup.n_samples)
     if setup.config.dynamic.driver == "diffrax":
         return make_diffrax_runner(setup.system, sampler, setup.n_sub, S, progress), S
@@ -175,7 +194,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     NumericalBlowUp
         NaN or energy growth; carries the Dataset up to the last good sample.
     """
-    setup = setup or build_setup(cfg, model)
+    setup = setup or build_any_setup(cfg, model)
     runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
     n_chunks = math.ceil(setup.n_samples / S)
     ckpt = Path(checkpoint_path) if checkpoint_path is not None else None
@@ -186,7 +205,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         if ckpt is None:
             raise ConfigError("--resume needs a checkpoint path")
         start, sd, outs = load_checkpoint(ckpt, cfg.hash())
-        state = _state_from_dict(sd)
+        state = _state_from_dict(sd, like=state)
         if outs:
             chunks.append(outs)
     bar = None
@@ -278,10 +297,11 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
         d = c.to_dict()
         return str({k: d[k] for k in ("geometry", "mesh", "material", "contact")})
 
-    setups = [build_setup(c, model_for(c)) for c in cfgs]
+    setups = [build_any_setup(c, model_for(c)) for c in cfgs]
     groups: dict = {}
-    for i, su in enumerate(setups):
-        groups.setdefault(_batch_key(su), []).append(i)
+    for i, su in enumerate(setups):  # modal runs go one by one (their loop is short already)
+        key = ("modal", i) if getattr(su, "solver", "explicit") == "modal" else _batch_key(su)
+        groups.setdefault(key, []).append(i)
     results: list = [None] * len(cfgs)
     for idx in groups.values():
         if len(idx) == 1:
@@ -313,6 +333,12 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
 
 
 def blowup_message(setup: DynamicSetup, bad_step: int) -> str:
+    if getattr(setup, "solver", "explicit") == "modal":
+        return (f"numerical failure detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s) of the modal solver: the "
+                f"kinetic energy became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in, "
+                f"or a contact node outside dynamic.modal_reach = {setup.config.dynamic.modal_reach:g} m touched the "
+                f"surface (raise dynamic.modal_reach, or 0 for every contact node). Results up to t = "
+                f"{max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
     return (f"numerical blow-up detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s): the kinetic energy "
             f"became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in. Likely cause: "
             f"the time step (dt = {setup.dt:.4g} s, stable limit {setup.dt_stable:.4g} s: lower dynamic.dt or "

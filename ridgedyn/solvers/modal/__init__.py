@@ -1,0 +1,6 @@
+"""Reduced-order (modal + contact) dynamic solver: ``dynamic.solver = "modal"``.
+
+Modules: :mod:`.basis` (modes, residual flexibility, on-disk cache), :mod:`.stepping`
+(exact step of damped oscillators), :mod:`.contact` (frictional contact on the contact DOFs),
+:mod:`.system` (the JAX system, state and step), :mod:`.setup` (building it from a Config).
+"""

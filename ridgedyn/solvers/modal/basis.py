@@ -1,0 +1,242 @@
+"""Modal basis of the skin: mass-normalised modes below a cutoff, residual flexibility, on-disk cache.
+
+The bulk is linear, ``M u'' + C u' + K u = B f``, on the *active* DOFs ``u = T a``
+(``T`` keeps the free DOFs; in force mode one extra column ties every base y-DOF
+into the rigid core). Modes solve ``(K + sum_j kappa_j b_j b_j^T) phi = w^2 M phi``
+(an optional low-rank stiffness, e.g. a lumped fluid core) by shift-invert Lanczos
+(:func:`scipy.sparse.linalg.eigsh`, one sparse LU of the shifted stiffness, the
+low-rank part by Sherman-Morrison), mass-normalised ``phi^T M phi = 1``, every
+mode with ``w / 2 pi <= cutoff``.
+
+The truncated modes still carry the static, local compliance under a contact
+load. For the load DOFs ``L`` (the contact candidates and the core) the residual
+flexibility is
+
+    G = B_L^T K_s^-1 B_L - Phi_L diag(1 / (w^2 + s)) Phi_L^T,      K_s = K + s M,
+
+which is ``sum_{k > m} phi_k phi_k^T / (w_k^2 + s)``, the static response of the
+discarded modes; ``s = 0`` with the base clamped, and a tiny shift
+``s = (1e-3 w_cutoff)^2`` in force mode, where the rigid core makes ``K`` singular
+(relative error ``s / w_k^2 <= 1e-6``). ``Psi = K_s^-1 B_L - Phi diag(1/(w^2+s)) Phi_L^T``
+is the residual displacement field, used through observation rows ``O`` (contact
+positions, base reactions, stress probes) as ``O Psi``.
+
+Everything is cached as ``.npz`` under a key that hashes the arrays it depends on
+(stiffness, masses, reduction, low-rank terms, cutoff, shift, load DOFs,
+observation rows) and the package version.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+#: bump when the cached content or its meaning changes
+CACHE_FORMAT = 1
+
+
+@dataclass(frozen=True, eq=False)
+class ModalBasis:
+    """Modes and residual flexibility seen from the load DOFs and the observation rows.
+
+    Attributes
+    ----------
+    omega : (m,) angular frequencies (rad/s), ascending; a rigid core mode is exactly 0.
+    phi_L : (nL, m) mode shapes at the load DOFs (m / sqrt(kg)).
+    G : (nL, nL) residual flexibility of the load DOFs (m/N), symmetric positive semi-definite.
+    obs_q : (no, m) observation rows times the modes.
+    obs_f : (no, nL) observation rows times the residual field ``Psi`` (m/N).
+    shift : float
+        ``s`` (rad^2/s^2) of the shifted stiffness.
+    field_q, field_f : (ndof, m), (ndof, nL) or None
+        Full-field maps ``T Phi`` and ``T Psi`` (only when fields were asked for).
+    key : str
+        Cache key.
+    setup_seconds : float
+        Wall time of the computation (0 when loaded from the cache); ``cached`` whether it was.
+    """
+
+    omega: np.ndarray
+    phi_L: np.ndarray
+    G: np.ndarray
+    obs_q: np.ndarray
+    obs_f: np.ndarray
+    shift: float
+    field_q: np.ndarray | None
+    field_f: np.ndarray | None
+    key: str
+    setup_seconds: float = 0.0
+    cached: bool = False
+
+    @property
+    def n_modes(self) -> int:
+        return self.omega.shape[0]
+
+
+def default_cache_dir() -> Path:
+    """``$RIDGEDYN_CACHE_DIR`` or ``~/.cache/ridgedyn``, with a ``modal`` sub-folder."""
+    root = os.environ.get("RIDGEDYN_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache", "ridgedyn")
+    return Path(root) / "modal"
+
+
+def _hash_arrays(*items) -> str:
+    h = hashlib.sha256()
+    for it in items:
+        if sp.issparse(it):
+            it = sp.csr_matrix(it)
+            it.sort_indices()
+            for a in (it.shape, it.indptr, it.indices, it.data):
+                h.update(np.ascontiguousarray(np.asarray(a)).tobytes())
+        elif isinstance(it, np.ndarray):
+            h.update(str(it.dtype).encode() + str(it.shape).encode())
+            h.update(np.ascontiguousarray(it).tobytes())
+        else:
+            h.update(repr(it).encode())
+        h.update(b"|")
+    return h.hexdigest()[:24]
+
+
+class _ShiftedSolve:
+    """``x = (K + sum_j kappa_j b_j b_j^T + s M)^-1 y`` from one sparse LU (Sherman-Morrison-Woodbury for the low rank)."""
+
+    def __init__(self, K: sp.spmatrix, m: np.ndarray, s: float, lowrank: list):
+        A = sp.csc_matrix(K + s * sp.diags(m))
+        self._lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                             options=dict(SymmetricMode=True))
+        if lowrank:
+            self.B = np.column_stack([b for _, b in lowrank])
+            kap = np.array([k for k, _ in lowrank], float)
+            self.Z = self._lu.solve(self.B)
+            self.cap = np.diag(1.0 / kap) + self.B.T @ self.Z
+        else:
+            self.B = None
+
+    def __call__(self, y: np.ndarray) -> np.ndarray:
+        x = self._lu.solve(np.asarray(y, float))
+        if self.B is None:
+            return x
+        return x - self.Z @ np.linalg.solve(self.cap, self.B.T @ x)
+
+
+def _matvec_K(K, lowrank):
+    def mv(x):
+        y = K @ x
+        for kap, b in lowrank:
+            y = y + kap * b * (b @ x)
+        return y
+    return mv
+
+
+def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 0.0, lowrank: list | None = None,
+                solve: _ShiftedSolve | None = None, k0: int = 48, max_modes: int = 4000):
+    """Every mode with frequency <= ``cutoff_hz``: ``(omega (m,), Phi (n, m))``, mass-normalised.
+
+    Shift-invert Lanczos about ``-shift`` (``solve`` factorises ``K + shift M``); the number asked
+    for grows (x1.6) until the highest one found lies above the cutoff.
+    """
+    lowrank = lowrank or []
+    n = K.shape[0]
+    solve = solve or _ShiftedSolve(K, m, shift, lowrank)
+    A = spla.LinearOperator((n, n), matvec=_matvec_K(K, lowrank), dtype=float) if lowrank else sp.csr_matrix(K)
+    OPinv = spla.LinearOperator((n, n), matvec=solve, dtype=float)
+    Mop = sp.diags(m)
+    wc2 = (2 * np.pi * cutoff_hz) ** 2
+    k = min(k0, n - 2)
+    while True:
+        w2, v = spla.eigsh(A, k=k, M=Mop, sigma=-shift, which="LM", OPinv=OPinv, tol=1e-10)
+        order = np.argsort(w2)
+        w2, v = w2[order], v[:, order]
+        if w2[-1] > wc2 or k >= min(max_modes, n - 2):
+            break
+        # a plane body's mode count grows as f^2 (Weyl): aim 15 % past the cutoff in one more solve
+        top = max(w2[-1], 1e-30)
+        k = min(max(int(1.15 * k * wc2 / top) + 8, int(1.3 * k)), n - 2, max_modes)
+    keep = w2 <= wc2
+    w2, v = w2[keep], v[:, keep]
+    # rigid modes come out at ~1e-10 of the spectrum: exactly zero
+    w2 = np.where(np.abs(w2) < 1e-9 * max(wc2, 1.0), 0.0, w2)
+    if np.any(w2 < 0):
+        raise RuntimeError("negative eigenvalue: the stiffness is not positive semi-definite")  # pragma: no cover
+    v = v / np.sqrt(np.einsum("ik,i,ik->k", v, m, v))
+    return np.sqrt(w2), v
+
+
+def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray, obs: sp.spmatrix,
+                cutoff_hz: float, *, shift: float = 0.0, lowrank: list | None = None, fields: bool = False,
+                cache_dir: str | Path | None = None, version: str = "") -> ModalBasis:
+    """Modal basis of ``(T^T K T, T^T M T)`` with residual flexibility at ``load``, cached on disk.
+
+    Parameters
+    ----------
+    K : sparse (ndof, ndof) stiffness (N/m) of the whole mesh.
+    m : (na,) lumped masses (kg) of the active DOFs (``T^T diag(m_lumped) T``, plus the rigid core's own
+        mass on its column in force mode).
+    T : sparse (ndof, na) reduction to the active DOFs (0/1 entries, disjoint columns).
+    load : int (nL,) active-DOF indices that carry loads (contact candidates, core).
+    obs : sparse (no, na) observation rows acting on the active displacement.
+    cutoff_hz : float, Hz.
+    shift : float
+        ``s`` (rad^2/s^2) for the residual flexibility and the Lanczos shift (0 with a clamped base).
+    lowrank : list of (kappa, b) with b (na,), optional
+        Extra stiffness ``kappa b b^T`` (N/m) on the active DOFs.
+    fields : bool
+        Also keep the full-field maps.
+    cache_dir : path or None
+        None: no cache; else read/write ``<cache_dir>/<key>.npz``.
+    """
+    import time
+
+    lowrank = [(float(k), np.asarray(b, float)) for k, b in (lowrank or [])]
+    T = sp.csr_matrix(T)
+    Ka = sp.csr_matrix(T.T @ sp.csr_matrix(K) @ T)
+    ma = np.asarray(m, float)
+    load = np.asarray(load, np.int64)
+    obs = sp.csr_matrix(obs)
+    key = _hash_arrays(CACHE_FORMAT, version, Ka, ma, T, load, obs, float(cutoff_hz), float(shift), bool(fields),
+                       *[x for kb in lowrank for x in (kb[0], kb[1])])
+    path = Path(cache_dir) / f"{key}.npz" if cache_dir is not None else None
+    if path is not None and path.is_file():
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                d = {k: z[k] for k in z.files}
+            return ModalBasis(d["omega"], d["phi_L"], d["G"], d["obs_q"], d["obs_f"], float(d["shift"]),
+                              d["field_q"] if fields else None, d["field_f"] if fields else None, key, 0.0, True)
+        except (OSError, ValueError, KeyError):
+            pass  # unreadable cache entry: recompute and overwrite
+    t0 = time.perf_counter()
+    solve = _ShiftedSolve(Ka, ma, shift, lowrank)
+    omega, Phi = modes_below(Ka, ma, cutoff_hz, shift, lowrank, solve)
+    na = Ka.shape[0]
+    B = sp.csr_matrix((np.ones(load.size), (load, np.arange(load.size))), shape=(na, load.size))
+    X = solve(B.toarray())                         # K_s^-1 B_L, (na, nL)
+    inv = 1.0 / (omega ** 2 + shift)
+    phi_L = Phi[load]
+    G = X[load] - (phi_L * inv) @ phi_L.T
+    G = 0.5 * (G + G.T)
+    obs_q = np.asarray(obs @ Phi)
+    obs_f = np.asarray(obs @ X) - (obs_q * inv) @ phi_L.T
+    field_q = field_f = None
+    if fields:
+        field_q = np.asarray(T @ Phi)
+        field_f = np.asarray(T @ (X - (Phi * inv) @ phi_L.T))
+    basis = ModalBasis(omega, phi_L, G, obs_q, obs_f, float(shift), field_q, field_f, key,
+                       time.perf_counter() - t0, False)
+    if path is not None:
+        from ridgedyn.io import atomic_write
+
+        path.parent.mkdir(parents=True, exist_ok=True)
+        payload = dict(omega=omega, phi_L=phi_L, G=G, obs_q=obs_q, obs_f=obs_f, shift=np.array(shift))
+        if fields:
+            payload.update(field_q=field_q, field_f=field_f)
+
+        def _w(p):
+            with open(p, "wb") as fh:
+                np.savez(fh, **payload)
+
+        atomic_write(path, _w)
+    return basis

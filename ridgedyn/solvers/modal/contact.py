@@ -1,0 +1,139 @@
+"""Frictional contact of the candidate nodes on the small dense step operator (active-set Newton).
+
+At the end of a step the candidate nodes' displacements are affine in their contact forces,
+
+    u = u_free + W f,       f = (Ft_1..Ft_n, -Fn_1..-Fn_n),   u = (ux_1..ux_n, uy_1..uy_n),
+
+``W`` (2n, 2n) symmetric positive definite (modal step response plus residual flexibility, a
+Delassus operator). The conditions are those of the explicit solver's kinematic corrector, at the
+position level, so that a sticking node keeps its surface material point exactly:
+
+* gap ``g = y_s(x) - y >= 0``, ``Fn >= 0``, ``g Fn = 0`` with ``y_s(x) = Y - z(x - s)``;
+* slip ``d = x - x_prev - (s1 - s0)`` relative to the surface, limit ``tau = mu L(Fn)``
+  (``L`` the pressure law of :class:`ridgedyn.contact.FrictionLaw`, ``mu = mu_s`` for a node not
+  slipping in the previous step, ``mu(v)`` at its previous slip rate otherwise):
+  ``|Ft| <= tau``, ``d = 0`` if ``|Ft| < tau``, else ``Ft = -tau sign(d)``.
+
+Written as the Alart-Curnier equations ``R(f) = 0``,
+
+    Rn = Fn - max(0, Fn - rn g),      Rt = Ft - clip(Ft - rt d, -tau, tau),
+
+with ``r = 1 / diag W`` (residuals in newtons). They are solved by an active-set (generalised)
+Newton iteration whose Jacobian depends on the contact pattern alone: rows of touching nodes
+(normal) and sticking nodes (tangential) are rows of ``W``, the others identity rows, and the
+friction limit of a slipping node enters through its slope ``d tau / d Fn`` (``mu`` for Coulomb).
+The Jacobian is therefore the same as long as the pattern (and, with velocity weakening or the
+pressure law, the slopes to 0.1 %) is: its LU factors are carried from iteration to iteration *and from step to step*, and
+refactorised (one dense LU of size 2n, vectorised over all nodes) only when a node changes state.
+Every other iteration costs one triangular solve and one product with ``W``. On a fixed pattern
+with Coulomb friction the update is exact, so the residual drops to round-off. The surface height
+is re-evaluated at each iterate's abscissa (a fixed point on sloped profiles).
+"""
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+from jax.scipy.linalg import lu_factor, lu_solve
+
+from ridgedyn.contact import SEPARATED, SLIP, STICK, FrictionLaw
+
+
+def jacobian(W, rt, rn, active, stick, slope):
+    """Active-set Jacobian (2n, 2n) of the pattern ``(active, stick)`` (bool (n,) each).
+
+    ``slope`` (n,): ``d tau / d Fn`` times the slip direction of the slipping nodes (0 elsewhere).
+    """
+    n = active.shape[0]
+    eye = jnp.eye(n)
+    Wxx, Wxy, Wyx, Wyy = W[:n, :n], W[:n, n:], W[n:, :n], W[n:, n:]
+    Jt = jnp.where(stick[:, None], jnp.concatenate([rt[:, None] * Wxx, -rt[:, None] * Wxy], 1),
+                   jnp.concatenate([eye, -slope[:, None] * eye], 1))
+    Jn = jnp.where(active[:, None], jnp.concatenate([-rn[:, None] * Wyx, rn[:, None] * Wyy], 1),
+                   jnp.concatenate([jnp.zeros((n, n)), eye], 1))
+    return jnp.concatenate([Jt, Jn], 0)
+
+
+def initial_factor(W):
+    """LU factors and pattern of the all-separated Jacobian (the identity) for a start state."""
+    n = W.shape[0] // 2
+    lu, piv = lu_factor(jnp.eye(2 * n))
+    return lu, piv, jnp.zeros(3 * n, bool), jnp.zeros(n)
+
+
+def _load_slope(law: FrictionLaw, fn):
+    """``dL/dFn`` of the pressure law (1 for Coulomb)."""
+    if law.pressure_exponent == 1.0:
+        return jnp.ones_like(fn)
+    f0 = law.reference_force
+    m = law.pressure_exponent
+    return m * jnp.power(jnp.maximum(fn, 1e-12 * f0) / f0, m - 1.0)
+
+
+def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: FrictionLaw, mu, ft0, fn0,
+          factor, tol: float, max_iter: int):
+    """Solve the step's contact problem.
+
+    Parameters
+    ----------
+    W : (2n, 2n) step operator (m/N); ``u_free`` (2n,) displacements without contact forces (m).
+    X0, Y0 : (n,) reference positions (m); ``x_prev`` (n,) abscissae at the step start (m).
+    level, shift, dshift : float
+        ``Y(t1)``, ``s(t1)``, ``s(t1) - s(t0)`` (m).
+    height : callable, the surface profile ``z(xi)``.
+    law : FrictionLaw; ``mu`` (n,) the friction coefficient of each node in this step.
+    ft0, fn0 : (n,) start forces (N): the previous step's (warm start).
+    factor : (lu (2n, 2n), piv (2n,), pattern (3n,) bool, slope (n,))
+        LU factors of the Jacobian of ``pattern`` (``stick``, ``active``, slip direction) and of the
+        friction-limit slopes ``slope``, carried between steps.
+    tol : float
+        Stop when ``max |R| <= tol * max(sum Fn, tiny)`` (N).
+    max_iter : int
+
+    Returns
+    -------
+    ft, fn : (n,) forces (N); ``ux, uy`` (n,) final displacements (m);
+    state : int (n,) SEPARATED / STICK / SLIP; ``resid`` max |R| (N); ``iters`` int; ``factor``.
+    """
+    n = X0.shape[0]
+    dW = jnp.diag(W)
+    rt, rn = 1.0 / dW[:n], 1.0 / dW[n:]
+
+    def parts(z):
+        ft, fn = z[:n], z[n:]
+        u = u_free + W @ jnp.concatenate([ft, -fn])
+        x, y = X0 + u[:n], Y0 + u[n:]
+        gap = level - height(x - shift) - y
+        d = x - x_prev - dshift
+        an = fn - rn * gap
+        active = an > 0
+        tau = jnp.where(active, mu * law.load_term(jnp.maximum(fn, 0.0)), 0.0)
+        at = ft - rt * d
+        stick = active & (jnp.abs(at) <= tau)
+        R = jnp.concatenate([ft - jnp.clip(at, -tau, tau), fn - jnp.maximum(an, 0.0)])
+        slope = jnp.where(active & ~stick, jnp.sign(at) * mu * _load_slope(law, fn), 0.0)
+        return R, active, stick, at > 0, slope
+
+    def body(carry):
+        z, it, _, (lu, piv, pat, slope0) = carry
+        R, active, stick, pos, slope = parts(z)
+        new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
+        # the slopes enter only the slip rows: a stale one slows convergence a little, never the answer
+        same = jnp.all(new_pat == pat) & jnp.all(jnp.abs(slope - slope0) <= 1e-3 * jnp.abs(slope0) + 1e-300)
+        lu, piv, slope_f = jax.lax.cond(same, lambda: (lu, piv, slope0),
+                                        lambda: (*lu_factor(jacobian(W, rt, rn, active, stick, slope)), slope))
+        z = z - lu_solve((lu, piv), R)
+        return z, it + 1, jnp.max(jnp.abs(parts(z)[0])), (lu, piv, new_pat, slope_f)
+
+    def cond(carry):
+        z, it, r, _ = carry
+        return (it < max_iter) & (r > tol * jnp.maximum(jnp.sum(jnp.abs(z[n:])), 1e-30))
+
+    z0 = jnp.concatenate([ft0, fn0])
+    r0 = jnp.max(jnp.abs(parts(z0)[0]))
+    z, iters, resid, factor = jax.lax.while_loop(cond, body, (z0, jnp.asarray(0), r0, factor))
+    _, active, stick, _, _ = parts(z)
+    state = jnp.where(active, jnp.where(stick, STICK, SLIP), SEPARATED).astype(jnp.int32)
+    fn = jnp.where(active, z[n:], 0.0)
+    ft = jnp.where(active, z[:n], 0.0)
+    u = u_free + W @ jnp.concatenate([ft, -fn])
+    return ft, fn, u[:n], u[n:], state, resid, iters, factor

@@ -1,0 +1,234 @@
+"""Build the modal system of a Config: reduction, modes, residual flexibility, step maps, contact operator."""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+import numpy as np
+import scipy.sparse as sp
+
+from ridgedyn.config import Config, ConfigError
+from ridgedyn.contact import FrictionLaw
+from ridgedyn.damping import rayleigh_coefficients
+from ridgedyn.dynamic_setup import check_surface_sampling, contact_areas, contact_dofs
+from ridgedyn.model import SkinModel, build_model
+from ridgedyn.probes import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
+from ridgedyn.scan import make_load, make_scan
+from ridgedyn.surfaces import make_surface
+
+from .basis import ModalBasis, build_basis, default_cache_dir
+from .stepping import OscillatorStep
+from .system import ModalSampler, ModalSystem
+
+jax.config.update("jax_enable_x64", True)
+
+#: The contact force is held at its end-of-step value over each step. A first-order hold between the
+#: step's end forces is exact for the bulk too, but with position-level contact constraints it is
+#: unstable: in the quasi-static limit a mode's end displacement weighs the start force twice the end
+#: force (h^2/3 against h^2/6), so enforcing the constraint gives f_{n+1} ~ -2 f_n.
+HOLD = "constant"
+
+
+@dataclass(frozen=True, eq=False)
+class ModalSetup:
+    """The assembled modal problem of one configuration (the fields the run loop shares with the explicit one).
+
+    Attributes
+    ----------
+    system : ModalSystem
+    basis : ModalBasis
+    candidates : int (n,) contact-node indices that enter the contact solve.
+    dt : float, the modal step (s); ``dt_stable`` = inf (no stability limit); ``omega_max`` the
+        highest retained mode (rad/s).
+    setup_seconds : float
+        Wall time of :func:`build_modal_setup` (s); ``basis.setup_seconds`` the modes and residual part.
+    """
+
+    config: Config
+    system: ModalSystem
+    model: SkinModel
+    contact_dofs: np.ndarray
+    dt: float
+    dt_stable: float
+    omega_max: float
+    alpha: float
+    beta: float
+    n_sub: int
+    n_samples: int
+    base_y: np.ndarray
+    core_area: float
+    probes: StressProbes
+    patch: BasePatch
+    field_every: int
+    basis: ModalBasis
+    candidates: np.ndarray
+    sampler: ModalSampler
+    setup_seconds: float = 0.0
+    mass_scaling: None = None
+
+    solver = "modal"
+
+    @property
+    def sample_period(self) -> float:
+        return self.n_sub * self.dt
+
+    def steady_from(self) -> float:
+        c = self.config
+        return c.loading.ramp_time + c.scan.ramp_time
+
+    def with_system(self, **changes) -> "ModalSetup":
+        """Copy with fields of the :class:`ModalSystem` replaced (tests: e.g. ``apex_y=...``)."""
+        sysm = self.system
+        for k, v in changes.items():
+            sysm = eqx.tree_at(lambda s, k=k: getattr(s, k), sysm, jnp.asarray(v))
+        return dataclasses.replace(self, system=sysm)
+
+
+def reduction(model: SkinModel, force: bool, core_mass: float):
+    """``(T, m_a, core_col)``: active-DOF reduction (ndof, na), active masses (kg), the core's column (or -1).
+
+    Displacement mode keeps the free DOFs (the base is clamped). Force mode adds one column tying
+    every base y-DOF (the rigid core; base x-DOFs stay clamped) with mass ``core_mass`` plus the base
+    nodes' lumped masses, as the explicit solver's core.
+    """
+    fe = model.fe
+    m = np.asarray(fe.M_lumped, float)
+    free = np.asarray(model.free, np.int64)
+    rows, cols = list(free), list(range(free.size))
+    ma = list(m[free])
+    core_col = -1
+    if force:
+        by = base_y_dofs(model)
+        core_col = free.size
+        rows += list(by)
+        cols += [core_col] * by.size
+        ma.append(core_mass + float(m[by].sum()))
+    T = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(fe.ndof, len(ma)))
+    return T, np.array(ma), core_col
+
+
+def _observation_rows(model, cd, base_y, patch, probes, T) -> sp.csr_matrix:
+    fe = model.fe
+    nd = fe.ndof
+    K = sp.csr_matrix(fe.K)
+    m = np.asarray(fe.M_lumped, float)
+    nc = cd.shape[0]
+    sel = lambda d: sp.csr_matrix((np.ones(len(d)), (np.arange(len(d)), d)), shape=(len(d), nd))  # noqa: E731
+
+    def mass_row(d):
+        return sp.csr_matrix((m[d], (np.zeros(len(d), int), d)), shape=(1, nd))
+
+    ones = lambda d: sp.csr_matrix(np.ones((1, len(d))))  # noqa: E731
+    rK = ones(base_y) @ K[base_y]
+    pK = ones(patch.dofs) @ K[patch.dofs]
+    pr_rows, pr_cols, pr_vals = [], [], []
+    for p in range(probes.dofs.shape[0]):
+        for c in range(3):
+            pr_rows += [3 * p + c] * probes.dofs.shape[1]
+            pr_cols += list(probes.dofs[p])
+            pr_vals += list(probes.W[p, c])
+    P = sp.csr_matrix((pr_vals, (pr_rows, pr_cols)), shape=(3 * probes.dofs.shape[0], nd))
+    O = sp.vstack([sel(cd[:, 0]), sel(cd[:, 1]), rK, mass_row(base_y), pK, mass_row(patch.dofs), P,
+                   sel(base_y[:1])]).tocsr()
+    assert O.shape[0] == 2 * nc + 4 + 3 * probes.dofs.shape[0] + 1
+    return sp.csr_matrix(O @ T)
+
+
+def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup:
+    """Assemble the modal system of ``cfg`` (modes from the cache when present).
+
+    Raises
+    ------
+    ConfigError
+        Flat skin with ``contact.nodes = 'tips'``; ``dynamic.modal_dt`` above the sample period;
+        selective mass scaling (an explicit-solver device) requested; an inconsistent ``output.field_rate``;
+        a probe outside the slab; no contact node within ``dynamic.modal_reach``.
+    """
+    t_start = time.perf_counter()
+    if cfg.geometry.ridge_profile == "flat" and cfg.contact.nodes == "tips":
+        raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no tips), "
+                          "got 'tips'")
+    dyn = cfg.dynamic
+    if dyn.mass_scaling_dt > 0:
+        raise ConfigError(f"dynamic.mass_scaling_dt must be 0 with dynamic.solver = 'modal' (the modal step has no "
+                          f"stability limit to raise), got {dyn.mass_scaling_dt!r}")
+    Ts = 1.0 / dyn.sample_rate
+    if dyn.modal_dt > Ts * (1 + 1e-12):
+        raise ConfigError(f"dynamic.modal_dt must be in [0, {Ts:.6g}] (at most the output sample period "
+                          f"1/dynamic.sample_rate), got {dyn.modal_dt!r}")
+    model = model or build_model(cfg)
+    fe = model.fe
+    geo = model.geometry
+    cd = contact_dofs(model, cfg.contact.nodes)
+    check_surface_sampling(cfg, model, cd)
+    locs = fe.basis.doflocs
+    X0, Y0 = locs[0, cd[:, 0]], locs[1, cd[:, 1]]
+    reach = dyn.modal_reach
+    cand = np.nonzero(Y0 >= geo.apex_y - reach * (1 + 1e-9) - 1e-12)[0] if reach > 0 else np.arange(cd.shape[0])
+    if cand.size == 0:  # pragma: no cover - the apex nodes are always within reach
+        raise ConfigError(f"dynamic.modal_reach must be > 0 or 0 (every contact node), got {reach!r}")
+    other = np.setdiff1d(np.arange(cd.shape[0]), cand)
+    force = cfg.loading.mode == "force"
+    T, ma, core_col = reduction(model, force, cfg.loading.core_mass)
+    act = -np.ones(fe.ndof, np.int64)
+    act[model.free] = np.arange(model.free.size)
+    load = np.concatenate([act[cd[cand, 0]], act[cd[cand, 1]], [core_col] if force else []]).astype(np.int64)
+    base_y = base_y_dofs(model)
+    width = float(geo.width)
+    probe_y = geo.skin_thickness - dyn.probe_depth
+    if not 0 < probe_y < geo.skin_thickness:
+        raise ConfigError(f"dynamic.probe_depth must be in [0, {geo.skin_thickness:g}) (inside the slab), "
+                          f"got {dyn.probe_depth!r}")
+    probe_y = min(probe_y, geo.skin_thickness * (1 - 1e-9))
+    probes = stress_probes(fe, np.vstack([model.tip_x, np.full(model.n_ridges, probe_y)]))
+    patch = base_patch(model, dyn.sensor_x * width, dyn.sensor_width)
+    fr = cfg.output.field_rate
+    field_every = 0
+    if fr > 0:
+        field_every = int(round(dyn.sample_rate / fr))
+        if field_every < 1 or abs(field_every * fr - dyn.sample_rate) > 1e-9 * dyn.sample_rate:
+            raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
+                              f"(sample_rate / k for an integer k >= 1), got {fr!r}")
+    obs = _observation_rows(model, cd, base_y, patch, probes, T)
+    shift = (2 * np.pi * 1e-3 * dyn.modal_cutoff) ** 2 if force else 0.0
+    from ridgedyn import __version__
+
+    cache = None
+    if dyn.modal_cache:
+        cache = default_cache_dir()
+    basis = build_basis(fe.K, ma, T, load, obs, dyn.modal_cutoff, shift=shift, fields=field_every > 0,
+                        cache_dir=cache, version=__version__)
+    alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)
+    n_sub = 1 if dyn.modal_dt == 0 else max(1, int(math.ceil(Ts / dyn.modal_dt * (1 - 1e-12))))
+    dt = Ts / n_sub
+    omega = basis.omega
+    stepper = OscillatorStep.build(omega, alpha + beta * omega ** 2, dt, HOLD)
+    n = cand.size
+    phi_c = basis.phi_L[:2 * n]
+    b1 = np.asarray(stepper.B1[:, 0])
+    W = (phi_c * b1) @ phi_c.T + basis.G[:2 * n, :2 * n]
+    W = 0.5 * (W + W.T)
+    fr_ = cfg.friction
+    f0 = fr_.reference_pressure * contact_areas(model, cd, cfg.contact.nodes)[cand] if fr_.pressure_exponent != 1.0 else 1.0
+    law = FrictionLaw(fr_.mu_static, fr_.mu_kinetic, fr_.weakening_velocity, fr_.pressure_exponent, f0)
+    nc = cd.shape[0]
+    oy = nc + other
+    system = ModalSystem(
+        stepper, jnp.asarray(omega), jnp.asarray(basis.phi_L), jnp.asarray(basis.G), jnp.asarray(W),
+        jnp.asarray(cand), jnp.asarray(other), jnp.asarray(basis.obs_q[oy]), jnp.asarray(basis.obs_f[oy]),
+        jnp.asarray(X0), jnp.asarray(Y0), float(geo.apex_y), float(dt), make_surface(cfg.surface), make_scan(cfg),
+        make_load(cfg), law, float(dyn.blowup_factor), force, float(dyn.modal_tol), int(dyn.modal_max_iter))
+    fq = jnp.asarray(basis.field_q) if basis.field_q is not None else None
+    ff = jnp.asarray(basis.field_f) if basis.field_f is not None else None
+    sampler = ModalSampler(jnp.asarray(basis.obs_q), jnp.asarray(basis.obs_f), jnp.asarray(width * fe.depth),
+                           jnp.asarray(patch.area), jnp.asarray(alpha), jnp.asarray(beta), fq, ff, nc,
+                           int(probes.dofs.shape[0]))
+    n_samples = max(1, int(round(dyn.duration / Ts)))
+    return ModalSetup(cfg, system, model, cd, float(dt), math.inf, float(omega.max(initial=0.0)), float(alpha),
+                      float(beta), n_sub, n_samples, base_y, width * fe.depth, probes, patch, field_every, basis,
+                      cand, sampler, time.perf_counter() - t_start)

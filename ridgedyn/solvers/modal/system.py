@@ -1,0 +1,243 @@
+"""The modal system (JAX): state, one step (exact modal update + contact solve), energies, sampler.
+
+Displacements are ``u = T (Phi q + Psi f_L)``: modal coordinates ``q`` (mass-normalised) plus the
+quasi-static residual response ``Psi f_L`` of the truncated modes to the loads ``f_L`` on the load
+DOFs (contact candidates' ``x`` then ``y`` DOFs, then the rigid core in force mode). One step:
+
+1. free modal motion over the step from the start forces (:meth:`OscillatorStep.free`);
+2. the candidates' end displacements are ``u_free + W f`` with
+   ``W = Phi_c diag(b1) Phi_c^T + G_cc`` (``b1`` the modes' response to their end force);
+   :func:`ridgedyn.solvers.modal.contact.solve` finds the end forces;
+3. the modes receive the end forces; energies and works are booked exactly.
+
+Energies. Kinetic ``1/2 |q'|^2`` (the core's mass is in the modal mass), strain
+``1/2 sum w^2 q^2 + 1/2 f_L.G f_L`` (modes plus residual); damping loss and the work of the loads
+on the body (``body_work``) from the step's exact quadratic forms plus the change of the
+residual energy. ``external_work`` books the surface's work with the step-end forces as the explicit
+solver does (``Ft ds - Fn dy``, plus the core force's work), ``friction_dissipated`` is
+``-Ft (dx - ds)``; their difference from ``body_work`` is the ``impact_dissipated`` of the
+constraint (end-force work against the linear-in-time force of the step), so
+``E + D_damp + D_fric + D_impact - W_ext - E0`` tests the bulk update to round-off.
+"""
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+
+from ridgedyn.contact import SLIP, FrictionLaw
+from ridgedyn.scan import LoadProtocol, ScanProtocol
+from ridgedyn.surfaces import Surface
+
+from . import contact
+from .stepping import OscillatorStep
+
+
+class ModalState(eqx.Module):
+    """State after step ``n``.
+
+    Attributes
+    ----------
+    n : int step index; ``q, v`` (m,) modal displacements and velocities.
+    fL : (nL,) load-DOF forces at the step end (N); ``dfL`` (nL,) their rate over the last step (N/s).
+    fn, ft, cstate, slip : (nc,) contact forces (N), states, slip rates (m/s) of every contact node.
+    resid : float, the contact solve's residual max |R| (N); ``iters`` its Newton iterations.
+    lu, piv, pattern, slope : the contact Jacobian's LU factors, and the contact pattern and friction slopes
+        they belong to.
+    w_damp, w_fric, w_ext, w_contact : accumulated works (J); ``e0`` initial energy; ``bad_step``.
+    """
+
+    n: jnp.ndarray
+    q: jnp.ndarray
+    v: jnp.ndarray
+    fL: jnp.ndarray
+    dfL: jnp.ndarray
+    fn: jnp.ndarray
+    ft: jnp.ndarray
+    cstate: jnp.ndarray
+    slip: jnp.ndarray
+    resid: jnp.ndarray
+    iters: jnp.ndarray
+    lu: jnp.ndarray
+    piv: jnp.ndarray
+    pattern: jnp.ndarray
+    slope: jnp.ndarray
+    w_damp: jnp.ndarray
+    w_fric: jnp.ndarray
+    w_ext: jnp.ndarray
+    w_contact: jnp.ndarray
+    e0: jnp.ndarray
+    bad_step: jnp.ndarray
+
+
+class ModalSystem(eqx.Module):
+    """Everything the modal step needs.
+
+    Attributes
+    ----------
+    stepper : OscillatorStep
+    omega : (m,) rad/s; ``phi_L`` (nL, m); ``G`` (nL, nL) residual flexibility (m/N).
+    W : (2n, 2n) step operator of the candidates (m/N).
+    cand : int (n,) contact-node indices of the candidates; ``other_y_q, other_y_f`` rows giving the
+        y-displacement of the remaining contact nodes (reach check); ``other`` their indices.
+    X0, Y0 : (nc,) reference positions of every contact node (m).
+    n_core : int (static) 1 in force mode, else 0.
+    """
+
+    stepper: OscillatorStep
+    omega: jnp.ndarray
+    phi_L: jnp.ndarray
+    G: jnp.ndarray
+    W: jnp.ndarray
+    cand: jnp.ndarray
+    other: jnp.ndarray
+    other_y_q: jnp.ndarray
+    other_y_f: jnp.ndarray
+    X0: jnp.ndarray
+    Y0: jnp.ndarray
+    apex_y: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    dt: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    surface: Surface
+    scan: ScanProtocol
+    load: LoadProtocol
+    law: FrictionLaw
+    blowup_factor: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    force_mode: bool = eqx.field(static=True)
+    tol: float = eqx.field(static=True)
+    max_iter: int = eqx.field(static=True)
+
+    @property
+    def n_cand(self) -> int:
+        return self.cand.shape[0]
+
+    def level(self, t):
+        """Height (m) of the surface reference line (apex level minus the indentation)."""
+        if self.force_mode:
+            return jnp.asarray(self.apex_y)
+        return self.apex_y - self.load.value(t)
+
+    def core_force(self, t):
+        """``(n_core,)`` upward force (N) on the core."""
+        if self.force_mode:
+            return jnp.reshape(self.load.value(t), (1,))
+        return jnp.zeros((0,))
+
+    def initial_state(self, q0=None, v0=None) -> ModalState:
+        m = self.omega.shape[0]
+        nc = self.X0.shape[0]
+        q = jnp.zeros(m) if q0 is None else jnp.asarray(q0, jnp.float64)
+        v = jnp.zeros(m) if v0 is None else jnp.asarray(v0, jnp.float64)
+        fL = jnp.concatenate([jnp.zeros(2 * self.n_cand), self.core_force(0.0)])
+        z = jnp.zeros(nc)
+        zero = jnp.asarray(0.0)
+        lu, piv, pat, slope = contact.initial_factor(self.W)
+        s = ModalState(jnp.asarray(0, jnp.int64), q, v, fL, jnp.zeros_like(fL), z, z, jnp.zeros(nc, jnp.int32), z,
+                       zero, jnp.asarray(0, jnp.int32), lu, piv, pat, slope, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))
+        return eqx.tree_at(lambda a: a.e0, s, self.energy(s)[2])
+
+    def load_displacement(self, q, fL):
+        """Displacements (m) of the load DOFs: ``Phi_L q + G f_L``."""
+        return self.phi_L @ q + self.G @ fL
+
+    def step(self, st: ModalState) -> ModalState:
+        dt = self.dt
+        n = self.n_cand
+        t0, t1 = st.n * dt, (st.n + 1) * dt
+        b1q, b1v = self.stepper.B1[:, 0], self.stepper.B1[:, 1]
+        g0 = self.phi_L.T @ st.fL
+        q1f, v1f = self.stepper.free(st.q, st.v, g0)
+        fcore = self.core_force(t1)
+        phi_core, G_core = self.phi_L[2 * n:], self.G[:, 2 * n:]
+        gcore = phi_core.T @ fcore
+        u_free = self.phi_L[:2 * n] @ (q1f + b1q * gcore) + G_core[:2 * n] @ fcore
+        uL0 = self.load_displacement(st.q, st.fL)
+        X0c, Y0c = self.X0[self.cand], self.Y0[self.cand]
+        x_prev = X0c + uL0[:n]
+        y_prev = Y0c + uL0[n:2 * n]
+        s0, s1 = self.scan.position(t0), self.scan.position(t1)
+        prev = st.cstate[self.cand]
+        mu = jnp.where(prev == SLIP, self.law.mu_slip(st.slip[self.cand]), self.law.mu_static)
+        ft, fn, ux, uy, cst, resid, iters, (lu, piv, pat, slope) = contact.solve(
+            self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
+            st.ft[self.cand], st.fn[self.cand], (st.lu, st.piv, st.pattern, st.slope), self.tol, self.max_iter)
+        fL1 = jnp.concatenate([ft, -fn, fcore])
+        g1 = self.phi_L.T @ fL1
+        q1 = q1f + b1q * g1
+        v1 = v1f + b1v * g1
+        damp, work = self.stepper.dissipation_and_work(st.q, st.v, g0, g1)
+        w_body = work + 0.5 * (fL1 @ (self.G @ fL1) - st.fL @ (self.G @ st.fL))
+        dx = X0c + ux - x_prev
+        dy = Y0c + uy - y_prev
+        w_fric = st.w_fric - jnp.dot(ft, dx - (s1 - s0))
+        w_ext = st.w_ext + jnp.sum(ft) * (s1 - s0) - jnp.dot(fn, dy)
+        if self.force_mode:
+            uc1 = self.phi_L[2 * n:] @ q1 + self.G[2 * n:] @ fL1
+            w_ext = w_ext + jnp.dot(0.5 * (st.fL[2 * n:] + fcore), uc1 - uL0[2 * n:])
+        nc = self.X0.shape[0]
+        slip_rate = jnp.where(cst == SLIP, jnp.abs(dx - (s1 - s0)) / dt, 0.0)
+        full = lambda a, dtype=None: jnp.zeros(nc, a.dtype if dtype is None else dtype).at[self.cand].set(a)  # noqa: E731
+        new = ModalState(st.n + 1, q1, v1, fL1, (fL1 - st.fL) / dt, full(fn), full(ft), full(cst), full(slip_rate),
+                         resid, iters.astype(jnp.int32), lu, piv, pat, slope, st.w_damp + damp, w_fric, w_ext, st.w_contact + w_body,
+                         st.e0, st.bad_step)
+        # contact nodes outside the candidate set must stay clear of the surface
+        y_o = self.Y0[self.other] + self.other_y_q @ q1 + self.other_y_f @ fL1
+        x_o = self.X0[self.other]
+        pen_o = jnp.max(y_o - (self.level(t1) - self.surface.height(x_o - s1)), initial=-1.0)
+        ke = 0.5 * jnp.dot(v1, v1)
+        bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
+        bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid)
+        return eqx.tree_at(lambda a: a.bad_step, new, jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step))
+
+    def energy(self, st: ModalState):
+        """``(kinetic, strain, total)`` (J) at ``t_n``."""
+        kin = 0.5 * jnp.dot(st.v, st.v)
+        strain = 0.5 * jnp.dot(self.omega ** 2, st.q ** 2) + 0.5 * st.fL @ (self.G @ st.fL)
+        return kin, strain, kin + strain
+
+
+class ModalSampler(eqx.Module):
+    """Per-sample outputs (the explicit solver's variables, plus the contact solve's residual).
+
+    Observation rows (``obs_q (no, m)``, ``obs_f (no, nL)``) in the order: contact x (nc), contact
+    y (nc), base-y stiffness reaction, base-y mass row, patch stiffness reaction, patch mass row,
+    probes (3 per probe: sxx, syy, sxy), core displacement.
+    """
+
+    obs_q: jnp.ndarray
+    obs_f: jnp.ndarray
+    area: jnp.ndarray
+    patch_area: jnp.ndarray
+    alpha: jnp.ndarray
+    beta: jnp.ndarray
+    field_q: jnp.ndarray | None
+    field_f: jnp.ndarray | None
+    nc: int = eqx.field(static=True)
+    n_probe: int = eqx.field(static=True)
+
+    def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
+        t = st.n * sys.dt
+        ou = self.obs_q @ st.q + self.obs_f @ st.fL
+        ov = self.obs_q @ st.v + self.obs_f @ st.dfL
+        nc = self.nc
+        x = sys.X0 + ou[:nc]
+        y = sys.Y0 + ou[nc:2 * nc]
+        i = 2 * nc
+        react = ou[i] + self.beta * ov[i] + self.alpha * ov[i + 1]
+        preact = ou[i + 2] + self.beta * ov[i + 2] + self.alpha * ov[i + 3]
+        sig = ou[i + 4:i + 4 + 3 * self.n_probe].reshape(self.n_probe, 3)
+        shift = sys.scan.position(t)
+        ys = sys.level(t) - sys.surface.height(x - shift)
+        kin, strain, _ = sys.energy(st)
+        out = dict(
+            pressure=react / self.area, base_patch_pressure=preact / self.patch_area,
+            normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
+            contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
+            surface_position=shift, kinetic=kin, strain=strain,
+            damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
+            body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
+            penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=ou[-1],
+            probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
+            solver_residual=st.resid, solver_iterations=st.iters)
+        if self.field_q is not None:
+            out.update(field_u=self.field_q @ st.q + self.field_f @ st.fL,
+                       field_v=self.field_q @ st.v + self.field_f @ st.dfL)
+        return out
