@@ -192,7 +192,8 @@ class ExplicitSystem(eqx.Module):
         Ku, Kv = self.K(u), self.K(v)
         z = jnp.zeros(nc)
         s = State(jnp.asarray(0, jnp.int64), u, v, Ku, Kv, z, z, jnp.zeros(nc, jnp.int32), z,
-                  *(jnp.asarray(0.0) for _ in range(4)), jnp.asarray(0.0), jnp.asarray(-1, jnp.int64))
+                  *(jnp.zeros(()) for _ in range(4)), jnp.zeros(()), jnp.asarray(-1, jnp.int64))
+        # strongly typed scalars (as the step returns them): the chunk runner compiles once, not twice
         return eqx.tree_at(lambda q: q.e0, s, self.energy(s)[2])
 
     def step(self, st: State) -> State:

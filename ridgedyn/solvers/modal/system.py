@@ -128,7 +128,7 @@ class ModalSystem(eqx.Module):
         v = jnp.zeros(m) if v0 is None else jnp.asarray(v0, jnp.float64)
         fL = jnp.concatenate([jnp.zeros(2 * self.n_cand), self.core_force(0.0)])
         z = jnp.zeros(nc)
-        zero = jnp.asarray(0.0)
+        zero = jnp.zeros(())   # strongly typed, as the step's outputs: one compilation per chunk shape
         lu, piv, pat, slope = contact.initial_factor(self.W)
         s = ModalState(jnp.asarray(0, jnp.int64), q, v, fL, jnp.zeros_like(fL), z, z, jnp.zeros(nc, jnp.int32), z,
                        zero, jnp.asarray(0, jnp.int32), lu, piv, pat, slope, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))

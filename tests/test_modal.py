@@ -1,0 +1,249 @@
+"""Reduced-order (modal + contact) solver: step, basis, limits, contact solve, run-loop integration."""
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.integrate import quad
+
+from ridgedyn.config import ConfigError, load_config
+from ridgedyn.contact import STICK
+from ridgedyn.dynamics import build_any_setup, run_dynamic, summarize
+from ridgedyn.fe import condense, natural_frequencies
+from ridgedyn.model import build_model
+from ridgedyn.solvers.modal.basis import build_basis
+from ridgedyn.solvers.modal.setup import reduction
+from ridgedyn.solvers.modal.stepping import OscillatorStep
+
+SMALL = {"geometry.n_ridges": 4, "dynamic.solver": "modal"}
+
+
+@pytest.fixture(autouse=True)
+def _cache(tmp_path_factory, monkeypatch):
+    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))
+
+
+def _cfg(**kw):
+    return load_config(preset="dynamic", overrides={**SMALL, **kw})
+
+
+@pytest.fixture(scope="module")
+def small_model():
+    return build_model(_cfg())
+
+
+# ------------------------------------------------------------------------------------------ the step
+@pytest.mark.parametrize("hold", ["constant", "linear"])
+@pytest.mark.parametrize("w,c", [(2 * np.pi * 800.0, 0.0), (2 * np.pi * 3000.0, 2 * 0.3 * 2 * np.pi * 3000.0),
+                                 (0.0, 0.0), (2 * np.pi * 50.0, 2 * 3.0 * 2 * np.pi * 50.0)],
+                         ids=["undamped", "damped", "rigid", "overdamped"])
+def test_oscillator_step_is_exact_and_books_work_and_damping(hold, w, c):
+    """One step against the closed form by quadrature of the Duhamel integral: state, damping loss, force work."""
+    h, q0, v0, g0, g1 = 1e-4, 1e-6, -2e-3, 0.7, -0.3
+    st = OscillatorStep.build(np.array([w]), np.array([c]), h, hold)
+    g = (lambda t: g0 + (g1 - g0) * t / h) if hold == "linear" else (lambda t: g1)
+    lam = np.roots([1.0, c, w * w]).astype(complex)
+
+    def qv(t):  # exact solution by variation of constants with the impulse response
+        A = np.array([[1.0, 1.0], lam]) if abs(lam[0] - lam[1]) > 1e-9 * max(abs(lam[0]), 1) else None
+        if A is None:  # repeated root (incl. the rigid mode): augmented-matrix exponential as the reference
+            from scipy.linalg import expm
+            F = np.array([[0, 1.0], [-w * w, -c]])
+            x = expm(F * t) @ [q0, v0]
+            xi = [quad(lambda s, j=j: (expm(F * (t - s)) @ [0, 1.0])[j] * g(s), 0, t, limit=200)[0] for j in (0, 1)]
+            return x + np.array(xi)
+        a = np.linalg.solve(A, [q0, v0])
+        x = np.real(np.array([a @ np.exp(lam * t), a @ (lam * np.exp(lam * t))]))
+        imp = lambda s, j: np.real(np.sum((lam ** j) * np.exp(lam * (t - s)) / np.array([lam[0] - lam[1], lam[1] - lam[0]])))  # noqa: E731
+        return x + np.array([quad(lambda s, j=j: imp(s, j) * g(s), 0, t, limit=200)[0] for j in (0, 1)])
+
+    q1, v1 = st.free(np.array([q0]), np.array([v0]), np.array([g0]))
+    q1 = float(q1[0] + st.B1[0, 0] * g1)
+    v1 = float(v1[0] + st.B1[0, 1] * g1)
+    ref = qv(h)
+    np.testing.assert_allclose([q1, v1], ref, rtol=1e-7, atol=1e-14)
+    D, Wk = st.dissipation_and_work(np.array([q0]), np.array([v0]), np.array([g0]), np.array([g1]))
+    D_ref = quad(lambda t: c * qv(t)[1] ** 2, 0, h, limit=200)[0]
+    W_ref = quad(lambda t: g(t) * qv(t)[1], 0, h, limit=200)[0]
+    np.testing.assert_allclose([float(D), float(Wk)], [D_ref, W_ref], rtol=1e-6, atol=1e-16)
+    # the exact energy identity of the step: dE = W - D
+    dE = 0.5 * (v1 ** 2 - v0 ** 2) + 0.5 * w * w * (q1 ** 2 - q0 ** 2)
+    assert dE == pytest.approx(float(Wk) - float(D), rel=1e-9, abs=1e-18)
+
+
+# ------------------------------------------------------------------------------------------ the basis
+def test_modes_are_the_lumped_mass_modes_and_residual_completes_the_static_flexibility(small_model, tmp_path):
+    fe = small_model.fe
+    T, ma, _ = reduction(small_model, False, 1e-3)
+    load = np.arange(0, 40, 3)
+    obs = sp.csr_matrix(np.eye(T.shape[1])[[1, 7]])
+    b = build_basis(fe.K, ma, T, load, obs, 8000.0, cache_dir=None)
+    f_ref = natural_frequencies(fe.K, fe.M_lumped, small_model.free, b.n_modes + 1)
+    np.testing.assert_allclose(b.omega / (2 * np.pi), f_ref[:b.n_modes], rtol=1e-9)
+    assert f_ref[b.n_modes - 1] <= 8000.0 < f_ref[b.n_modes]           # every mode below the cutoff, no more
+    # static flexibility at the load DOFs = modal part + residual, against the Schur complement's inverse
+    full = (b.phi_L / b.omega ** 2) @ b.phi_L.T + b.G
+    dofs = small_model.free[load]
+    flex = np.linalg.inv(condense(fe.K, dofs, small_model.base).S)
+    np.testing.assert_allclose(full, flex, rtol=1e-8, atol=1e-10 * np.abs(flex).max())
+    assert np.linalg.eigvalsh(b.G).min() > -1e-10 * np.abs(b.G).max()  # the truncated modes' flexibility is PSD
+
+
+def test_low_rank_stiffness_enters_modes_and_residual(small_model):
+    """A rank-1 stiffness kappa b b^T (a lumped fluid core) through Sherman-Morrison = the assembled sum."""
+    fe = small_model.fe
+    T, ma, _ = reduction(small_model, False, 1e-3)
+    na = T.shape[1]
+    rng = np.random.default_rng(1)
+    bvec = np.zeros(na)
+    idx = rng.choice(na, 30, replace=False)
+    bvec[idx] = rng.standard_normal(30)
+    kappa = 0.2 * fe.K.diagonal().max()
+    load = np.arange(0, 40, 5)
+    obs = sp.csr_matrix(np.eye(na)[[3]])
+    a = build_basis(fe.K, ma, T, load, obs, 6000.0, lowrank=[(kappa, bvec)], cache_dir=None)
+    bs = sp.csr_matrix(bvec[:, None])
+    K_full = T @ (T.T @ fe.K @ T + kappa * (bs @ bs.T)) @ T.T
+    ref = build_basis(K_full, ma, T, load, obs, 6000.0, cache_dir=None)
+    plain = build_basis(fe.K, ma, T, load, obs, 6000.0, cache_dir=None)
+    np.testing.assert_allclose(a.omega, ref.omega, rtol=1e-9)
+    np.testing.assert_allclose(a.G, ref.G, rtol=1e-7, atol=1e-9 * np.abs(ref.G).max())
+    assert a.omega[0] > plain.omega[0] * (1 + 1e-6)                      # the extra stiffness does something
+
+
+def test_basis_is_cached_under_a_key_of_what_it_depends_on(small_model, tmp_path):
+    fe = small_model.fe
+    T, ma, _ = reduction(small_model, False, 1e-3)
+    load = np.arange(0, 20, 2)
+    obs = sp.csr_matrix(np.eye(T.shape[1])[[0]])
+    a = build_basis(fe.K, ma, T, load, obs, 5000.0, cache_dir=tmp_path)
+    b = build_basis(fe.K, ma, T, load, obs, 5000.0, cache_dir=tmp_path)
+    assert not a.cached and b.cached and a.key == b.key
+    np.testing.assert_array_equal(a.G, b.G)
+    c = build_basis(fe.K, ma, T, load, obs, 6000.0, cache_dir=tmp_path)
+    d = build_basis(fe.K * 1.01, ma, T, load, obs, 5000.0, cache_dir=tmp_path)
+    assert not c.cached and not d.cached and len({a.key, c.key, d.key}) == 3
+
+
+# ------------------------------------------------------------------------------------------ limits
+def test_undamped_frictionless_free_vibration_is_exact(small_model):
+    """No contact, no damping: each mode's coordinate is q0 cos(w t) to round-off, the energy is constant."""
+    cfg = _cfg(**{"dynamic.damping_ratio": 0.0, "dynamic.duration": 0.01, "dynamic.chunk_samples": 50})
+    su = build_any_setup(cfg, small_model)
+    su = su.with_system(apex_y=su.system.apex_y + 1.0)     # surface far above
+    q0 = np.zeros(su.basis.n_modes)
+    q0[0], q0[5] = 1e-6, 3e-7
+    ds = run_dynamic(cfg, setup=su, initial_state=su.system.initial_state(q0=q0), progress=False)
+    E = ds["kinetic"].values + ds["strain"].values
+    assert np.abs(E - E[0]).max() < 1e-12 * E[0]
+    assert (ds["contact_state"].values == 0).all() and float(np.abs(ds["normal_force"].values).max()) == 0.0
+    # the probe stress is linear in q: sxx(t) = a cos(w0 t) + b cos(w5 t) exactly
+    t = ds["time"].values
+    w = su.basis.omega
+    s = ds["probe_sxx"].values[:, 0]
+    A = np.column_stack([np.cos(w[0] * t), np.cos(w[5] * t)])
+    coef = np.linalg.lstsq(A, s, rcond=None)[0]
+    assert np.abs(A @ coef - s).max() < 1e-9 * np.abs(s).max()
+
+
+def test_static_indentation_matches_the_explicit_solver(small_model):
+    """No sliding: both solvers settle to the same static contact (modal: exact statics by the residual flexibility)."""
+    ov = {"scan.velocity": 0.0, "dynamic.duration": 0.012, "loading.ramp_time": 3e-3, "dynamic.damping_ratio": 0.3}
+    m = run_dynamic(_cfg(**ov), model=small_model, progress=False)
+    e = run_dynamic(_cfg(**ov, **{"dynamic.solver": "explicit"}), model=small_model, progress=False)
+    for k in ("normal_force", "pressure", "base_patch_pressure"):
+        assert float(m[k][-1]) == pytest.approx(float(e[k][-1]), rel=2e-4), k
+    np.testing.assert_allclose(m["probe_syy"].values[-1], e["probe_syy"].values[-1], rtol=2e-3)
+
+
+# ------------------------------------------------------------------------------------------ stick-slip run
+@pytest.fixture(scope="module")
+def stick_slip(small_model):
+    cfg = _cfg(**{"friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.02,
+                  "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3, "dynamic.modal_dt": 12.5e-6})
+    su = build_any_setup(cfg, small_model)
+    return cfg, su, run_dynamic(cfg, setup=su, progress=False)
+
+
+def test_energy_balance_closes_to_round_off(stick_slip):
+    cfg, su, ds = stick_slip
+    s = summarize(ds)
+    assert s["slip_events"] > 0 and 0 < s["stick_fraction"] < 1
+    assert s["friction_dissipated"] > 0 and s["damping_dissipated"] > 0
+    e0 = float(ds.attrs["initial_energy"])
+    ident = ds["kinetic"] + ds["strain"] + ds["damping_dissipated"] - ds["body_work"] - e0
+    assert float(np.abs(ident).max()) < 1e-9 * s["friction_dissipated"]
+    assert s["energy_balance_error"] < 1e-9
+    assert np.diff(ds["friction_dissipated"].values).min() >= -1e-12 * s["friction_dissipated"]
+    # the end-force hold loses 1/2 df.G.df per step (booked as impact): small and positive
+    assert 0 < s["impact_fraction"] < 0.1
+
+
+def test_contact_residual_is_reported_and_bounded(stick_slip):
+    cfg, su, ds = stick_slip
+    r = ds["solver_residual"].values
+    fn = float(ds["normal_force"].values.max())
+    assert r.shape == ds["time"].shape and np.isfinite(r).all()
+    assert r.max() <= cfg.dynamic.modal_tol * fn * 1.0001 + 1e-30
+    assert ds["solver_iterations"].values.max() < cfg.dynamic.modal_max_iter
+    assert summarize(ds)["max_penetration"] < 1e-12 * float(cfg.loading.indentation) + 1e-18
+
+
+def test_sticking_node_follows_the_surface_to_round_off(stick_slip):
+    import equinox as eqx
+    import jax
+
+    cfg, su, ds = stick_slip
+    sysm = su.system
+    t = ds["time"].values
+    cand = np.nonzero((t > 5e-3) & (ds["contact_state"].values == STICK).any(axis=1))[0]
+    assert cand.size, "no sticking node while sliding"
+    n_pre = int(cand[0]) * su.n_sub - 8                # a few steps before a sampled stick, while sliding
+    st = eqx.filter_jit(lambda s: jax.lax.fori_loop(0, n_pre, lambda i, q: sysm.step(q), s))(sysm.initial_state())
+    step = eqx.filter_jit(lambda s: sysm.step(s))
+    n = su.candidates.size
+    X0, Y0 = np.asarray(sysm.X0)[su.candidates], np.asarray(sysm.Y0)[su.candidates]
+    n_stick = 0
+    for _ in range(24):
+        new = step(st)
+        uL0 = np.asarray(sysm.load_displacement(st.q, st.fL))
+        uL1 = np.asarray(sysm.load_displacement(new.q, new.fL))
+        x0, x1, y1 = X0 + uL0[:n], X0 + uL1[:n], Y0 + uL1[n:2 * n]
+        t0, t1 = float(st.n) * su.dt, float(new.n) * su.dt
+        dsft = float(sysm.scan.position(t1)) - float(sysm.scan.position(t0))
+        state = np.asarray(new.cstate)[su.candidates]
+        stick = state == STICK
+        n_stick += stick.sum()
+        # the node keeps its surface material point: x1 - x0 = ds to the solve's round-off (|ds| ~ 0.5 um)
+        assert np.all(np.abs(x1[stick] - (x0[stick] + dsft)) <= 1e-12 * abs(dsft) + 1e-20)
+        ys = float(sysm.level(t1)) - np.asarray(sysm.surface.height(x1 - float(sysm.scan.position(t1))))
+        assert np.all(np.abs(y1[state > 0] - ys[state > 0]) <= 1e-20 + 1e-12 * float(cfg.loading.indentation))
+        assert np.all(y1 <= ys + 1e-20)
+        st = new
+    assert n_stick > 0
+
+
+# ------------------------------------------------------------------------------------------ inputs
+@pytest.mark.parametrize("over,match", [
+    ({"dynamic.modal_dt": 1e-4}, r"dynamic\.modal_dt must be in \[0, 5e-05\]"),
+    ({"dynamic.mass_scaling_dt": 1e-6}, r"dynamic\.mass_scaling_dt must be 0 with dynamic\.solver = 'modal'"),
+])
+def test_bad_modal_inputs_are_config_errors(small_model, over, match):
+    with pytest.raises(ConfigError, match=match):
+        build_any_setup(_cfg(**over), small_model)
+
+
+@pytest.mark.parametrize("key,val", [("dynamic.solver", "implicit"), ("dynamic.modal_cutoff", 0.0),
+                                     ("dynamic.modal_dt", -1e-6), ("dynamic.modal_reach", -1.0)])
+def test_modal_keys_are_validated(key, val):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        load_config(overrides={key: val})
+
+
+def test_a_contact_node_outside_the_reach_that_touches_stops_the_run(small_model):
+    """Only nodes within dynamic.modal_reach enter the contact solve; any other that touches is an error."""
+    from ridgedyn.dynamics import NumericalBlowUp
+
+    cfg = _cfg(**{"dynamic.modal_reach": 1e-9, "geometry.ridge_profile": "rounded", "contact.nodes": "surface",
+                  "geometry.tip_radius": 40e-6, "loading.indentation": 150e-6, "dynamic.duration": 0.006,
+                  "loading.ramp_time": 2e-3})
+    with pytest.raises(NumericalBlowUp, match="modal_reach"):
+        run_dynamic(cfg, progress=False)
