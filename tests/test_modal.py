@@ -5,10 +5,10 @@ import scipy.sparse as sp
 from scipy.integrate import quad
 
 from ridgedyn.config import ConfigError, load_config
-from ridgedyn.contact import STICK
-from ridgedyn.dynamics import build_any_setup, run_dynamic, summarize
-from ridgedyn.fe import condense, natural_frequencies
-from ridgedyn.model import build_model
+from ridgedyn.physics.contact import STICK
+from ridgedyn.solvers.run import build_any_setup, run_dynamic, summarize
+from ridgedyn.fem.assembly import condense, natural_frequencies
+from ridgedyn.fem.model import build_model
 from ridgedyn.solvers.modal.basis import build_basis
 from ridgedyn.solvers.modal.setup import reduction
 from ridgedyn.solvers.modal.stepping import OscillatorStep
@@ -240,7 +240,7 @@ def test_modal_keys_are_validated(key, val):
 
 def test_a_contact_node_outside_the_reach_that_touches_stops_the_run(small_model):
     """Only nodes within dynamic.modal_reach enter the contact solve; any other that touches is an error."""
-    from ridgedyn.dynamics import NumericalBlowUp
+    from ridgedyn.errors import NumericalBlowUp
 
     cfg = _cfg(**{"dynamic.modal_reach": 1e-9, "geometry.ridge_profile": "rounded", "contact.nodes": "surface",
                   "geometry.tip_radius": 40e-6, "loading.indentation": 150e-6, "dynamic.duration": 0.006,

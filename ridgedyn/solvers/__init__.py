@@ -1,1 +1,4 @@
-"""Time integrators of the dynamic problem: explicit central difference and the reduced-order modal solver."""
+"""Solvers: the explicit dynamic solver (:mod:`ridgedyn.solvers.explicit`), the reduced-order modal solver
+(:mod:`ridgedyn.solvers.modal`), the chunked run loop with checkpoints and progress
+(:mod:`ridgedyn.solvers.run`). The quasi-static thesis cascade is the top-level package :mod:`quasistatic`.
+"""

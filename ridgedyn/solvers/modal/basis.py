@@ -227,7 +227,7 @@ def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray,
     basis = ModalBasis(omega, phi_L, G, obs_q, obs_f, float(shift), field_q, field_f, key,
                        time.perf_counter() - t0, False)
     if path is not None:
-        from ridgedyn.io import atomic_write
+        from ridgedyn.files import atomic_write
 
         path.parent.mkdir(parents=True, exist_ok=True)
         payload = dict(omega=omega, phi_L=phi_L, G=G, obs_q=obs_q, obs_f=obs_f, shift=np.array(shift))

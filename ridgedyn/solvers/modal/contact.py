@@ -10,7 +10,7 @@ position level, so that a sticking node keeps its surface material point exactly
 
 * gap ``g = y_s(x) - y >= 0``, ``Fn >= 0``, ``g Fn = 0`` with ``y_s(x) = Y - z(x - s)``;
 * slip ``d = x - x_prev - (s1 - s0)`` relative to the surface, limit ``tau = mu L(Fn)``
-  (``L`` the pressure law of :class:`ridgedyn.contact.FrictionLaw`, ``mu = mu_s`` for a node not
+  (``L`` the pressure law of :class:`ridgedyn.physics.contact.FrictionLaw`, ``mu = mu_s`` for a node not
   slipping in the previous step, ``mu(v)`` at its previous slip rate otherwise):
   ``|Ft| <= tau``, ``d = 0`` if ``|Ft| < tau``, else ``Ft = -tau sign(d)``.
 
@@ -35,7 +35,7 @@ import jax
 import jax.numpy as jnp
 from jax.scipy.linalg import lu_factor, lu_solve
 
-from ridgedyn.contact import SEPARATED, SLIP, STICK, FrictionLaw
+from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw
 
 
 def jacobian(W, rt, rn, active, stick, slope):

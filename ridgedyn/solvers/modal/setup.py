@@ -13,17 +13,17 @@ import numpy as np
 import scipy.sparse as sp
 
 from ridgedyn.config import Config, ConfigError
-from ridgedyn.contact import FrictionLaw
-from ridgedyn.damping import rayleigh_coefficients
-from ridgedyn.dynamic_setup import check_surface_sampling, contact_areas, contact_dofs
-from ridgedyn.model import SkinModel, build_model
-from ridgedyn.probes import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
-from ridgedyn.scan import make_load, make_scan
-from ridgedyn.surfaces import make_surface
+from ridgedyn.physics.contact import FrictionLaw
+from ridgedyn.physics.damping import rayleigh_coefficients
+from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
+from ridgedyn.fem.model import SkinModel, build_model
+from ridgedyn.physics.sensors import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
+from ridgedyn.physics.scan import make_load, make_scan
+from ridgedyn.physics.surfaces import make_surface
 
-from .basis import ModalBasis, build_basis, default_cache_dir
-from .stepping import OscillatorStep
-from .system import ModalSampler, ModalSystem
+from ridgedyn.solvers.modal.basis import ModalBasis, build_basis, default_cache_dir
+from ridgedyn.solvers.modal.stepping import OscillatorStep
+from ridgedyn.solvers.modal.system import ModalSampler, ModalSystem
 
 jax.config.update("jax_enable_x64", True)
 
@@ -32,6 +32,9 @@ jax.config.update("jax_enable_x64", True)
 #: unstable: in the quasi-static limit a mode's end displacement weighs the start force twice the end
 #: force (h^2/3 against h^2/6), so enforcing the constraint gives f_{n+1} ~ -2 f_n.
 HOLD = "constant"
+
+#: modal steps per output sample when ``dynamic.modal_dt = 0`` (the dt-convergence study in docs/theory/modal.md)
+DEFAULT_SUBSTEPS = 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,7 +199,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     obs = _observation_rows(model, cd, base_y, patch, probes, T)
     shift = (2 * np.pi * 1e-3 * dyn.modal_cutoff) ** 2 if force else 0.0
-    from ridgedyn import __version__
+    from ridgedyn._version import __version__
 
     cache = None
     if dyn.modal_cache:
@@ -204,7 +207,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     basis = build_basis(fe.K, ma, T, load, obs, dyn.modal_cutoff, shift=shift, fields=field_every > 0,
                         cache_dir=cache, version=__version__)
     alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)
-    n_sub = 1 if dyn.modal_dt == 0 else max(1, int(math.ceil(Ts / dyn.modal_dt * (1 - 1e-12))))
+    n_sub = DEFAULT_SUBSTEPS if dyn.modal_dt == 0 else max(1, int(math.ceil(Ts / dyn.modal_dt * (1 - 1e-12))))
     dt = Ts / n_sub
     omega = basis.omega
     stepper = OscillatorStep.build(omega, alpha + beta * omega ** 2, dt, HOLD)

@@ -24,12 +24,12 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from ridgedyn.contact import SLIP, FrictionLaw
-from ridgedyn.scan import LoadProtocol, ScanProtocol
-from ridgedyn.surfaces import Surface
+from ridgedyn.physics.contact import SLIP, FrictionLaw
+from ridgedyn.physics.scan import LoadProtocol, ScanProtocol
+from ridgedyn.physics.surfaces import Surface
 
-from . import contact
-from .stepping import OscillatorStep
+from ridgedyn.solvers.modal import contact
+from ridgedyn.solvers.modal.stepping import OscillatorStep
 
 
 class ModalState(eqx.Module):
