@@ -75,7 +75,7 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
     units = dict(pressure="Pa", base_patch_pressure="Pa", normal_force="N", friction_force="N", contact_fn="N",
                  contact_ft="N", contact_state="0 separated, 1 stick, 2 slip", surface_position="m", kinetic="J",
                  strain="J", damping_dissipated="J", friction_dissipated="J", external_work="J", penetration="m",
-                 body_work="J", impact_dissipated="J", solver_residual="N", solver_iterations="-",
+                 body_work="J", impact_dissipated="J", solver_residual="N", solver_iterations="-", solver_factorizations="-",
                  core_position="m", probe_sxx="Pa", probe_syy="Pa", probe_sxy="Pa", field_u="m", field_v="m/s")
     data = {}
     for k, a in outs.items():

@@ -60,6 +60,10 @@ def initial_factor(W):
     return lu, piv, jnp.zeros(3 * n, bool), jnp.zeros(n)
 
 
+#: a stale Jacobian is kept while each iteration shrinks the residual at least this much
+STALE_CONTRACTION = 0.25
+
+
 def _load_slope(law: FrictionLaw, fn):
     """``dL/dFn`` of the pressure law (1 for Coulomb)."""
     if law.pressure_exponent == 1.0:
@@ -92,7 +96,8 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     Returns
     -------
     ft, fn : (n,) forces (N); ``ux, uy`` (n,) final displacements (m);
-    state : int (n,) SEPARATED / STICK / SLIP; ``resid`` max |R| (N); ``iters`` int; ``factor``.
+    state : int (n,) SEPARATED / STICK / SLIP; ``resid`` max |R| (N); ``iters`` Newton iterations;
+    ``n_lu`` LU factorisations among them; ``factor`` for the next step.
     """
     n = X0.shape[0]
     dW = jnp.diag(W)
@@ -114,26 +119,29 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         return R, active, stick, at > 0, slope
 
     def body(carry):
-        z, it, _, (lu, piv, pat, slope0) = carry
-        R, active, stick, pos, slope = parts(z)
+        z, it, r_prev, n_lu, (R, active, stick, pos, slope), (lu, piv, pat, slope0) = carry
+        r = jnp.max(jnp.abs(R))
         new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
-        # the slopes enter only the slip rows: a stale one slows convergence a little, never the answer
         same = jnp.all(new_pat == pat) & jnp.all(jnp.abs(slope - slope0) <= 1e-3 * jnp.abs(slope0) + 1e-300)
-        lu, piv, slope_f = jax.lax.cond(same, lambda: (lu, piv, slope0),
-                                        lambda: (*lu_factor(jacobian(W, rt, rn, active, stick, slope)), slope))
+        # a stale factor (another pattern) still serves as a chord-method Jacobian while it contracts the
+        # residual fast; it is refreshed once it does not (the answer never depends on which is used)
+        keep = same | (r <= STALE_CONTRACTION * r_prev)
+        lu, piv, pat, slope_f = jax.lax.cond(
+            keep, lambda: (lu, piv, pat, slope0),
+            lambda: (*lu_factor(jacobian(W, rt, rn, active, stick, slope)), new_pat, slope))
         z = z - lu_solve((lu, piv), R)
-        return z, it + 1, jnp.max(jnp.abs(parts(z)[0])), (lu, piv, new_pat, slope_f)
+        return z, it + 1, r, n_lu + (~keep).astype(jnp.int32), parts(z), (lu, piv, pat, slope_f)
 
     def cond(carry):
-        z, it, r, _ = carry
-        return (it < max_iter) & (r > tol * jnp.maximum(jnp.sum(jnp.abs(z[n:])), 1e-30))
+        z, it, _, _, p, _ = carry
+        return (it < max_iter) & (jnp.max(jnp.abs(p[0])) > tol * jnp.maximum(jnp.sum(jnp.abs(z[n:])), 1e-30))
 
     z0 = jnp.concatenate([ft0, fn0])
-    r0 = jnp.max(jnp.abs(parts(z0)[0]))
-    z, iters, resid, factor = jax.lax.while_loop(cond, body, (z0, jnp.asarray(0), r0, factor))
-    _, active, stick, _, _ = parts(z)
+    z, iters, _, n_lu, (R, active, stick, _, _), factor = jax.lax.while_loop(
+        cond, body, (z0, jnp.asarray(0), jnp.asarray(jnp.inf), jnp.asarray(0, jnp.int32), parts(z0), factor))
+    resid = jnp.max(jnp.abs(R))
     state = jnp.where(active, jnp.where(stick, STICK, SLIP), SEPARATED).astype(jnp.int32)
     fn = jnp.where(active, z[n:], 0.0)
     ft = jnp.where(active, z[:n], 0.0)
     u = u_free + W @ jnp.concatenate([ft, -fn])
-    return ft, fn, u[:n], u[n:], state, resid, iters, factor
+    return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, factor

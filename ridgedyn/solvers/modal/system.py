@@ -40,7 +40,8 @@ class ModalState(eqx.Module):
     n : int step index; ``q, v`` (m,) modal displacements and velocities.
     fL : (nL,) load-DOF forces at the step end (N); ``dfL`` (nL,) their rate over the last step (N/s).
     fn, ft, cstate, slip : (nc,) contact forces (N), states, slip rates (m/s) of every contact node.
-    resid : float, the contact solve's residual max |R| (N); ``iters`` its Newton iterations.
+    resid : float, the contact solve's residual max |R| (N); ``iters`` its Newton iterations plus 1000 x
+        the LU factorisations among them.
     lu, piv, pattern, slope : the contact Jacobian's LU factors, and the contact pattern and friction slopes
         they belong to.
     w_damp, w_fric, w_ext, w_contact : accumulated works (J); ``e0`` initial energy; ``bad_step``.
@@ -156,7 +157,7 @@ class ModalSystem(eqx.Module):
         s0, s1 = self.scan.position(t0), self.scan.position(t1)
         prev = st.cstate[self.cand]
         mu = jnp.where(prev == SLIP, self.law.mu_slip(st.slip[self.cand]), self.law.mu_static)
-        ft, fn, ux, uy, cst, resid, iters, (lu, piv, pat, slope) = contact.solve(
+        ft, fn, ux, uy, cst, resid, iters, n_lu, (lu, piv, pat, slope) = contact.solve(
             self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
             st.ft[self.cand], st.fn[self.cand], (st.lu, st.piv, st.pattern, st.slope), self.tol, self.max_iter)
         fL1 = jnp.concatenate([ft, -fn, fcore])
@@ -176,7 +177,7 @@ class ModalSystem(eqx.Module):
         slip_rate = jnp.where(cst == SLIP, jnp.abs(dx - (s1 - s0)) / dt, 0.0)
         full = lambda a, dtype=None: jnp.zeros(nc, a.dtype if dtype is None else dtype).at[self.cand].set(a)  # noqa: E731
         new = ModalState(st.n + 1, q1, v1, fL1, (fL1 - st.fL) / dt, full(fn), full(ft), full(cst), full(slip_rate),
-                         resid, iters.astype(jnp.int32), lu, piv, pat, slope, st.w_damp + damp, w_fric, w_ext, st.w_contact + w_body,
+                         resid, (iters + 1000 * n_lu).astype(jnp.int32), lu, piv, pat, slope, st.w_damp + damp, w_fric, w_ext, st.w_contact + w_body,
                          st.e0, st.bad_step)
         # contact nodes outside the candidate set must stay clear of the surface
         y_o = self.Y0[self.other] + self.other_y_q @ q1 + self.other_y_f @ fL1
@@ -236,7 +237,7 @@ class ModalSampler(eqx.Module):
             body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
             penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=ou[-1],
             probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
-            solver_residual=st.resid, solver_iterations=st.iters)
+            solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000)
         if self.field_q is not None:
             out.update(field_u=self.field_q @ st.q + self.field_f @ st.fL,
                        field_v=self.field_q @ st.v + self.field_f @ st.dfL)
