@@ -34,7 +34,7 @@ jax.config.update("jax_enable_x64", True)
 HOLD = "constant"
 
 #: modal steps per output sample when ``dynamic.modal_dt = 0`` (the dt-convergence study in docs/theory/modal.md)
-DEFAULT_SUBSTEPS = 8
+DEFAULT_SUBSTEPS = 16
 
 
 @dataclass(frozen=True, eq=False)

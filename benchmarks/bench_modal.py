@@ -1,0 +1,125 @@
+"""Benchmark of the modal (reduced-order) solver against the explicit one, side by side in one run.
+
+Prints, on this machine:
+
+1. the default mesh (``dynamic`` preset, 20 ridges, random surface), 0.25 s of sliding at 20 mm/s:
+   explicit wall time against modal wall time (compilation included in both, the modal set-up
+   reported apart for a cold and for a warm mode cache), and their ratio;
+2. a mesh whose summits are refined (three passes) so that the contact nodes resolve a 50 um texture
+   at 8 nodes per wavelength: explicit on a short window extrapolated to 0.25 s at its measured cost
+   per step (a constant-cost loop), against a modal run of the same window, also extrapolated;
+3. tables of the modal online cost per step against the number of contact candidates and against the
+   cutoff.
+
+Run: python benchmarks/bench_modal.py [--quick] [--explicit-window 0.25] [--refined-window 0.005]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+
+import jax
+import numpy as np
+
+from ridgedyn.config import load_config
+from ridgedyn.fem.model import build_model
+from ridgedyn.solvers.explicit.setup import contact_dofs, summit_node_spacing
+from ridgedyn.solvers.run import build_any_setup, make_runner, run_dynamic
+
+DEFAULT = {"surface.kind": "random", "scan.velocity": 0.02}
+REFINED = {"mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 400e-6}
+
+
+def timed_run(cfg, model=None):
+    """``(setup seconds, run seconds, setup)`` of one run_dynamic."""
+    t0 = time.perf_counter()
+    su = build_any_setup(cfg, model)
+    t1 = time.perf_counter()
+    run_dynamic(cfg, setup=su, progress=False)
+    return t1 - t0, time.perf_counter() - t1, su
+
+
+def per_step(cfg, model=None, chunks: int = 3):
+    """Online seconds per step after compilation (best chunk of ``chunks``), and the set-up."""
+    su = build_any_setup(cfg, model)
+    runner, S = make_runner(su)
+    st = su.system.initial_state()
+    st, _ = runner(st)
+    jax.block_until_ready(st)
+    best = np.inf
+    for _ in range(chunks):
+        t = time.perf_counter()
+        st, _ = runner(st)
+        jax.block_until_ready(st)
+        best = min(best, (time.perf_counter() - t) / (S * su.n_sub))
+    return best, su
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="shorter windows (smoke test of the script)")
+    ap.add_argument("--explicit-window", type=float, default=0.25, help="simulated s of the default-mesh explicit run")
+    ap.add_argument("--refined-window", type=float, default=0.005, help="simulated s measured on the refined mesh")
+    a = ap.parse_args()
+    total = 0.02 if a.quick else 0.25
+    win = min(a.explicit_window, total)
+    cache = tempfile.mkdtemp(prefix="ridgedyn-modal-cache-")
+    os.environ["RIDGEDYN_CACHE_DIR"] = cache
+    print(f"# bench_modal on {os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M')}, mode cache {cache}")
+
+    # 1. default mesh ------------------------------------------------------------------------------
+    cfg_e = load_config(preset="dynamic", overrides={**DEFAULT, "dynamic.duration": win})
+    model = build_model(cfg_e)
+    se, re, sue = timed_run(cfg_e, model)
+    re_total = re * total / win
+    cfg_m = load_config(preset="dynamic", overrides={**DEFAULT, "dynamic.duration": total, "dynamic.solver": "modal"})
+    cold, rm, sum_ = timed_run(cfg_m, model)
+    warm, rm2, _ = timed_run(cfg_m, model)
+    print(f"default mesh ({model.fe.ndof} dofs, {sue.contact_dofs.shape[0]} contact nodes), {total:g} s at 20 mm/s:")
+    print(f"  explicit: dt {sue.dt:.3g} s, {sue.n_sub * sue.n_samples} steps over {win:g} s, run {re:.1f} s"
+          + ("" if win == total else f" -> {re_total:.1f} s for {total:g} s"))
+    print(f"  modal: {sum_.basis.n_modes} modes <= {cfg_m.dynamic.modal_cutoff:g} Hz, {sum_.candidates.size} candidates, "
+          f"dt {sum_.dt:.3g} s; set-up cold {cold:.1f} s (modes + residual {sum_.basis.setup_seconds:.1f} s), "
+          f"warm {warm:.2f} s; run {rm:.1f} s / {rm2:.1f} s")
+    print(f"  ratio explicit / modal run: {re_total / min(rm, rm2):.1f}x (with a warm set-up: "
+          f"{re_total / (min(rm, rm2) + warm):.1f}x, with a cold one {re_total / (min(rm, rm2) + cold):.1f}x)")
+
+    # 2. refined summits ---------------------------------------------------------------------------
+    w = a.refined_window if not a.quick else 0.002
+    ov = {**DEFAULT, **REFINED, "dynamic.duration": w, "dynamic.chunk_samples": 20}
+    cfg_re = load_config(preset="dynamic", overrides=ov)
+    model_r = build_model(cfg_re)
+    h = summit_node_spacing(model_r, contact_dofs(model_r, "surface"))
+    pe, sur = per_step(cfg_re, model_r, chunks=1)
+    cfg_rm = cfg_re.replace(**{"dynamic.solver": "modal"})
+    pm, surm = per_step(cfg_rm, model_r, chunks=2)
+    te, tm = pe * 0.25 / sur.dt, pm * 0.25 / surm.dt
+    print(f"refined summits ({model_r.fe.ndof} dofs, summit node spacing {h * 1e6:.2f} um: "
+          f"{50e-6 / h:.1f} nodes per 50 um), extrapolated to 0.25 s from {w:g} s:")
+    print(f"  explicit: dt {sur.dt:.3g} s, {pe * 1e6:.0f} us/step -> {te:.0f} s")
+    print(f"  modal: {surm.basis.n_modes} modes, {surm.candidates.size} candidates, dt {surm.dt:.3g} s, "
+          f"{pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up (cold) {surm.setup_seconds:.1f} s")
+    print(f"  ratio: {te / tm:.1f}x")
+
+    # 3. scaling tables ----------------------------------------------------------------------------
+    print("modal online cost against the number of contact candidates (default mesh, cutoff 10 kHz):")
+    print("  | ridges | candidates | modes | us/step | s per 0.25 s |")
+    for nr in ((2, 4) if a.quick else (2, 4, 8, 20)):
+        c = load_config(preset="dynamic", overrides={**DEFAULT, "geometry.n_ridges": nr, "dynamic.duration": 0.03,
+                                                     "dynamic.solver": "modal", "dynamic.chunk_samples": 100})
+        p, su = per_step(c)
+        print(f"  | {nr} | {su.candidates.size} | {su.basis.n_modes} | {p * 1e6:.0f} | {p * 0.25 / su.dt:.1f} |")
+    print("modal online cost against the cutoff (4 ridges):")
+    print("  | cutoff (Hz) | modes | us/step |")
+    for fc in ((5e3, 1e4) if a.quick else (5e3, 1e4, 2e4, 4e4)):
+        c = load_config(preset="dynamic", overrides={**DEFAULT, "geometry.n_ridges": 4, "dynamic.duration": 0.03,
+                                                     "dynamic.solver": "modal", "dynamic.modal_cutoff": fc,
+                                                     "dynamic.chunk_samples": 100})
+        p, su = per_step(c)
+        print(f"  | {fc:g} | {su.basis.n_modes} | {p * 1e6:.0f} |")
+
+
+if __name__ == "__main__":
+    main()

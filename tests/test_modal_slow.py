@@ -1,0 +1,63 @@
+"""Modal solver against the explicit one, and its convergence in dt and in the cutoff (slow tier).
+
+The configuration: 4 flat-topped ridges in surface contact on the default mesh, a sine grating of the
+ridge period (1 um amplitude) at 40 mm/s, 0.1 s, static 0.4 / kinetic 0.2 friction (stick-slip), the
+default Rayleigh damping. Measured (docs/theory/modal.md): explicit band power 265.1 Pa^2, strongest
+pressure peak 5367 Hz, Fn 0.2058 N, Ft 0.04011 N, stick fraction 0.093.
+"""
+import numpy as np
+import pytest
+
+from ridgedyn.analysis.spectra import band_power, psd
+from ridgedyn.config import INCH, load_config
+from ridgedyn.solvers.run import run_dynamic, summarize
+
+pytestmark = pytest.mark.slow
+
+GRATING = {"geometry.n_ridges": 4, "surface.kind": "sine", "surface.amplitude": 1e-6, "surface.wavelength": INCH / 64,
+           "scan.velocity": 0.04, "dynamic.duration": 0.1, "loading.ramp_time": 2e-3, "scan.ramp_time": 1e-3,
+           "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2}
+
+
+@pytest.fixture(autouse=True)
+def _cache(tmp_path_factory, monkeypatch):
+    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))
+
+
+def _metrics(**over):
+    cfg = load_config(preset="dynamic", overrides={**GRATING, **over})
+    ds = run_dynamic(cfg, progress=False)
+    t = ds["time"].values
+    p = ds["pressure"].values[t >= cfg.loading.ramp_time + cfg.scan.ramp_time]
+    f, P = psd(p - p.mean(), float(ds.attrs["sample_rate"]), band_low=60.0, engine="scipy")
+    s = summarize(ds)
+    return dict(band=band_power(f, P, 60.0, 500.0), peak=int(np.argmax(P * (f > 20))), fn=s["mean_normal_force"],
+                ft=s["mean_friction_force"], stick=s["stick_fraction"], ds=ds)
+
+
+@pytest.fixture(scope="module")
+def explicit():
+    return _metrics(**{"dynamic.solver": "explicit"})
+
+
+@pytest.fixture(scope="module")
+def modal():
+    return _metrics(**{"dynamic.solver": "modal"})
+
+
+def test_modal_matches_explicit_on_a_sine_grating(explicit, modal):
+    e, m = explicit, modal
+    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured -1.6 %
+    assert m["peak"] == e["peak"]                         # 5367 Hz, the same Welch bin
+    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured +0.05 %
+    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured -0.4 %
+    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.008
+    assert float(m["ds"]["solver_residual"].max()) < 1e-9 * e["fn"]
+
+
+def test_band_power_converges_in_dt_and_in_the_cutoff(modal):
+    """Halving dt from the default, and doubling the cutoff, each change the band power by less than 2 %."""
+    half = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_dt": 1.5625e-6})
+    double = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_cutoff": 20000.0})
+    assert abs(half["band"] / modal["band"] - 1) < 0.02
+    assert abs(double["band"] / modal["band"] - 1) < 0.02
