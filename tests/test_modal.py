@@ -247,3 +247,18 @@ def test_a_contact_node_outside_the_reach_that_touches_stops_the_run(small_model
                   "loading.ramp_time": 2e-3})
     with pytest.raises(NumericalBlowUp, match="modal_reach"):
         run_dynamic(cfg, progress=False)
+
+
+def test_force_control_rigid_core_carries_the_load_and_matches_the_explicit_core(small_model):
+    """Force mode: the rigid core (an exactly integrated rigid-body mode) settles where the explicit solver's does."""
+    ov = {"loading.mode": "force", "loading.normal_force": 0.2, "scan.velocity": 0.0, "dynamic.duration": 0.015,
+          "loading.ramp_time": 3e-3, "dynamic.damping_ratio": 0.3, "geometry.n_ridges": 2}
+    m = run_dynamic(_cfg(**ov), progress=False)
+    e = run_dynamic(_cfg(**ov, **{"dynamic.solver": "explicit"}), progress=False)
+    su = build_any_setup(_cfg(**ov))
+    assert su.basis.omega[0] == 0.0                       # the core's rigid mode
+    assert float(m["normal_force"][-1]) == pytest.approx(0.2, rel=1e-3)
+    assert float(m["core_position"][-1]) == pytest.approx(float(e["core_position"][-1]), rel=2e-3)
+    assert float(m["pressure"][-1]) == pytest.approx(float(e["pressure"][-1]), rel=2e-3)
+    s = summarize(m)
+    assert s["energy_balance_error"] < 1e-6
