@@ -3,15 +3,15 @@
 Prints, on this machine:
 
 1. the default mesh (``dynamic`` preset, 20 ridges, random surface), 0.25 s of sliding at 20 mm/s:
-   explicit wall time against modal wall time (compilation included in both, the modal set-up
-   reported apart for a cold and for a warm mode cache), and their ratio;
+   explicit against modal online time (each loop timed per step after compilation and scaled to
+   0.25 s), the modal set-up reported apart for a cold and for a warm mode cache, and their ratio;
 2. a mesh whose summits are refined (three passes) so that the contact nodes resolve a 50 um texture
    at 8 nodes per wavelength: explicit on a short window extrapolated to 0.25 s at its measured cost
    per step (a constant-cost loop), against a modal run of the same window, also extrapolated;
 3. tables of the modal online cost per step against the number of contact candidates and against the
    cutoff.
 
-Run: python benchmarks/bench_modal.py [--quick] [--explicit-window 0.25] [--refined-window 0.005]
+Run: python benchmarks/bench_modal.py [--quick] [--skip-refined] [--refined-window 0.001]
 """
 from __future__ import annotations
 
@@ -26,19 +26,10 @@ import numpy as np
 from ridgedyn.config import load_config
 from ridgedyn.fem.model import build_model
 from ridgedyn.solvers.explicit.setup import contact_dofs, summit_node_spacing
-from ridgedyn.solvers.run import build_any_setup, make_runner, run_dynamic
+from ridgedyn.solvers.run import build_any_setup, make_runner
 
 DEFAULT = {"surface.kind": "random", "scan.velocity": 0.02}
 REFINED = {"mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 400e-6}
-
-
-def timed_run(cfg, model=None):
-    """``(setup seconds, run seconds, setup)`` of one run_dynamic."""
-    t0 = time.perf_counter()
-    su = build_any_setup(cfg, model)
-    t1 = time.perf_counter()
-    run_dynamic(cfg, setup=su, progress=False)
-    return t1 - t0, time.perf_counter() - t1, su
 
 
 def per_step(cfg, model=None, chunks: int = 3):
@@ -46,7 +37,9 @@ def per_step(cfg, model=None, chunks: int = 3):
     su = build_any_setup(cfg, model)
     runner, S = make_runner(su)
     st = su.system.initial_state()
-    st, _ = runner(st)
+    # compile, then run through the load and velocity ramps: time steady sliding only
+    for _ in range(max(1, int(np.ceil(su.steady_from() / (S * su.sample_period))))):
+        st, _ = runner(st)
     jax.block_until_ready(st)
     best = np.inf
     for _ in range(chunks):
@@ -60,35 +53,46 @@ def per_step(cfg, model=None, chunks: int = 3):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="shorter windows (smoke test of the script)")
-    ap.add_argument("--explicit-window", type=float, default=0.25, help="simulated s of the default-mesh explicit run")
-    ap.add_argument("--refined-window", type=float, default=0.005, help="simulated s measured on the refined mesh")
+    ap.add_argument("--refined-window", type=float, default=0.001, help="simulated s per timed chunk on the refined mesh")
+    ap.add_argument("--skip-refined", action="store_true", help="skip the summit-refined mesh")
     a = ap.parse_args()
-    total = 0.02 if a.quick else 0.25
-    win = min(a.explicit_window, total)
+    total = 0.25
     cache = tempfile.mkdtemp(prefix="ridgedyn-modal-cache-")
     os.environ["RIDGEDYN_CACHE_DIR"] = cache
     print(f"# bench_modal on {os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M')}, mode cache {cache}")
 
     # 1. default mesh ------------------------------------------------------------------------------
-    cfg_e = load_config(preset="dynamic", overrides={**DEFAULT, "dynamic.duration": win})
+    # both loops cost the same per step all along a run, so each is timed on a window (after its
+    # compilation, best chunk) and scaled to 0.25 s; compilation and set-up are reported apart
+    cfg_e = load_config(preset="dynamic", overrides={**DEFAULT, "dynamic.duration": 1.0, "dynamic.chunk_samples": 40})
     model = build_model(cfg_e)
-    se, re, sue = timed_run(cfg_e, model)
-    re_total = re * total / win
-    cfg_m = load_config(preset="dynamic", overrides={**DEFAULT, "dynamic.duration": total, "dynamic.solver": "modal"})
-    cold, rm, sum_ = timed_run(cfg_m, model)
-    warm, rm2, _ = timed_run(cfg_m, model)
+    t = time.perf_counter()
+    pe, sue = per_step(cfg_e, model, chunks=2)
+    te_all = time.perf_counter() - t
+    cfg_m = cfg_e.replace(**{"dynamic.solver": "modal"})
+    t = time.perf_counter()
+    pm, sum_ = per_step(cfg_m, model, chunks=2)
+    tm_all = time.perf_counter() - t
+    cold = sum_.setup_seconds
+    t = time.perf_counter()
+    warm_su = build_any_setup(cfg_m, model)
+    warm = time.perf_counter() - t
+    te, tm = pe * total / sue.dt, pm * total / sum_.dt
     print(f"default mesh ({model.fe.ndof} dofs, {sue.contact_dofs.shape[0]} contact nodes), {total:g} s at 20 mm/s:")
-    print(f"  explicit: dt {sue.dt:.3g} s, {sue.n_sub * sue.n_samples} steps over {win:g} s, run {re:.1f} s"
-          + ("" if win == total else f" -> {re_total:.1f} s for {total:g} s"))
+    print(f"  explicit: dt {sue.dt:.3g} s, {pe * 1e6:.0f} us/step -> {te:.1f} s ({te_all:.1f} s spent measuring)")
     print(f"  modal: {sum_.basis.n_modes} modes <= {cfg_m.dynamic.modal_cutoff:g} Hz, {sum_.candidates.size} candidates, "
-          f"dt {sum_.dt:.3g} s; set-up cold {cold:.1f} s (modes + residual {sum_.basis.setup_seconds:.1f} s), "
-          f"warm {warm:.2f} s; run {rm:.1f} s / {rm2:.1f} s")
-    print(f"  ratio explicit / modal run: {re_total / min(rm, rm2):.1f}x (with a warm set-up: "
-          f"{re_total / (min(rm, rm2) + warm):.1f}x, with a cold one {re_total / (min(rm, rm2) + cold):.1f}x)")
+          f"dt {sum_.dt:.3g} s, {pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up cold {cold:.1f} s (modes + residual "
+          f"{sum_.basis.setup_seconds:.1f} s), warm {warm:.2f} s (cache hit: {warm_su.basis.cached}); "
+          f"{tm_all:.1f} s spent measuring")
+    print(f"  ratio explicit / modal online: {te / tm:.1f}x; with the warm set-up {te / (tm + warm):.1f}x, "
+          f"with the cold one {te / (tm + cold):.1f}x")
+    if a.skip_refined:
+        return scaling(a)
 
     # 2. refined summits ---------------------------------------------------------------------------
-    w = a.refined_window if not a.quick else 0.002
-    ov = {**DEFAULT, **REFINED, "dynamic.duration": w, "dynamic.chunk_samples": 20}
+    w = a.refined_window if not a.quick else 0.001
+    ov = {**DEFAULT, **REFINED, "dynamic.duration": 1.0, "dynamic.chunk_samples": max(1, int(round(w * 20000))),
+          "loading.ramp_time": 1e-3, "scan.ramp_time": 5e-4}   # short ramps: a short warm-up before the timing
     cfg_re = load_config(preset="dynamic", overrides=ov)
     model_r = build_model(cfg_re)
     h = summit_node_spacing(model_r, contact_dofs(model_r, "surface"))
@@ -103,20 +107,23 @@ def main():
           f"{pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up (cold) {surm.setup_seconds:.1f} s")
     print(f"  ratio: {te / tm:.1f}x")
 
-    # 3. scaling tables ----------------------------------------------------------------------------
-    print("modal online cost against the number of contact candidates (default mesh, cutoff 10 kHz):")
+    scaling(a)
+
+
+def scaling(a):
+    print("modal online cost against the number of contact candidates (default mesh and cutoff):")
     print("  | ridges | candidates | modes | us/step | s per 0.25 s |")
     for nr in ((2, 4) if a.quick else (2, 4, 8, 20)):
-        c = load_config(preset="dynamic", overrides={**DEFAULT, "geometry.n_ridges": nr, "dynamic.duration": 0.03,
-                                                     "dynamic.solver": "modal", "dynamic.chunk_samples": 100})
+        c = load_config(preset="dynamic", overrides={**DEFAULT, "geometry.n_ridges": nr, "dynamic.duration": 1.0,
+                                                     "dynamic.solver": "modal", "dynamic.chunk_samples": 40})
         p, su = per_step(c)
         print(f"  | {nr} | {su.candidates.size} | {su.basis.n_modes} | {p * 1e6:.0f} | {p * 0.25 / su.dt:.1f} |")
     print("modal online cost against the cutoff (4 ridges):")
     print("  | cutoff (Hz) | modes | us/step |")
     for fc in ((5e3, 1e4) if a.quick else (5e3, 1e4, 2e4, 4e4)):
-        c = load_config(preset="dynamic", overrides={**DEFAULT, "geometry.n_ridges": 4, "dynamic.duration": 0.03,
+        c = load_config(preset="dynamic", overrides={**DEFAULT, "geometry.n_ridges": 4, "dynamic.duration": 1.0,
                                                      "dynamic.solver": "modal", "dynamic.modal_cutoff": fc,
-                                                     "dynamic.chunk_samples": 100})
+                                                     "dynamic.chunk_samples": 40})
         p, su = per_step(c)
         print(f"  | {fc:g} | {su.basis.n_modes} | {p * 1e6:.0f} |")
 

@@ -47,17 +47,31 @@ def modal():
 
 def test_modal_matches_explicit_on_a_sine_grating(explicit, modal):
     e, m = explicit, modal
-    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured -1.6 %
+    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured +0.27 %
     assert m["peak"] == e["peak"]                         # 5367 Hz, the same Welch bin
-    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured +0.05 %
-    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured -0.4 %
-    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.008
+    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured -0.06 %
+    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured +0.1 %
+    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.004
     assert float(m["ds"]["solver_residual"].max()) < 1e-9 * e["fn"]
 
 
 def test_band_power_converges_in_dt_and_in_the_cutoff(modal):
-    """Halving dt from the default, and doubling the cutoff, each change the band power by less than 2 %."""
+    """Halving dt from the default, and doubling the cutoff, each change the band power by less than 2 %
+    (measured: cutoff 20 -> 40 kHz -0.6 %)."""
     half = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_dt": 1.5625e-6})
-    double = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_cutoff": 20000.0})
+    double = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_cutoff": 40000.0})
     assert abs(half["band"] / modal["band"] - 1) < 0.02
     assert abs(double["band"] / modal["band"] - 1) < 0.02
+
+
+def test_modal_matches_explicit_through_a_reversal(explicit):
+    """The same grating with the scan reversed half-way (the mean friction force then nearly cancels: it is
+    compared against the friction magnitude of the one-way run)."""
+    over = {"scan.profile": "reverse"}
+    e = _metrics(**{"dynamic.solver": "explicit", **over})
+    m = _metrics(**{"dynamic.solver": "modal", **over})
+    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured -1.4 %
+    assert m["peak"] == e["peak"]
+    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured +0.15 %
+    assert abs(m["ft"] - e["ft"]) < 0.01 * explicit["ft"]  # measured 6e-6 N against 0.040 N
+    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.006

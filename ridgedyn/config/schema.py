@@ -219,8 +219,9 @@ class DynamicConfig(_Section):
     solver: str = _p("explicit", "-", "dynamic solver: explicit (central difference on the full mesh, the reference) or "
                      "modal (modes below modal_cutoff + residual flexibility, exact modal step, contact solved on the "
                      "contact DOFs; see docs/theory/modal.md)", choices=("explicit", "modal"))
-    modal_cutoff: float = _p(10000.0, "Hz", "modal solver: keep every mode up to this frequency (the rest enters as "
-                             "residual static flexibility)", lo=0, lo_open=True, hi=1e7)
+    modal_cutoff: float = _p(20000.0, "Hz", "modal solver: keep every mode up to this frequency (the rest enters as "
+                             "residual static flexibility; 20 kHz from the cutoff-convergence study)", lo=0, lo_open=True,
+                             hi=1e7)
     modal_dt: float = _p(0.0, "s", "modal solver: time step, at most the sample period (0 = 1/16 of the sample period, "
                          "3.125 us at 20 kHz, from the dt-convergence study; else rounded down to divide it)", lo=0, hi=1)
     modal_reach: float = _p(50e-6, "m", "modal solver: contact nodes within this height of the apex level enter the "
