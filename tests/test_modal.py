@@ -149,7 +149,7 @@ def test_static_indentation_matches_the_explicit_solver(small_model):
     ov = {"scan.velocity": 0.0, "dynamic.duration": 0.012, "loading.ramp_time": 3e-3, "dynamic.damping_ratio": 0.3}
     m = run_dynamic(_cfg(**ov), model=small_model, progress=False)
     e = run_dynamic(_cfg(**ov, **{"dynamic.solver": "explicit"}), model=small_model, progress=False)
-    for k in ("normal_force", "pressure", "base_patch_pressure"):
+    for k in ("normal_force", "pressure", "base_sensor_pressure"):
         assert float(m[k][-1]) == pytest.approx(float(e[k][-1]), rel=2e-4), k
     np.testing.assert_allclose(m["probe_syy"].values[-1], e["probe_syy"].values[-1], rtol=2e-3)
 

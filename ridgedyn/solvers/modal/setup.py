@@ -17,7 +17,7 @@ from ridgedyn.physics.contact import FrictionLaw
 from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
 from ridgedyn.fem.model import SkinModel, build_model
-from ridgedyn.physics.sensors import BasePatch, StressProbes, base_patch, base_y_dofs, stress_probes
+from ridgedyn.physics.sensors import BaseSensor, StressProbes, base_sensor, base_y_dofs, stress_probes
 from ridgedyn.physics.scan import make_load, make_scan
 from ridgedyn.physics.surfaces import make_surface
 
@@ -66,7 +66,7 @@ class ModalSetup:
     base_y: np.ndarray
     core_area: float
     probes: StressProbes
-    patch: BasePatch
+    base_sensor: BaseSensor
     field_every: int
     basis: ModalBasis
     candidates: np.ndarray
@@ -189,7 +189,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
                           f"got {dyn.probe_depth!r}")
     probe_y = min(probe_y, geo.skin_thickness * (1 - 1e-9))
     probes = stress_probes(fe, np.vstack([model.tip_x, np.full(model.n_ridges, probe_y)]))
-    patch = base_patch(model, dyn.sensor_x * width, dyn.sensor_width)
+    patch = base_sensor(model, dyn.base_sensor_x * width, dyn.base_sensor_width)
     fr = cfg.output.field_rate
     field_every = 0
     if fr > 0:

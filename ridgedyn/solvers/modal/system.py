@@ -199,7 +199,7 @@ class ModalSampler(eqx.Module):
     """Per-sample outputs (the explicit solver's variables, plus the contact solve's residual).
 
     Observation rows (``obs_q (no, m)``, ``obs_f (no, nL)``) in the order: contact x (nc), contact
-    y (nc), base-y stiffness reaction, base-y mass row, patch stiffness reaction, patch mass row,
+    y (nc), base-y stiffness reaction, base-y mass row, base-sensor stiffness reaction, its mass row,
     probes (3 per probe: sxx, syy, sxy), core displacement.
     """
 
@@ -229,7 +229,7 @@ class ModalSampler(eqx.Module):
         ys = sys.level(t) - sys.surface.height(x - shift)
         kin, strain, _ = sys.energy(st)
         out = dict(
-            pressure=react / self.area, base_patch_pressure=preact / self.patch_area,
+            pressure=react / self.area, base_sensor_pressure=preact / self.patch_area,
             normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
             contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
             surface_position=shift, kinetic=kin, strain=strain,
