@@ -153,9 +153,11 @@ def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 
         w2, v = w2[order], v[:, order]
         if w2[-1] > wc2 or k >= min(max_modes, n - 2):
             break
-        # a plane body's mode count grows as f^2 (Weyl): aim 15 % past the cutoff in one more solve
+        # a plane body's mode count grows as f^2 (Weyl): aim 15 % past the cutoff, but at most 2.5x per
+        # solve (the low modes are not yet asymptotic and a first estimate overshoots by ~2x: on the
+        # default mesh 48 -> 1810 asked for 814 found, and a Lanczos solve costs ~k^2)
         top = max(w2[-1], 1e-30)
-        k = min(max(int(1.15 * k * wc2 / top) + 8, int(1.3 * k)), n - 2, max_modes)
+        k = min(max(int(1.15 * k * wc2 / top) + 8, int(1.3 * k)), int(2.5 * k), n - 2, max_modes)
     keep = w2 <= wc2
     w2, v = w2[keep], v[:, keep]
     # rigid modes come out at ~1e-10 of the spectrum: exactly zero
