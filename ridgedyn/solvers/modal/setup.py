@@ -157,6 +157,12 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no tips), "
                           "got 'tips'")
     dyn = cfg.dynamic
+    if cfg.material.model != "elastic":
+        raise ConfigError(f"material.model must be 'elastic' with dynamic.solver = 'modal' (the Prony skin runs on the "
+                          f"explicit solver), got {cfg.material.model!r}")
+    if cfg.core.model != "rigid":
+        raise ConfigError(f"core.model must be 'rigid' with dynamic.solver = 'modal' (the fluid core runs on the "
+                          f"explicit solver), got {cfg.core.model!r}")
     if dyn.mass_scaling_dt > 0:
         raise ConfigError(f"dynamic.mass_scaling_dt must be 0 with dynamic.solver = 'modal' (the modal step has no "
                           f"stability limit to raise), got {dyn.mass_scaling_dt!r}")
