@@ -34,6 +34,15 @@ from ridgedyn.fem.model import SkinModel, build_model
 
 
 
+def build_any_setup(cfg: Config, model: SkinModel | None = None):
+    """The set-up of ``cfg.dynamic.solver``: :class:`DynamicSetup` (explicit) or a modal set-up."""
+    if cfg.dynamic.solver == "modal":
+        from ridgedyn.solvers.modal.setup import build_modal_setup
+
+        return build_modal_setup(cfg, model)
+    return build_setup(cfg, model)
+
+
 def _concat(chunks: list[dict], n: int, field_every: int) -> dict:
     out = {}
     for k in chunks[0]:
@@ -78,7 +87,7 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  contact_ft="N", contact_state="0 separated, 1 stick, 2 slip", surface_position="m", kinetic="J",
                  strain="J", damping_dissipated="J", friction_dissipated="J", external_work="J", penetration="m",
                  body_work="J", impact_dissipated="J", viscous_dissipated="J", viscous_work="J", viscous_stored="J",
-                 fluid_energy="J",
+                 fluid_energy="J", solver_residual="N", solver_iterations="-", solver_factorizations="-",
                  core_position="m", probe_sxx="Pa", probe_syy="Pa", probe_sxy="Pa", field_u="m", field_v="m/s")
     data = {}
     for k, a in outs.items():
@@ -111,8 +120,12 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  added_mass_fraction=setup.mass_scaling.added_mass_fraction if setup.mass_scaling else 0.0,
                  mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0,
                  material_model=cfg.material.model, core_model=cfg.core.model,
-                 prony_g_inf=setup.prony.g_inf if setup.prony is not None else 1.0,
-                 fluid_kappa=setup.fluid_kappa)
+                 prony_g_inf=setup.prony.g_inf if getattr(setup, "prony", None) is not None else 1.0,
+                 fluid_kappa=getattr(setup, "fluid_kappa", 0.0), solver=getattr(setup, "solver", "explicit"))
+    if attrs["solver"] == "modal":
+        attrs.update(n_modes=int(setup.basis.n_modes), modal_cutoff=float(cfg.dynamic.modal_cutoff),
+                     contact_candidates=int(setup.candidates.size), modal_setup_seconds=float(setup.setup_seconds),
+                     modal_cache_hit=int(setup.basis.cached))
     return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
@@ -134,8 +147,11 @@ def _test_signal_hook() -> tuple[int, int] | None:
 
 
 def make_runner(setup: DynamicSetup, progress: bool = False):
-    """The jitted chunk runner of ``setup`` (driver from ``dynamic.driver``)."""
-    sampler = make_sampler(setup, fields=setup.field_every > 0)
+    """The jitted chunk runner of ``setup`` (driver from ``dynamic.driver``), explicit or modal."""
+    if getattr(setup, "solver", "explicit") == "modal":
+        sampler = setup.sampler
+    else:
+        sampler = make_sampler(setup, fields=setup.field_every > 0)
     S = min(setup.config.dynamic.chunk_samples, setup.n_samples)
     if setup.config.dynamic.driver == "diffrax":
         return make_diffrax_runner(setup.system, sampler, setup.n_sub, S, progress), S
@@ -173,7 +189,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     NumericalBlowUp
         NaN or energy growth; carries the Dataset up to the last good sample.
     """
-    setup = setup or build_setup(cfg, model)
+    setup = setup or build_any_setup(cfg, model)
     runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
     n_chunks = math.ceil(setup.n_samples / S)
     ckpt = Path(checkpoint_path) if checkpoint_path is not None else None
@@ -280,10 +296,11 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
         d = c.to_dict()
         return str({k: d[k] for k in ("geometry", "mesh", "material", "contact")})
 
-    setups = [build_setup(c, model_for(c)) for c in cfgs]
+    setups = [build_any_setup(c, model_for(c)) for c in cfgs]
     groups: dict = {}
-    for i, su in enumerate(setups):
-        groups.setdefault(_batch_key(su), []).append(i)
+    for i, su in enumerate(setups):  # modal runs go one by one (their loop is short already)
+        key = ("modal", i) if getattr(su, "solver", "explicit") == "modal" else _batch_key(su)
+        groups.setdefault(key, []).append(i)
     results: list = [None] * len(cfgs)
     for idx in groups.values():
         if len(idx) == 1:
@@ -316,6 +333,12 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
 
 
 def blowup_message(setup: DynamicSetup, bad_step: int) -> str:
+    if getattr(setup, "solver", "explicit") == "modal":
+        return (f"numerical failure detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s) of the modal solver: the "
+                f"kinetic energy became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in, "
+                f"or a contact node outside dynamic.modal_reach = {setup.config.dynamic.modal_reach:g} m touched the "
+                f"surface (raise dynamic.modal_reach, or 0 for every contact node). Results up to t = "
+                f"{max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
     return (f"numerical blow-up detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s): the kinetic energy "
             f"became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in. Likely cause: "
             f"the time step (dt = {setup.dt:.4g} s, stable limit {setup.dt_stable:.4g} s: lower dynamic.dt or "

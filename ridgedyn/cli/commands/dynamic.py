@@ -1,4 +1,5 @@
-"""``ridgedyn dynamic``: explicit dynamic sliding over a texture -> DIR/dynamic.nc, summary.json, figures."""
+"""``ridgedyn dynamic``: dynamic sliding over a texture (``dynamic.solver``: explicit or modal) -> DIR/dynamic.nc,
+summary.json, figures."""
 from __future__ import annotations
 
 import sys
@@ -13,7 +14,7 @@ DEFAULT_PRESET = DYNAMIC_PRESET
 
 
 def register(sub) -> None:
-    p = sub.add_parser("dynamic", help=f"explicit dynamic sliding run (default preset: {DEFAULT_PRESET})")
+    p = sub.add_parser("dynamic", help=f"dynamic sliding run, explicit or modal solver (default preset: {DEFAULT_PRESET})")
     add_config_args(p)
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from DIR/dynamic.ckpt.npz")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -21,18 +22,27 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ridgedyn.solvers.run import NumericalBlowUp, RunInterrupted, build_setup, run_dynamic
+    from ridgedyn.solvers.run import NumericalBlowUp, RunInterrupted, build_any_setup, run_dynamic
     from ridgedyn.files import ensure_output_dir
 
     cfg = config_from_args(args, mode="dynamic")
     check_stages(cfg, ["mesh", "dynamic"], "dynamic")
-    setup = build_setup(cfg)  # the time-step checks need the assembled mesh: before anything is written
+    setup = build_any_setup(cfg)  # the time-step checks need the assembled mesh: before anything is written
     out = ensure_output_dir(args.output)
     ckpt = out / "dynamic.ckpt.npz"
-    print(f"dynamic: {setup.model.fe.ndof} dofs, {setup.contact_dofs.shape[0]} contact nodes, dt = {setup.dt:.4g} s "
-          f"(stable {setup.dt_stable:.4g} s), {setup.n_samples * setup.n_sub} steps, "
-          f"{setup.n_samples} samples at {1 / setup.sample_period:g} Hz", file=sys.stderr)
-    if setup.mass_scaling is not None and setup.mass_scaling.n_scaled:
+    if getattr(setup, "solver", "explicit") == "modal":
+        b = setup.basis
+        print(f"dynamic (modal): {setup.model.fe.ndof} dofs, {b.n_modes} modes up to {cfg.dynamic.modal_cutoff:g} Hz, "
+              f"{setup.candidates.size} of {setup.contact_dofs.shape[0]} contact nodes in the contact solve, "
+              f"dt = {setup.dt:.4g} s, {setup.n_samples * setup.n_sub} steps, {setup.n_samples} samples at "
+              f"{1 / setup.sample_period:g} Hz; set-up {setup.setup_seconds:.1f} s "
+              f"({'modes from the cache' if b.cached else f'modes and residual flexibility {b.setup_seconds:.1f} s'})",
+              file=sys.stderr)
+    else:
+        print(f"dynamic: {setup.model.fe.ndof} dofs, {setup.contact_dofs.shape[0]} contact nodes, dt = {setup.dt:.4g} s "
+              f"(stable {setup.dt_stable:.4g} s), {setup.n_samples * setup.n_sub} steps, "
+              f"{setup.n_samples} samples at {1 / setup.sample_period:g} Hz", file=sys.stderr)
+    if getattr(setup, "mass_scaling", None) is not None and setup.mass_scaling.n_scaled:
         ms = setup.mass_scaling
         print(f"dynamic: selective mass scaling: {ms.n_scaled} elements, added mass {100 * ms.added_mass_fraction:.3g} % "
               f"(undamped stable step {ms.dt_stable_undamped:.4g} s)", file=sys.stderr)
