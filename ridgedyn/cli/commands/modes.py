@@ -1,4 +1,4 @@
-"""``ridgedyn modes``: lowest natural frequencies (Hz) of the skin with its base fixed."""
+"""``ridgedyn modes``: lowest natural frequencies (Hz) of the skin on its core (base fixed, or floating on the fluid core)."""
 from __future__ import annotations
 
 from ridgedyn.cli.commands.common import add_config_args, config_from_args
@@ -14,14 +14,14 @@ def register(sub) -> None:
 
 def run(args) -> int:
     from ridgedyn.config import ConfigError
-    from ridgedyn.fem.assembly import natural_frequencies
     from ridgedyn.fem.model import build_model
+    from ridgedyn.physics.fluid_core import skin_modes
 
     if not 1 <= args.n <= 100:
         raise ConfigError(f"-n must be in [1, 100], got {args.n}")
     cfg = config_from_args(args)
     m = build_model(cfg)
-    f = natural_frequencies(m.fe.K, m.fe.M_lumped if args.lumped else m.fe.M, m.free, args.n)
+    f = skin_modes(m, cfg.core, args.n, lumped=args.lumped)
     for x in f:
         print(f"{x:.6g}")
     return 0
