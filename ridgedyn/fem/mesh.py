@@ -261,15 +261,13 @@ def _refine_band(m: MeshTri, g: RidgeGeometry, spacing: float, node_spacing: flo
         q = profile_map(m.p, g, spacing)
         top = _top_facets(m, g)
         a, b = q[:, m.facets[0, top]], q[:, m.facets[1, top]]
-        mid = 0.5 * (a + b)
-        inband = crest_band(mid[0], g, halfwidth)
-        if not inband.any():
-            raise ConfigError(f"mesh.contact_band must be 0 or cover part of a ridge (in (0, {g.ridge_period / 2:.4g}]), "
-                              f"got {halfwidth!r}")
-        # band surface sampled finely enough that the distance error is below target/4
-        a, b = a[:, inband], b[:, inband]
+        # the band's surface, sampled finely enough that the distance error is below target/4
         n = np.maximum(1, np.ceil(np.linalg.norm(b - a, axis=0) / (target / 4)).astype(int))
         pts = np.hstack([a[:, i:i + 1] + (b - a)[:, i:i + 1] * (np.arange(k + 1) / k) for i, k in enumerate(n)])
+        pts = pts[:, crest_band(pts[0], g, halfwidth)]
+        if not pts.size:
+            raise ConfigError(f"mesh.contact_band must be 0 or cover part of a ridge (in (0, {g.ridge_period / 2:.4g}]), "
+                              f"got {halfwidth!r}")
         tree = cKDTree(pts.T)
         qt = q[:, m.t]                                   # (2, 3, nel)
         centre = qt.mean(axis=1)
