@@ -11,6 +11,12 @@ from ridgedyn.config.schema import INCH
 #: coarse mesh (a usable stable time step; the 60-500 Hz band is mesh-converged);
 #: ``dynamic_sharp`` keeps the thesis's sharp apexes in point contact on that mesh (not mesh-converged
 #: in amplitude: the point load's compliance grows as log(1/h)).
+#: ``fingertip`` is the physical fingertip (docs/theory/fingertip-geometry.md gives each value's source
+#: and certainty): rounded crests in surface contact on a contact band resolving 50 um textures,
+#: viscoelastic skin on a fluid core, 0.75 N in force control, 50 mm/s, a fine random texture
+#: (0.1-0.4 mm: 125-500 Hz at 50 mm/s). It is not the default: with the explicit solver its stable
+#: step is tiny, and the modal solver's dense contact solve does not yet make it affordable
+#: (docs/studies-fingertip.md).
 PRESETS: dict[str, dict[str, Any]] = {
     "thesis": {},
     "converged": {
@@ -24,6 +30,28 @@ PRESETS: dict[str, dict[str, Any]] = {
         "geometry.top_width": INCH / 128,
         "contact.nodes": "surface",
         "mesh.tip_refinement": 0,
+        "quasistatic.tip_load": "constraint",
+    },
+    "fingertip": {
+        # crest radius = curvature radius P^2 / (2 pi^2 h) of a sinusoid of the ridge's period and height
+        "geometry.ridge_profile": "rounded",
+        "geometry.tip_radius": 40e-6,
+        "contact.nodes": "surface",
+        "mesh.tip_refinement": 0,
+        "mesh.contact_spacing": 6.25e-6,      # 8 P2 node spacings per 50 um wavelength
+        "mesh.contact_band": 100e-6,          # covers the static patch (15-71 um half-width) under 0.75 N
+        "material.model": "prony",
+        "dynamic.damping_ratio": 0.0,         # the Prony series is the loss; Rayleigh's beta would cut dt 29x
+        "material.youngs_modulus": 0.57e6,    # instantaneous E_0: E(1 s) = g(1 s) E_0 = TouchSim's 50 kPa
+        "material.poissons_ratio": 0.4,
+        "material.depth": 10e-3,              # contact length across the finger (unverified, ~1 cm)
+        "core.model": "fluid",
+        "loading.mode": "force",
+        "loading.normal_force": 0.75,
+        "scan.velocity": 0.05,
+        "surface.kind": "random",
+        "surface.lambda_min": 0.1e-3,
+        "surface.lambda_max": 0.4e-3,
         "quasistatic.tip_load": "constraint",
     },
     "dynamic_sharp": {

@@ -93,11 +93,11 @@ def indent_to_force(model, force: float, rtol: float = 1e-6) -> Indentation:
     """Indentation under a total normal force ``force`` (N, > 0), found by Brent's method on ``delta``."""
     if not force > 0:
         raise ValueError(f"force must be > 0, got {force!r}")
-    d = model.geometry.ridge_height * 1e-3
+    g = model.geometry
+    d0 = d = g.ridge_height * 1e-3
     while indent(model, d).force < force:
         d *= 2
-        if d > model.geometry.ridge_height:
-            raise ValueError("the load needs an indentation beyond the ridge height")
-    dd = brentq(lambda s: indent(model, s).force - force, d / 2 if d > model.geometry.ridge_height * 1e-3 else 0.0,
-                d, rtol=rtol)
+        if d > g.skin_thickness + g.ridge_height:
+            raise ValueError("the load needs an indentation beyond the skin's thickness")
+    dd = brentq(lambda s: indent(model, s).force - force, d / 2 if d > d0 else 0.0, d, rtol=rtol)
     return indent(model, dd)
