@@ -153,7 +153,7 @@ class SurfaceSamplingWarning(UserWarning):
     """The contact nodes sample the surface too coarsely for mesh-converged spectra."""
 
 
-def summit_node_spacing(model: SkinModel, cd: np.ndarray) -> float | None:
+def summit_node_spacing(model: SkinModel, cd: np.ndarray, band: float | None = None) -> float | None:
     """Largest gap (m) between neighbouring contact nodes on the same summit, or None for point contacts.
 
     Parameters
@@ -161,11 +161,20 @@ def summit_node_spacing(model: SkinModel, cd: np.ndarray) -> float | None:
     model : SkinModel
     cd : int array (nc, 2)
         Contact (x, y) DOFs.
+    band : float, optional
+        Half-width (m) of the refined contact band (``mesh.contact_band``; 0 = the whole top) when the
+        mesh has one (``mesh.contact_spacing > 0``): the gaps are then taken over the band, where the
+        rounded crests touch, instead of over the flat summit level.
     """
+    from ridgedyn.fem.mesh import crest_band
+
     g = model.geometry
     x, y = model.fe.basis.doflocs[0, cd[:, 0]], model.fe.basis.doflocs[1, cd[:, 1]]
-    on = y >= g.apex_y - 1e-9 * g.ridge_height
-    ridge = np.floor(x[on] / g.ridge_period)
+    if band is not None:
+        on = crest_band(x, g, band)
+    else:
+        on = y >= g.apex_y - 1e-9 * g.ridge_height
+    ridge = np.floor(x[on] / g.ridge_period) if g.profile != "flat" or band is None else np.zeros(int(on.sum()))
     gaps = [np.diff(np.sort(x[on][ridge == r])) for r in np.unique(ridge)]
     gaps = np.concatenate(gaps) if gaps else np.empty(0)
     return float(gaps.max()) if gaps.size else None
@@ -181,7 +190,8 @@ def check_surface_sampling(cfg: Config, model: SkinModel, cd: np.ndarray) -> flo
     slow study), which is the resolution asked for. Point contacts (sharp apexes) sample one
     point per ridge and are not checked.
     """
-    lam, h = shortest_wavelength(cfg.surface), summit_node_spacing(model, cd)
+    band = cfg.mesh.contact_band if cfg.mesh.contact_spacing > 0 else None
+    lam, h = shortest_wavelength(cfg.surface), summit_node_spacing(model, cd, band)
     if lam is None or h is None:
         return None
     n = lam / h

@@ -1,0 +1,78 @@
+"""The ``fingertip`` preset: its values, the contact band it meshes, and the grating line at v / Lambda."""
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ridgedyn.config import load_config
+from ridgedyn.fem.model import build_model
+from ridgedyn.physics.indentation import indent_to_force
+from ridgedyn.physics.viscoelastic import PronySeries  # noqa: F401 (the preset's material exists)
+from ridgedyn.solvers.explicit.setup import SurfaceSamplingWarning, check_surface_sampling, contact_dofs
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+
+
+def test_fingertip_values_are_in_their_physical_ranges():
+    c = load_config(preset="fingertip")
+    assert 0.5 <= c.loading.normal_force <= 1.0 and c.loading.mode == "force"
+    assert 0.02 <= c.scan.velocity <= 0.2
+    v = c.scan.velocity
+    assert 60 <= v / c.surface.lambda_max and v / c.surface.lambda_min <= 500  # the texture maps into the Pacinian band
+    assert c.mesh.contact_spacing <= 50e-6 / 8                                # 8 spacings per 50 um
+    assert c.material.model == "prony" and c.core.model == "fluid" and c.geometry.ridge_profile == "rounded"
+    # crest radius from the ridge geometry: curvature radius of a sinusoid of the same period and height
+    g = c.geometry
+    assert abs(g.ridge_period ** 2 / (2 * np.pi ** 2 * g.ridge_height) / g.tip_radius - 1) < 0.01
+    assert load_config(preset="thesis") == load_config()                      # the thesis stays the thesis
+
+
+@pytest.fixture(scope="module")
+def small_fingertip():
+    cfg = load_config(preset="fingertip", overrides={"geometry.n_ridges": 2})
+    return cfg, build_model(cfg)
+
+
+def test_fingertip_band_samples_a_50um_texture(small_fingertip):
+    cfg, m = small_fingertip
+    cd = contact_dofs(m, cfg.contact.nodes)
+    fine = cfg.replace(**{"surface.kind": "sine", "surface.wavelength": 50e-6})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SurfaceSamplingWarning)
+        n = check_surface_sampling(fine, m, cd)
+    assert n >= 8
+    with pytest.warns(SurfaceSamplingWarning):
+        check_surface_sampling(fine.replace(**{"surface.wavelength": 15e-6}), m, cd)
+
+
+def test_fingertip_band_covers_the_static_patch(small_fingertip):
+    """Under its share of 0.75 N, with the modulus relaxed for 0.25 s (the longest run), every node in contact
+    lies inside the band: the patches come from the load and the band holds them."""
+    cfg, _ = small_fingertip
+    mat = cfg.material
+    g = np.array([mat.prony_g1, mat.prony_g2, mat.prony_g3])
+    tau = np.array([mat.prony_tau1, mat.prony_tau2, mat.prony_tau3])
+    relaxed = mat.youngs_modulus * (1 - g.sum() + np.sum(g * np.exp(-0.25 / tau)))
+    m = build_model(cfg.replace(**{"material.youngs_modulus": float(relaxed), "geometry.n_ridges": 1}))
+    r = indent_to_force(m, cfg.loading.normal_force / 20, rtol=1e-3)
+    assert 0.75 * cfg.mesh.contact_band > r.halfwidth.max() > 5 * cfg.mesh.contact_spacing  # measured 51.2 um (2 ridges)
+    assert np.all(r.active.sum() > 15)
+
+
+@pytest.mark.slow
+def test_grating_line_sits_at_v_over_lambda():
+    """One ridge of the fingertip on a 50 um sine grating at 200 mm/s, 2 ms analysed (about 120 s here):
+    the friction force's strongest peak above v/(2 Lambda) is in the bin of v / Lambda (4 kHz).
+    Measured: friction force 4000 Hz (line share 0.33); the fluid pressure's strongest peak is 7000 Hz
+    (a mode of the one-ridge section), with 0.15 of the power in the line (docs/studies-fingertip.md)."""
+    lam = 50e-6
+    from study_fingertip_gratings import grating_config, grating_line
+
+    from ridgedyn.solvers.run import run_dynamic
+
+    cfg = grating_config(lam, 0.2, 1, 2e-3)
+    ds = run_dynamic(cfg, progress=False)
+    res = grating_line(ds, cfg, "friction_force", fmin=0.5 * 0.2 / lam)
+    assert res["in_bin"], res
