@@ -55,7 +55,10 @@ class FluidLayer(eqx.Module):
     Attributes
     ----------
     dofs : int (nb,)
-        y-DOFs of the skin's inner face; ``w`` (nb,) their volume weights ``b`` (m^2).
+        y-DOFs of the skin's inner face; ``w`` (nb,) their volume weights (m^2).
+    b, mb : (ndof,)
+        The volume vector ``b`` at full length, and ``M^-1 b`` (0 on constrained DOFs): dense
+        products cost less in the step than gathers and scatters of the base DOFs.
     kappa : float
         ``K_f / V`` (Pa/m^3).
     area : float
@@ -70,6 +73,8 @@ class FluidLayer(eqx.Module):
 
     dofs: jnp.ndarray
     w: jnp.ndarray
+    b: jnp.ndarray
+    mb: jnp.ndarray
     kappa: jnp.ndarray = eqx.field(converter=jnp.asarray)
     area: jnp.ndarray = eqx.field(converter=jnp.asarray)
     core_mass: jnp.ndarray = eqx.field(converter=jnp.asarray)
@@ -140,7 +145,7 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     free : int array
     b : (ndof,) volume vector (m^2); kappa : float (Pa/m^3)
     """
-    from ridgedyn.fem.assembly import spd_factorized
+    from ridgedyn.fem.assembly import _start_vector, spd_factorized
 
     Kf = sp.csc_matrix(sp.csr_matrix(K)[free][:, free])
     Mf = sp.diags(M[free]) if np.ndim(M) == 1 else sp.csr_matrix(M)[free][:, free]
@@ -158,7 +163,7 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     OP = spla.LinearOperator((N, N), matvec=op, dtype=float)
     A = spla.LinearOperator((N, N), matvec=lambda x: Kf @ x + kappa * bf * (bf @ x), dtype=float)
     n = min(n, N - 2)
-    w2, v = spla.eigsh(A, k=n, M=Mf, sigma=sigma, which="LM", OPinv=OP)
+    w2, v = spla.eigsh(A, k=n, M=Mf, sigma=sigma, which="LM", OPinv=OP, v0=_start_vector(N))
     order = np.argsort(w2)
     f = np.sqrt(np.abs(w2[order])) / (2 * np.pi)
     if not return_modes:

@@ -298,6 +298,8 @@ def _fluid_layer(cfg: Config, fe, minv: np.ndarray, width: float, force: bool):
     area = width * fe.depth
     volume = fluid_core.layer_volume(area, c.fluid_thickness)
     kappa = c.fluid_bulk_modulus / volume
+    b = np.zeros(fe.ndof)
+    b[dofs] = w
     bmb = float(np.sum(w * w * minv[dofs])) + (area * area / cfg.loading.core_mass if force else 0.0)
     kl = fluid_core.compactness(c.fluid_bulk_modulus, c.fluid_density, max(width, c.fluid_thickness),
                                 0.5 * cfg.dynamic.sample_rate)
@@ -305,9 +307,7 @@ def _fluid_layer(cfg: Config, fe, minv: np.ndarray, width: float, force: bool):
         warnings.warn(f"the fluid layer spans k L = {kl:.2g} at the Nyquist frequency ({0.5 * cfg.dynamic.sample_rate:g} Hz): "
                       f"it is not acoustically compact there, so the lumped (uniform) pressure is approximate; raise "
                       f"core.fluid_bulk_modulus or lower dynamic.sample_rate", AcousticCompactnessWarning, stacklevel=3)
-    b = np.zeros(fe.ndof)
-    b[dofs] = w
-    layer = fluid_core.FluidLayer(jnp.asarray(dofs), jnp.asarray(w), kappa, area,
+    layer = fluid_core.FluidLayer(jnp.asarray(dofs), jnp.asarray(w), jnp.asarray(b), jnp.asarray(minv * b), kappa, area,
                                   cfg.loading.core_mass if force else 0.0, bmb, volume)
     return layer, b, kappa
 
@@ -357,7 +357,7 @@ class Sampler(eqx.Module):
             penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=core_position,
             probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2])
         if sys.visco is not None:
-            out.update(viscous_dissipated=st.w_visc, viscous_work=st.w_arm, viscous_stored=sys.energy_parts(st)[2])
+            out.update(viscous_dissipated=st.visc_half, viscous_work=st.w_arm, viscous_stored=st.psi_half)
         if sys.fluid is not None:
             out.update(fluid_energy=sys.energy_parts(st)[3])
         if self.fields:
