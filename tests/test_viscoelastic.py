@@ -179,6 +179,7 @@ def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case):
     renamed = {"base_patch_pressure": "base_sensor_pressure"}
     for key in ref.files:
         name, var = key.split("/")
+        var = {"base_patch_pressure": "base_sensor_pressure"}.get(var, var)  # renamed since the reference was written
         if name != case:
             continue
         var = renamed.get(var, var)

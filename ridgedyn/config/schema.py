@@ -162,6 +162,12 @@ class MeshConfig(_Section):
     max_dofs: int = _p(2_000_000, "-", "refuse meshes whose estimated DOF count exceeds this (meshing, assembly and the "
                        "modes solve took 5.3 kB per DOF at 2e5 DOFs: 2e6 DOFs is about 11 GB, under half of a 24 GB "
                        "machine); raise it on a larger machine", lo=1, hi=10**12)
+    contact_spacing: float = _p(0.0, "m", "largest distance between neighbouring P2 nodes on the contact band of the top "
+                                "surface (0 = off); >= 8 spacings per shortest surface wavelength for mesh-converged "
+                                "spectra (6.25 um for 50 um textures)", lo=0, hi=0.01)
+    contact_band: float = _p(0.0, "m", "half-width, either side of each apex axis, of the band refined to contact_spacing "
+                             "(0 = the whole top surface); must cover the contact patches (ridgedyn.physics.indentation)",
+                             lo=0, hi=0.01)
 
 
 @dataclass(frozen=True)

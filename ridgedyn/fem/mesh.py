@@ -12,6 +12,12 @@ the filleted profile after refinement. The ``trapezoid`` profile first maps x
 piecewise linearly within each half ridge so that the vertex line nearest the
 summit edge lands on it (the corner is a vertex at every refinement level),
 then maps the ridge nodes vertically onto the flat-topped profile.
+
+With ``mesh.contact_spacing > 0`` a band of the top surface (``mesh.contact_band`` either
+side of each apex axis, or the whole top) is refined further, by the same conforming
+adaptive refinement, until neighbouring P2 nodes on it are at most ``contact_spacing``
+apart in the final (profile-mapped) geometry; the element size grows away from the band at
+a bounded rate (:data:`BAND_GRADING`), so the mesh stays conforming and of bounded quality.
 """
 from __future__ import annotations
 
@@ -245,7 +251,13 @@ def estimate_dofs(g: RidgeGeometry, config: MeshConfig) -> float:
     for _ in range(config.tip_refinement):
         tris = min(tris + centres * (a + b * rho + c * rho ** 2), 4.0 * tris)
     boundary = 2.0 * (g.width + g.skin_thickness) / spacing
-    return 2.0 * (2.0 * tris + boundary + 1.0)
+    dofs = 2.0 * (2.0 * tris + boundary + 1.0)
+    if config.contact_spacing > 0:
+        # a lower bound for the contact band: the P2 nodes along the band's surface alone (the graded
+        # layers below it add more), enough to refuse absurd spacings before meshing
+        band = g.width if config.contact_band == 0 else min(g.width, 2.0 * config.contact_band * g.n_ridges)
+        dofs += 2.0 * band / config.contact_spacing
+    return dofs
 
 
 #: Measured peak memory of meshing, P2 assembly and the shift-invert modes solve, per DOF (bytes; 5.3 kB at
@@ -282,7 +294,9 @@ def check_mesh_size(g: RidgeGeometry, config: MeshConfig) -> float:
             "no mesh.size fits with this geometry.n_ridges and mesh.tip_refinement")
     raise ConfigError(
         f"mesh.size = {config.size:.3g} m (geometry.n_ridges = {g.n_ridges}, mesh.tip_refinement = "
-        f"{config.tip_refinement}) gives an estimated {n:.3g} DOFs, above mesh.max_dofs = {limit} "
+        f"{config.tip_refinement}"
+        + (f", mesh.contact_spacing = {config.contact_spacing:.3g} m" if config.contact_spacing > 0 else "")
+        + f") gives an estimated {n:.3g} DOFs, above mesh.max_dofs = {limit} "
         f"(about {n * BYTES_PER_DOF / 2**30:.3g} GiB); {hint}, or raise the limit with --set mesh.max_dofs=N "
         f"on a machine with about {BYTES_PER_DOF / 1e3:.1f} kB of memory per DOF")
 
@@ -291,6 +305,83 @@ def check_grid(g: RidgeGeometry, config: MeshConfig) -> None:
     """Raise :class:`ConfigError` where the profile cannot be meshed at ``config.size`` (before meshing)."""
     if g.profile == "trapezoid":
         _summit_grid_line(g, (g.ridge_period / 2) / 2.0 ** min(refinement_levels(g, config.size), 400))
+
+
+#: growth of the target edge length with distance from the refined contact band (dimensionless;
+#: h_target(d) = 2 contact_spacing + BAND_GRADING d)
+BAND_GRADING = 0.5
+
+
+def profile_map(p: np.ndarray, g: RidgeGeometry, spacing: float) -> np.ndarray:
+    """Map points of the triangle-profile construction mesh onto ``g``'s profile, shape (2, n) -> (2, n).
+
+    Ridge points move vertically (the apex stays on its axis); the trapezoid profile first moves
+    x by :func:`summit_edge_map`. The identity for the ``triangle`` and ``flat`` profiles.
+    """
+    p = np.array(p, dtype=float, copy=True)
+    if g.profile in ("rounded", "trapezoid"):
+        ridge = p[1] > g.skin_thickness
+        tri = RidgeGeometry(g.n_ridges, g.ridge_period, g.ridge_height, g.skin_thickness, "triangle").top_height(p[0, ridge])
+        if g.profile == "trapezoid":
+            p[0] = summit_edge_map(p[0], g, spacing)
+        p[1, ridge] = g.skin_thickness + (p[1, ridge] - g.skin_thickness) * g.top_height(p[0, ridge]) / tri
+    return p
+
+
+def crest_band(x: np.ndarray, g: RidgeGeometry, halfwidth: float) -> np.ndarray:
+    """Boolean mask, shape as ``x``: within ``halfwidth`` of the nearest apex axis (everything when ``halfwidth`` is 0)."""
+    x = np.asarray(x, dtype=float)
+    if halfwidth <= 0:
+        return np.ones(x.shape, dtype=bool)
+    xi = np.abs(np.mod(x, g.ridge_period) - g.ridge_period / 2)
+    return xi <= halfwidth * (1 + 1e-9)
+
+
+def _top_facets(m: MeshTri, g: RidgeGeometry) -> np.ndarray:
+    """Boundary facets of the construction mesh ``m`` that lie on the skin's top surface."""
+    f = m.boundary_facets()
+    tri = RidgeGeometry(g.n_ridges, g.ridge_period, g.ridge_height, g.skin_thickness,
+                        "flat" if g.profile == "flat" else "triangle")
+    tol = 1e-9 * g.ridge_period
+    on = [np.abs(m.p[1, m.facets[k, f]] - g.skin_thickness - tri.top_height(m.p[0, m.facets[k, f]])) < tol
+          for k in (0, 1)]
+    return f[on[0] & on[1]]
+
+
+def _refine_band(m: MeshTri, g: RidgeGeometry, spacing: float, node_spacing: float, halfwidth: float,
+                 max_passes: int = 30) -> MeshTri:
+    """Refine the construction mesh ``m`` until the band's top facets are at most ``2 node_spacing`` long.
+
+    The target edge length is ``2 node_spacing + BAND_GRADING * d`` at distance ``d`` from the band's
+    surface, both measured in the final (profile-mapped) geometry; every element longer than its
+    target is refined (red-green-blue, conforming) until none is.
+    """
+    from scipy.spatial import cKDTree
+
+    target = 2.0 * node_spacing
+    for _ in range(max_passes):
+        q = profile_map(m.p, g, spacing)
+        top = _top_facets(m, g)
+        a, b = q[:, m.facets[0, top]], q[:, m.facets[1, top]]
+        # the band's surface, sampled finely enough that the distance error is below target/4
+        n = np.maximum(1, np.ceil(np.linalg.norm(b - a, axis=0) / (target / 4)).astype(int))
+        pts = np.hstack([a[:, i:i + 1] + (b - a)[:, i:i + 1] * (np.arange(k + 1) / k) for i, k in enumerate(n)])
+        pts = pts[:, crest_band(pts[0], g, halfwidth)]
+        if not pts.size:
+            raise ConfigError(f"mesh.contact_band must be 0 or cover part of a ridge (in (0, {g.ridge_period / 2:.4g}]), "
+                              f"got {halfwidth!r}")
+        tree = cKDTree(pts.T)
+        qt = q[:, m.t]                                   # (2, 3, nel)
+        centre = qt.mean(axis=1)
+        d, _ = tree.query(centre.T)
+        h = np.max(np.linalg.norm(qt - np.roll(qt, 1, axis=1), axis=0), axis=0)
+        # distance from the band of the element's nearest point, bounded below by centre distance - h
+        d = np.maximum(d - h, 0.0)
+        marked = np.nonzero(h > (target + BAND_GRADING * d) * (1 + 1e-9))[0]
+        if not marked.size:
+            return m
+        m = m.refined(marked)
+    raise RuntimeError("contact-band refinement did not terminate")  # pragma: no cover - the target is reachable
 
 
 def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> SkinMesh:
@@ -303,7 +394,9 @@ def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> Ski
         ``size`` (m): uniform refinement until the grid spacing is at most this;
         ``tip_refinement`` passes of local refinement of the elements touching a
         disc of radius ``tip_refinement_radius / 2**pass`` around each apex (for the
-        ``trapezoid`` profile: around each summit edge).
+        ``trapezoid`` profile: around each summit edge); ``contact_spacing`` (m, 0 = off):
+        refine the band ``contact_band`` either side of each apex axis (0: the whole top)
+        until its P2 nodes are at most this far apart (:func:`_refine_band`).
 
     Returns
     -------
@@ -329,15 +422,10 @@ def build_mesh(geometry: RidgeGeometry, config: MeshConfig | None = None) -> Ski
         marked = np.nonzero(np.any(d[m.t] < r, axis=0))[0]
         if marked.size:
             m = m.refined(marked)
+    if config.contact_spacing > 0:
+        m = _refine_band(m, g, spacing, config.contact_spacing, config.contact_band)
     full = _mirror_join(m)
-    p = full.p.copy()
-    if g.profile in ("rounded", "trapezoid"):
-        ridge = p[1] > g.skin_thickness
-        tri = RidgeGeometry(g.n_ridges, g.ridge_period, g.ridge_height, g.skin_thickness, "triangle").top_height(p[0, ridge])
-        if g.profile == "trapezoid":
-            p[0] = summit_edge_map(p[0], g, spacing)
-        p[1, ridge] = g.skin_thickness + (p[1, ridge] - g.skin_thickness) * g.top_height(p[0, ridge]) / tri
-    full = MeshTri(p, full.t)
+    full = MeshTri(profile_map(full.p, g, spacing), full.t)
     tol = 1e-9 * g.width
     full = full.with_boundaries({
         "base": lambda x: np.abs(x[1]) < tol,
