@@ -50,25 +50,27 @@ OVERRIDES = {"geometry.n_ridges": 3, "dynamic.duration": 6e-3, "dynamic.chunk_sa
              "output.checkpoint_interval": 1e-3, "dynamic.solver": "modal"}
 
 
-def test_modal_run_interrupted_then_resumed_equals_uninterrupted(tmp_path, interrupt_once):
+def test_modal_run_interrupted_then_resumed_equals_uninterrupted(tmp_path):
+    import os
+
     from ridgedyn.config import load_config
-    from ridgedyn.solvers.run import run_dynamic
+    from ridgedyn.solvers.run import TEST_SIGNAL_ENV, run_dynamic
 
     cfg = load_config(preset="dynamic", overrides=OVERRIDES)
     run_dynamic(cfg, progress=False)               # fills the mode cache, so the child starts fast
     ckpt = tmp_path / "run.ckpt"
     code = ("import sys; from ridgedyn.config import load_config\n"
+            "import ridgedyn; ridgedyn.enable_x64()\n"
             "from ridgedyn.solvers.run import run_dynamic, RunInterrupted\n"
             f"cfg = load_config(preset='dynamic', overrides={OVERRIDES!r})\n"
             "try:\n"
             f"    run_dynamic(cfg, checkpoint_path={str(ckpt)!r}, progress=False)\n"
             "except RunInterrupted:\n"
             "    sys.exit(130)\n")
-    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
-    rc, err = interrupt_once(proc, ckpt.exists, signal.SIGINT)
-    if rc == 0:
-        pytest.skip("the run finished before it could be interrupted; lengthen dynamic.duration")
-    assert rc in (130, -signal.SIGINT), err
+    env = dict(os.environ, **{TEST_SIGNAL_ENV: "2:SIGINT"})   # the run signals itself after chunk 2 (of 12)
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode in (130, -signal.SIGINT), proc.stderr
+    assert ckpt.exists()
     resumed = run_dynamic(cfg, checkpoint_path=ckpt, resume=True, progress=False)
     full = run_dynamic(cfg, progress=False)
     assert set(resumed.data_vars) == set(full.data_vars)

@@ -18,14 +18,14 @@ from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
 from ridgedyn.fem.model import SkinModel, build_model
 from ridgedyn.physics.sensors import BaseSensor, StressProbes, base_sensor, base_y_dofs, stress_probes
-from ridgedyn.physics.scan import make_load, make_scan
+from ridgedyn.physics.scan import make_load, scan_of
+from ridgedyn.solvers.explicit.setup import require_x64
 from ridgedyn.physics.surfaces import make_surface
 
 from ridgedyn.solvers.modal.basis import ModalBasis, build_basis, default_cache_dir
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 from ridgedyn.solvers.modal.system import ModalSampler, ModalSystem
 
-jax.config.update("jax_enable_x64", True)
 
 #: The contact force is held at its end-of-step value over each step. A first-order hold between the
 #: step's end forces is exact for the bulk too, but with position-level contact constraints it is
@@ -143,7 +143,8 @@ def _observation_rows(model, cd, base_y, patch, probes, T) -> sp.csr_matrix:
 
 
 def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup:
-    """Assemble the modal system of ``cfg`` (modes from the cache when present).
+    """Assemble the modal system of ``cfg`` (modes from the cache when present; needs 64-bit JAX, see
+    :func:`ridgedyn.enable_x64`).
 
     Raises
     ------
@@ -152,6 +153,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         selective mass scaling (an explicit-solver device) requested; an inconsistent ``output.field_rate``;
         a probe outside the slab; no contact node within ``dynamic.modal_reach``.
     """
+    require_x64()
     t_start = time.perf_counter()
     if cfg.geometry.ridge_profile == "flat" and cfg.contact.nodes == "tips":
         raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no tips), "
@@ -230,8 +232,8 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     system = ModalSystem(
         stepper, jnp.asarray(omega), jnp.asarray(basis.phi_L), jnp.asarray(basis.G), jnp.asarray(W),
         jnp.asarray(cand), jnp.asarray(other), jnp.asarray(basis.obs_q[oy]), jnp.asarray(basis.obs_f[oy]),
-        jnp.asarray(X0), jnp.asarray(Y0), float(geo.apex_y), float(dt), make_surface(cfg.surface), make_scan(cfg),
-        make_load(cfg), law, float(dyn.blowup_factor), force, float(dyn.modal_tol), int(dyn.modal_max_iter))
+        jnp.asarray(X0), jnp.asarray(Y0), float(geo.apex_y), float(dt), make_surface(cfg.surface), scan_of(cfg),
+        make_load(cfg.loading), law, float(dyn.blowup_factor), force, float(dyn.modal_tol), int(dyn.modal_max_iter))
     fq = jnp.asarray(basis.field_q) if basis.field_q is not None else None
     ff = jnp.asarray(basis.field_f) if basis.field_f is not None else None
     sampler = ModalSampler(jnp.asarray(basis.obs_q), jnp.asarray(basis.obs_f), jnp.asarray(width * fe.depth),
