@@ -259,13 +259,7 @@ def natural_frequencies(K: sp.spmatrix, M: sp.spmatrix | np.ndarray, free: np.nd
     Mf = sp.diags(M[free]) if np.ndim(M) == 1 else sp.csr_matrix(M)[free][:, free]
     n = min(n, len(free) - 2)
     w2, v = spla.eigsh(Kf.tocsc(), k=n, M=Mf.tocsc(), sigma=0.0, which="LM", v0=_start_vector(len(free)))
-    order = np.argsort(w2)
-    f = np.sqrt(np.abs(w2[order])) / (2 * np.pi)
-    if not return_modes:
-        return f
-    modes = np.zeros((K.shape[0], n))
-    modes[free] = v[:, order]
-    return f, modes
+    return eigen_result(w2, v, free, K.shape[0], return_modes)
 
 
 def max_angular_frequency(K: sp.spmatrix, m_lumped: np.ndarray, free: np.ndarray) -> float:
@@ -279,3 +273,24 @@ def max_angular_frequency(K: sp.spmatrix, m_lumped: np.ndarray, free: np.ndarray
 def _start_vector(n: int) -> np.ndarray:
     """Fixed Lanczos start vector (seeded), so eigen-solves, and the time steps taken from them, repeat bit for bit."""
     return np.random.default_rng(12345).standard_normal(n)
+
+
+def eigen_result(w2: np.ndarray, v: np.ndarray, free: np.ndarray, ndof: int, return_modes: bool):
+    """Frequencies (Hz, ascending) of a generalised eigen-solve on the free DOFs, and optionally the modes.
+
+    Parameters
+    ----------
+    w2 : (n,) eigenvalues omega^2 (rad^2/s^2); v : (nfree, n) eigenvectors on the free DOFs.
+    free : (nfree,) free DOF indices; ndof : total DOF count.
+
+    Returns
+    -------
+    f : (n,) frequencies (Hz), or ``(f, modes)`` with modes (ndof, n), zero on constrained DOFs.
+    """
+    order = np.argsort(w2)
+    f = np.sqrt(np.abs(w2[order])) / (2 * np.pi)
+    if not return_modes:
+        return f
+    modes = np.zeros((ndof, v.shape[1]))
+    modes[free] = v[:, order]
+    return f, modes

@@ -145,7 +145,7 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     free : int array
     b : (ndof,) volume vector (m^2); kappa : float (Pa/m^3)
     """
-    from ridgedyn.fem.assembly import _start_vector, spd_factorized
+    from ridgedyn.fem.assembly import _start_vector, eigen_result, spd_factorized
 
     Kf = sp.csc_matrix(sp.csr_matrix(K)[free][:, free])
     Mf = sp.diags(M[free]) if np.ndim(M) == 1 else sp.csr_matrix(M)[free][:, free]
@@ -164,13 +164,7 @@ def natural_frequencies(K, M, free, b, kappa: float, n: int = 6, return_modes: b
     A = spla.LinearOperator((N, N), matvec=lambda x: Kf @ x + kappa * bf * (bf @ x), dtype=float)
     n = min(n, N - 2)
     w2, v = spla.eigsh(A, k=n, M=Mf, sigma=sigma, which="LM", OPinv=OP, v0=_start_vector(N))
-    order = np.argsort(w2)
-    f = np.sqrt(np.abs(w2[order])) / (2 * np.pi)
-    if not return_modes:
-        return f
-    modes = np.zeros((K.shape[0], n))
-    modes[free] = v[:, order]
-    return f, modes
+    return eigen_result(w2, v, free, K.shape[0], return_modes)
 
 
 def static_solve(K, free, b, kappa: float, f):
