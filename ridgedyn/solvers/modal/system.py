@@ -39,6 +39,8 @@ class ModalState(eqx.Module):
     ----------
     n : int step index; ``q, v`` (m,) modal displacements and velocities.
     fL : (nL,) load-DOF forces at the step end (N); ``dfL`` (nL,) their rate over the last step (N/s).
+    uc : (2n,) the candidates' displacements ``(ux, uy)`` at the step end (m); ``g`` (m,) the modal
+        load ``Phi_L^T f_L`` (N / sqrt(kg)): both carried so that a step needs no product to recover them.
     fn, ft, cstate, slip : (nc,) contact forces (N), states, slip rates (m/s) of every contact node.
     resid : float, the contact solve's residual max |R| (N); ``iters`` its Newton iterations plus 1000 x
         the LU factorisations among them.
@@ -52,6 +54,8 @@ class ModalState(eqx.Module):
     v: jnp.ndarray
     fL: jnp.ndarray
     dfL: jnp.ndarray
+    uc: jnp.ndarray
+    g: jnp.ndarray
     fn: jnp.ndarray
     ft: jnp.ndarray
     cstate: jnp.ndarray
@@ -131,7 +135,9 @@ class ModalSystem(eqx.Module):
         z = jnp.zeros(nc)
         zero = jnp.zeros(())   # strongly typed, as the step's outputs: one compilation per chunk shape
         lu, piv, pat, slope = contact.initial_factor(self.W)
-        s = ModalState(jnp.asarray(0, jnp.int64), q, v, fL, jnp.zeros_like(fL), z, z, jnp.zeros(nc, jnp.int32), z,
+        uL = self.load_displacement(q, fL)
+        s = ModalState(jnp.asarray(0, jnp.int64), q, v, fL, jnp.zeros_like(fL), uL[:2 * self.n_cand],
+                       self.phi_L.T @ fL, z, z, jnp.zeros(nc, jnp.int32), z,
                        zero, jnp.asarray(0, jnp.int32), lu, piv, pat, slope, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))
         return eqx.tree_at(lambda a: a.e0, s, self.energy(s)[2])
 
@@ -144,22 +150,24 @@ class ModalSystem(eqx.Module):
         n = self.n_cand
         t0, t1 = st.n * dt, (st.n + 1) * dt
         b1q, b1v = self.stepper.B1[:, 0], self.stepper.B1[:, 1]
-        g0 = self.phi_L.T @ st.fL
+        g0 = st.g
         q1f, v1f = self.stepper.free(st.q, st.v, g0)
         fcore = self.core_force(t1)
         phi_core, G_core = self.phi_L[2 * n:], self.G[:, 2 * n:]
         gcore = phi_core.T @ fcore
         u_free = self.phi_L[:2 * n] @ (q1f + b1q * gcore) + G_core[:2 * n] @ fcore
-        uL0 = self.load_displacement(st.q, st.fL)
         X0c, Y0c = self.X0[self.cand], self.Y0[self.cand]
-        x_prev = X0c + uL0[:n]
-        y_prev = Y0c + uL0[n:2 * n]
+        x_prev = X0c + st.uc[:n]
+        y_prev = Y0c + st.uc[n:]
         s0, s1 = self.scan.position(t0), self.scan.position(t1)
         prev = st.cstate[self.cand]
         mu = jnp.where(prev == SLIP, self.law.mu_slip(st.slip[self.cand]), self.law.mu_static)
+        # warm start: the forces extrapolated linearly from the last two steps (the answer does not depend on it)
+        ft_w = st.fL[:n] + dt * st.dfL[:n]
+        fn_w = jnp.maximum(-(st.fL[n:2 * n] + dt * st.dfL[n:2 * n]), 0.0)
         ft, fn, ux, uy, cst, resid, iters, n_lu, (lu, piv, pat, slope) = contact.solve(
             self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
-            st.ft[self.cand], st.fn[self.cand], (st.lu, st.piv, st.pattern, st.slope), self.tol, self.max_iter)
+            ft_w, fn_w, (st.lu, st.piv, st.pattern, st.slope), self.tol, self.max_iter)
         fL1 = jnp.concatenate([ft, -fn, fcore])
         g1 = self.phi_L.T @ fL1
         q1 = q1f + b1q * g1
@@ -171,12 +179,13 @@ class ModalSystem(eqx.Module):
         w_fric = st.w_fric - jnp.dot(ft, dx - (s1 - s0))
         w_ext = st.w_ext + jnp.sum(ft) * (s1 - s0) - jnp.dot(fn, dy)
         if self.force_mode:
-            uc1 = self.phi_L[2 * n:] @ q1 + self.G[2 * n:] @ fL1
-            w_ext = w_ext + jnp.dot(0.5 * (st.fL[2 * n:] + fcore), uc1 - uL0[2 * n:])
+            core_u = lambda q, f: self.phi_L[2 * n:] @ q + self.G[2 * n:] @ f  # noqa: E731
+            w_ext = w_ext + jnp.dot(0.5 * (st.fL[2 * n:] + fcore), core_u(q1, fL1) - core_u(st.q, st.fL))
         nc = self.X0.shape[0]
         slip_rate = jnp.where(cst == SLIP, jnp.abs(dx - (s1 - s0)) / dt, 0.0)
         full = lambda a, dtype=None: jnp.zeros(nc, a.dtype if dtype is None else dtype).at[self.cand].set(a)  # noqa: E731
-        new = ModalState(st.n + 1, q1, v1, fL1, (fL1 - st.fL) / dt, full(fn), full(ft), full(cst), full(slip_rate),
+        new = ModalState(st.n + 1, q1, v1, fL1, (fL1 - st.fL) / dt, jnp.concatenate([ux, uy]), g1,
+                         full(fn), full(ft), full(cst), full(slip_rate),
                          resid, (iters + 1000 * n_lu).astype(jnp.int32), lu, piv, pat, slope, st.w_damp + damp, w_fric, w_ext, st.w_contact + w_body,
                          st.e0, st.bad_step)
         # contact nodes outside the candidate set must stay clear of the surface
