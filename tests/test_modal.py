@@ -55,12 +55,13 @@ def test_oscillator_step_is_exact_and_books_work_and_damping(hold, w, c):
         imp = lambda s, j: np.real(np.sum((lam ** j) * np.exp(lam * (t - s)) / np.array([lam[0] - lam[1], lam[1] - lam[0]])))  # noqa: E731
         return x + np.array([quad(lambda s, j=j: imp(s, j) * g(s), 0, t, limit=200)[0] for j in (0, 1)])
 
-    q1, v1 = st.free(np.array([q0]), np.array([v0]), np.array([g0]))
+    q1, v1, _ = st.free(np.array([q0]), np.array([v0]), np.zeros((1, 0)), np.array([g0]))
     q1 = float(q1[0] + st.B1[0, 0] * g1)
     v1 = float(v1[0] + st.B1[0, 1] * g1)
     ref = qv(h)
     np.testing.assert_allclose([q1, v1], ref, rtol=1e-7, atol=1e-14)
-    D, Wk = st.dissipation_and_work(np.array([q0]), np.array([v0]), np.array([g0]), np.array([g1]))
+    D, Dv, Wk = st.losses_and_work(np.array([q0]), np.array([v0]), np.zeros((1, 0)), np.array([g0]), np.array([g1]))
+    assert float(Dv) == 0.0                                  # an elastic skin has no viscous loss
     D_ref = quad(lambda t: c * qv(t)[1] ** 2, 0, h, limit=200)[0]
     W_ref = quad(lambda t: g(t) * qv(t)[1], 0, h, limit=200)[0]
     np.testing.assert_allclose([float(D), float(Wk)], [D_ref, W_ref], rtol=1e-6, atol=1e-16)
@@ -204,8 +205,8 @@ def test_sticking_node_follows_the_surface_to_round_off(stick_slip):
     n_stick = 0
     for _ in range(24):
         new = step(st)
-        uL0 = np.asarray(sysm.load_displacement(st.q, st.fL))
-        uL1 = np.asarray(sysm.load_displacement(new.q, new.fL))
+        uL0 = np.asarray(sysm.load_displacement(st))
+        uL1 = np.asarray(sysm.load_displacement(new))
         x0, x1, y1 = X0 + uL0[:n], X0 + uL1[:n], Y0 + uL1[n:2 * n]
         t0, t1 = float(st.n) * su.dt, float(new.n) * su.dt
         dsft = float(sysm.scan.position(t1)) - float(sysm.scan.position(t0))

@@ -15,6 +15,7 @@ import scipy.sparse as sp
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.physics.contact import FrictionLaw
 from ridgedyn.physics.damping import rayleigh_coefficients
+from ridgedyn.physics.viscoelastic import from_material
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
 from ridgedyn.fem.model import SkinModel, build_model
 from ridgedyn.physics.sensors import BaseSensor, StressProbes, base_sensor, base_y_dofs, stress_probes
@@ -23,6 +24,7 @@ from ridgedyn.solvers.explicit.setup import require_x64
 from ridgedyn.physics.surfaces import make_surface
 
 from ridgedyn.solvers.modal.basis import ModalBasis, build_basis, default_cache_dir
+from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 from ridgedyn.solvers.modal.system import ModalSampler, ModalSystem
 
@@ -142,6 +144,14 @@ def _observation_rows(model, cd, base_y, patch, probes, T) -> sp.csr_matrix:
     return sp.csr_matrix(O @ T)
 
 
+def _stress_rows(nc: int, n_probe: int) -> np.ndarray:
+    """(no,) bool: the observation rows (:func:`_observation_rows`) that follow the stress, not the displacement."""
+    rows = np.zeros(2 * nc + 4 + 3 * n_probe + 1, bool)
+    rows[[2 * nc, 2 * nc + 2]] = True              # base-y and base-sensor stiffness reactions
+    rows[2 * nc + 4:2 * nc + 4 + 3 * n_probe] = True
+    return rows
+
+
 def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup:
     """Assemble the modal system of ``cfg`` (modes from the cache when present; needs 64-bit JAX, see
     :func:`ridgedyn.enable_x64`).
@@ -159,9 +169,6 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no tips), "
                           "got 'tips'")
     dyn = cfg.dynamic
-    if cfg.material.model != "elastic":
-        raise ConfigError(f"material.model must be 'elastic' with dynamic.solver = 'modal' (the Prony skin runs on the "
-                          f"explicit solver), got {cfg.material.model!r}")
     if cfg.core.model != "rigid":
         raise ConfigError(f"core.model must be 'rigid' with dynamic.solver = 'modal' (the fluid core runs on the "
                           f"explicit solver), got {cfg.core.model!r}")
@@ -218,11 +225,13 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     n_sub = DEFAULT_SUBSTEPS if dyn.modal_dt == 0 else max(1, int(math.ceil(Ts / dyn.modal_dt * (1 - 1e-12))))
     dt = Ts / n_sub
     omega = basis.omega
-    stepper = OscillatorStep.build(omega, alpha + beta * omega ** 2, dt, HOLD)
+    series = from_material(cfg.material)
+    stepper = OscillatorStep.build(omega, alpha + beta * omega ** 2, dt, HOLD, series)
+    creep = ResidualCreep.build(series, dt)
     n = cand.size
     phi_c = basis.phi_L[:2 * n]
     b1 = np.asarray(stepper.B1[:, 0])
-    W = (phi_c * b1) @ phi_c.T + basis.G[:2 * n, :2 * n]
+    W = (phi_c * b1) @ phi_c.T + creep.gamma * basis.G[:2 * n, :2 * n]
     W = 0.5 * (W + W.T)
     fr_ = cfg.friction
     f0 = fr_.reference_pressure * contact_areas(model, cd, cfg.contact.nodes)[cand] if fr_.pressure_exponent != 1.0 else 1.0
@@ -230,14 +239,15 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     nc = cd.shape[0]
     oy = nc + other
     system = ModalSystem(
-        stepper, jnp.asarray(omega), jnp.asarray(basis.phi_L), jnp.asarray(basis.G), jnp.asarray(W),
+        stepper, creep, jnp.asarray(omega), jnp.asarray(basis.phi_L), jnp.asarray(basis.G), jnp.asarray(W),
         jnp.asarray(cand), jnp.asarray(other), jnp.asarray(basis.obs_q[oy]), jnp.asarray(basis.obs_f[oy]),
         jnp.asarray(X0), jnp.asarray(Y0), float(geo.apex_y), float(dt), make_surface(cfg.surface), scan_of(cfg),
         make_load(cfg.loading), law, float(dyn.blowup_factor), force, float(dyn.modal_tol), int(dyn.modal_max_iter))
     fq = jnp.asarray(basis.field_q) if basis.field_q is not None else None
     ff = jnp.asarray(basis.field_f) if basis.field_f is not None else None
     sampler = ModalSampler(jnp.asarray(basis.obs_q), jnp.asarray(basis.obs_f), jnp.asarray(width * fe.depth),
-                           jnp.asarray(patch.area), jnp.asarray(alpha), jnp.asarray(beta), fq, ff, nc,
+                           jnp.asarray(patch.area), jnp.asarray(alpha), jnp.asarray(beta), fq, ff,
+                           jnp.asarray(_stress_rows(nc, int(probes.dofs.shape[0]))), nc,
                            int(probes.dofs.shape[0]))
     n_samples = max(1, int(round(dyn.duration / Ts)))
     return ModalSetup(cfg, system, model, cd, float(dt), math.inf, float(omega.max(initial=0.0)), float(alpha),

@@ -19,8 +19,16 @@ work of ``g`` over the step are quadratic forms of ``z(0)``,
 ``E(t) = exp(F t)``, evaluated exactly with Van Loan's block exponential; so the energy balance of
 the bulk closes to round-off and tests the step, not a quadrature.
 
-:class:`OscillatorStep` is the per-mode update: a small equinox module of per-mode arrays. A material
-with internal variables per mode (e.g. a Prony series) would extend the augmented state in the same way.
+:class:`OscillatorStep` is the per-mode update: a small equinox module of per-mode arrays. A Prony skin
+(:mod:`ridgedyn.physics.viscoelastic`, relaxation ``g(t) = g_inf + sum_i g_i exp(-t / tau_i)`` of the whole
+stiffness) extends the state of each mode by its ``n`` internal variables,
+
+    q'' = -w^2 (g_inf q + sum_i h_i) - c q' + g(t),      h_i' = g_i q' - h_i / tau_i,
+
+``x = (q, q', h_1..h_n)``, ``z = (x, g, g')``; the maps then come from
+:func:`ridgedyn.physics.viscoelastic.modal_prony_maps` (the same Van Loan integrals, plus the viscous
+loss ``sum_i w^2 h_i^2 / (g_i tau_i)``), and ``w`` is the frequency of the instantaneous stiffness.
+An elastic skin is the case ``n = 0``.
 """
 from __future__ import annotations
 
@@ -28,6 +36,8 @@ import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
 from scipy.linalg import expm
+
+from ridgedyn.physics.viscoelastic import modal_prony_maps
 
 
 def _van_loan(F: np.ndarray, Q: np.ndarray, h: float) -> np.ndarray:
@@ -42,17 +52,20 @@ def _van_loan(F: np.ndarray, Q: np.ndarray, h: float) -> np.ndarray:
 
 
 class OscillatorStep(eqx.Module):
-    """Exact one-step maps of ``m`` damped oscillators.
+    """Exact one-step maps of ``m`` damped oscillators, each with ``n`` Prony internal variables (``n = 0``: elastic).
 
-    ``(q1, v1) = A (q0, v0) + B0 g0 + B1 g1`` per mode, and the step's damping loss and force work
-    ``z0^T Qd z0``, ``z0^T Qw z0`` with ``z0 = (q0, v0, ga, gb)`` (:meth:`z0`).
+    ``x1 = A x0 + B0 g0 + B1 g1`` per mode with ``x = (q, v, h_1..h_n)``, and the step's damping loss,
+    viscous loss and force work ``z0^T Qd z0``, ``z0^T Qv z0``, ``z0^T Qw z0`` with ``z0 = (x0, ga, gb)``
+    (:meth:`z0`).
 
     Attributes
     ----------
-    A : (m, 2, 2); B0, B1 : (m, 2)
+    A : (m, 2+n, 2+n); B0, B1 : (m, 2+n)
         Per-mode transition and force-input maps (s, s^2 units folded in).
-    Qd, Qw : (m, 4, 4)
-        Gramians of the damping dissipation and of the force work.
+    Qd, Qv, Qw : (m, 4+n, 4+n)
+        Gramians of the damping dissipation, of the Maxwell arms' viscous dissipation (0 when elastic)
+        and of the force work.
+    g_arm : (n,) Prony magnitudes; ``g_inf`` the relaxed fraction (1 when elastic).
     hold : str
         ``"linear"`` or ``"constant"``.
     """
@@ -61,17 +74,33 @@ class OscillatorStep(eqx.Module):
     B0: jnp.ndarray
     B1: jnp.ndarray
     Qd: jnp.ndarray
+    Qv: jnp.ndarray
     Qw: jnp.ndarray
+    g_arm: jnp.ndarray
     h: float = eqx.field(static=True)
     hold: str = eqx.field(static=True)
+    g_inf: float = eqx.field(static=True, default=1.0)
+
+    @property
+    def n_visc(self) -> int:
+        """Internal variables per mode (Prony terms)."""
+        return self.A.shape[1] - 2
 
     @classmethod
-    def build(cls, omega, c, h: float, hold: str = "linear") -> "OscillatorStep":
-        """Maps for angular frequencies ``omega`` (m,) (rad/s), damping ``c = 2 zeta omega`` (m,) (1/s), step ``h`` (s)."""
+    def build(cls, omega, c, h: float, hold: str = "linear", series=None) -> "OscillatorStep":
+        """Maps for angular frequencies ``omega`` (m,) (rad/s), damping ``c = 2 zeta omega`` (m,) (1/s), step ``h`` (s).
+
+        ``series``: a :class:`ridgedyn.physics.viscoelastic.PronySeries` (``omega`` then of the
+        instantaneous stiffness), or None for an elastic skin.
+        """
         if hold not in ("linear", "constant"):
             raise ValueError(f"hold must be 'linear' or 'constant', got {hold!r}")
         omega = np.asarray(omega, float)
         c = np.broadcast_to(np.asarray(c, float), omega.shape)
+        if series is not None:
+            mp = modal_prony_maps(series, omega, c, h, hold)
+            return cls(*(jnp.asarray(a) for a in (mp.A, mp.B0, mp.B1, mp.Qd, mp.Qv, mp.Qw, series.g)), float(h), hold,
+                       float(series.g_inf))
         m = omega.size
         A = np.zeros((m, 2, 2))
         B0 = np.zeros((m, 2))
@@ -97,22 +126,35 @@ class OscillatorStep(eqx.Module):
             Qd[k] = _van_loan(F, Qd1, h)
             Qw[k] = _van_loan(F, e1e2, h)
         sym = lambda a: 0.5 * (a + np.swapaxes(a, 1, 2))  # noqa: E731
-        return cls(jnp.asarray(A), jnp.asarray(B0), jnp.asarray(B1), jnp.asarray(sym(Qd)), jnp.asarray(sym(Qw)),
-                   float(h), hold)
+        return cls(jnp.asarray(A), jnp.asarray(B0), jnp.asarray(B1), jnp.asarray(sym(Qd)), jnp.zeros((m, 4, 4)),
+                   jnp.asarray(sym(Qw)), jnp.zeros((0,)), float(h), hold, 1.0)
 
-    def free(self, q, v, g0):
-        """End-of-step ``(q, v)`` without the end force ``g1`` (add ``B1 g1``)."""
-        q1 = self.A[:, 0, 0] * q + self.A[:, 0, 1] * v + self.B0[:, 0] * g0
-        v1 = self.A[:, 1, 0] * q + self.A[:, 1, 1] * v + self.B0[:, 1] * g0
-        return q1, v1
+    def free(self, q, v, hm, g0):
+        """End-of-step ``(q, v, hm)`` without the end force ``g1`` (add ``B1 g1``); ``hm`` (m, n) internal variables."""
+        x = jnp.concatenate([q[:, None], v[:, None], hm], axis=1)
+        x1 = jnp.einsum("kij,kj->ki", self.A, x) + self.B0 * g0[:, None]
+        return x1[:, 0], x1[:, 1], x1[:, 2:]
 
-    def z0(self, q, v, g0, g1):
-        """Augmented start state ``(m, 4)`` of the step for the work / dissipation forms."""
+    def z0(self, q, v, hm, g0, g1):
+        """Augmented start state ``(m, 4+n)`` of the step for the work / dissipation forms."""
         if self.hold == "linear":
-            return jnp.stack([q, v, g0, (g1 - g0) / self.h], axis=-1)
-        return jnp.stack([q, v, g1, jnp.zeros_like(g1)], axis=-1)
+            tail = [g0[:, None], ((g1 - g0) / self.h)[:, None]]
+        else:
+            tail = [g1[:, None], jnp.zeros_like(g1)[:, None]]
+        return jnp.concatenate([q[:, None], v[:, None], hm, *tail], axis=1)
 
-    def dissipation_and_work(self, q, v, g0, g1):
-        """``(damping loss, work of g)`` (J) of the step from ``(q, v)`` with end forces ``g0, g1``."""
-        z = self.z0(q, v, g0, g1)
-        return jnp.einsum("ki,kij,kj->", z, self.Qd, z), jnp.einsum("ki,kij,kj->", z, self.Qw, z)
+    def losses_and_work(self, q, v, hm, g0, g1):
+        """``(damping loss, viscous loss, work of g)`` (J) of the step from ``(q, v, hm)`` with end forces ``g0, g1``."""
+        z = self.z0(q, v, hm, g0, g1)
+        form = lambda Q: jnp.einsum("ki,kij,kj->", z, Q, z)  # noqa: E731
+        return form(self.Qd), form(self.Qv), form(self.Qw)
+
+    def stored(self, omega, q, v, hm):
+        """``(kinetic, elastic, arms)`` (J): ``1/2 v^2``, ``1/2 w^2 g_inf q^2``, ``1/2 w^2 sum h^2 / g``, summed over modes."""
+        w2 = omega ** 2
+        arms = 0.5 * jnp.sum(w2[:, None] * hm * hm / self.g_arm) if self.n_visc else jnp.zeros(())
+        return 0.5 * jnp.dot(v, v), 0.5 * self.g_inf * jnp.dot(w2, q * q), arms
+
+    def stress_coordinates(self, q, hm):
+        """``g_inf q + sum_i h_i`` (m,): the modal coordinates the stresses (and reactions) follow."""
+        return self.g_inf * q + jnp.sum(hm, axis=1)

@@ -29,6 +29,7 @@ from ridgedyn.physics.scan import LoadProtocol, ScanProtocol
 from ridgedyn.physics.surfaces import Surface
 
 from ridgedyn.solvers.modal import contact
+from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 
 
@@ -37,23 +38,33 @@ class ModalState(eqx.Module):
 
     Attributes
     ----------
-    n : int step index; ``q, v`` (m,) modal displacements and velocities.
+    n : int step index; ``q, v`` (m,) modal displacements and velocities; ``hm`` (m, n_visc) the modes'
+        Prony internal variables (n_visc = 0 for an elastic skin).
     fL : (nL,) load-DOF forces at the step end (N); ``dfL`` (nL,) their rate over the last step (N/s).
+    k, Gk : (n_visc, nL) the residual's internal variables (N) and their images ``G k`` (m)
+        (:mod:`ridgedyn.solvers.modal.creep`); ``Gf`` (nL,) ``G f_L`` (m).
     uc : (2n,) the candidates' displacements ``(ux, uy)`` at the step end (m); ``g`` (m,) the modal
-        load ``Phi_L^T f_L`` (N / sqrt(kg)): both carried so that a step needs no product to recover them.
+        load ``Phi_L^T f_L`` (N / sqrt(kg)); ``fE, dfE`` (nL,) the residual's effective load (N) and its
+        rate (N/s): carried so that a step needs no product to recover them.
     fn, ft, cstate, slip : (nc,) contact forces (N), states, slip rates (m/s) of every contact node.
     resid : float, the contact solve's residual max |R| (N); ``iters`` its Newton iterations plus 1000 x
         the LU factorisations among them.
-    lu, piv, pattern, slope : the contact Jacobian's LU factors, and the contact pattern and friction slopes
-        they belong to.
-    w_damp, w_fric, w_ext, w_contact : accumulated works (J); ``e0`` initial energy; ``bad_step``.
+    lu, piv, pattern, slope : the contact Jacobian's factors, and the contact pattern and slopes they belong to.
+    w_damp, w_visc, w_arm, w_fric, w_ext, w_contact : accumulated works (J): Rayleigh and viscous losses,
+        work on the Maxwell arms, friction, external and body work; ``e0`` initial energy; ``bad_step``.
     """
 
     n: jnp.ndarray
     q: jnp.ndarray
     v: jnp.ndarray
+    hm: jnp.ndarray
     fL: jnp.ndarray
     dfL: jnp.ndarray
+    k: jnp.ndarray
+    Gk: jnp.ndarray
+    Gf: jnp.ndarray
+    fE: jnp.ndarray
+    dfE: jnp.ndarray
     uc: jnp.ndarray
     g: jnp.ndarray
     fn: jnp.ndarray
@@ -67,6 +78,8 @@ class ModalState(eqx.Module):
     pattern: jnp.ndarray
     slope: jnp.ndarray
     w_damp: jnp.ndarray
+    w_visc: jnp.ndarray
+    w_arm: jnp.ndarray
     w_fric: jnp.ndarray
     w_ext: jnp.ndarray
     w_contact: jnp.ndarray
@@ -79,9 +92,9 @@ class ModalSystem(eqx.Module):
 
     Attributes
     ----------
-    stepper : OscillatorStep
+    stepper : OscillatorStep; ``creep`` : ResidualCreep (the identity map for an elastic skin).
     omega : (m,) rad/s; ``phi_L`` (nL, m); ``G`` (nL, nL) residual flexibility (m/N).
-    W : (2n, 2n) step operator of the candidates (m/N).
+    W : (2n, 2n) step operator of the candidates (m/N): ``Phi_c diag(b1) Phi_c^T + gamma G_cc``.
     cand : int (n,) contact-node indices of the candidates; ``other_y_q, other_y_f`` rows giving the
         y-displacement of the remaining contact nodes (reach check); ``other`` their indices.
     X0, Y0 : (nc,) reference positions of every contact node (m).
@@ -89,6 +102,7 @@ class ModalSystem(eqx.Module):
     """
 
     stepper: OscillatorStep
+    creep: ResidualCreep
     omega: jnp.ndarray
     phi_L: jnp.ndarray
     G: jnp.ndarray
@@ -127,35 +141,45 @@ class ModalSystem(eqx.Module):
         return jnp.zeros((0,))
 
     def initial_state(self, q0=None, v0=None) -> ModalState:
+        """Rest, or modal displacements ``q0`` / velocities ``v0`` (m,), applied suddenly (the Prony arms
+        start at ``h_i = g_i q0``, as the explicit solver's)."""
         m = self.omega.shape[0]
         nc = self.X0.shape[0]
+        nv = self.stepper.n_visc
         q = jnp.zeros(m) if q0 is None else jnp.asarray(q0, jnp.float64)
         v = jnp.zeros(m) if v0 is None else jnp.asarray(v0, jnp.float64)
+        hm = q[:, None] * self.stepper.g_arm[None, :]
         fL = jnp.concatenate([jnp.zeros(2 * self.n_cand), self.core_force(0.0)])
+        Gf = self.G @ fL
+        k = self.creep.g[:, None] * fL[None, :]
+        Gk = self.creep.g[:, None] * Gf[None, :]
         z = jnp.zeros(nc)
         zero = jnp.zeros(())   # strongly typed, as the step's outputs: one compilation per chunk shape
         lu, piv, pat, slope = contact.initial_factor(self.W)
-        uL = self.load_displacement(q, fL)
-        s = ModalState(jnp.asarray(0, jnp.int64), q, v, fL, jnp.zeros_like(fL), uL[:2 * self.n_cand],
-                       self.phi_L.T @ fL, z, z, jnp.zeros(nc, jnp.int32), z,
-                       zero, jnp.asarray(0, jnp.int32), lu, piv, pat, slope, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))
+        uL = self.phi_L @ q + Gf
+        s = ModalState(jnp.asarray(0, jnp.int64), q, v, hm.reshape(m, nv), fL, jnp.zeros_like(fL), k, Gk, Gf,
+                       fL, jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_L.T @ fL, z, z,
+                       jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), lu, piv, pat, slope,
+                       zero, zero, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))
         return eqx.tree_at(lambda a: a.e0, s, self.energy(s)[2])
 
-    def load_displacement(self, q, fL):
-        """Displacements (m) of the load DOFs: ``Phi_L q + G f_L``."""
-        return self.phi_L @ q + self.G @ fL
+    def load_displacement(self, st: ModalState):
+        """Displacements (m) of the load DOFs: ``Phi_L q + G f_E``."""
+        return self.phi_L @ st.q + self.creep.effective(st.Gf, st.Gk)
 
     def step(self, st: ModalState) -> ModalState:
         dt = self.dt
         n = self.n_cand
+        cr = self.creep
         t0, t1 = st.n * dt, (st.n + 1) * dt
-        b1q, b1v = self.stepper.B1[:, 0], self.stepper.B1[:, 1]
+        b1q, b1v, b1h = self.stepper.B1[:, 0], self.stepper.B1[:, 1], self.stepper.B1[:, 2:]
         g0 = st.g
-        q1f, v1f = self.stepper.free(st.q, st.v, g0)
+        q1f, v1f, h1f = self.stepper.free(st.q, st.v, st.hm, g0)
         fcore = self.core_force(t1)
         phi_core, G_core = self.phi_L[2 * n:], self.G[:, 2 * n:]
         gcore = phi_core.T @ fcore
-        u_free = self.phi_L[:2 * n] @ (q1f + b1q * gcore) + G_core[:2 * n] @ fcore
+        Gr0 = cr.free(st.Gk, st.Gf)        # the residual's creep without the end force, G r0
+        u_free = self.phi_L[:2 * n] @ (q1f + b1q * gcore) + Gr0[:2 * n] + cr.gamma * (G_core[:2 * n] @ fcore)
         X0c, Y0c = self.X0[self.cand], self.Y0[self.cand]
         x_prev = X0c + st.uc[:n]
         y_prev = Y0c + st.uc[n:]
@@ -170,26 +194,33 @@ class ModalSystem(eqx.Module):
             ft_w, fn_w, (st.lu, st.piv, st.pattern, st.slope), self.tol, self.max_iter)
         fL1 = jnp.concatenate([ft, -fn, fcore])
         g1 = self.phi_L.T @ fL1
-        q1 = q1f + b1q * g1
-        v1 = v1f + b1v * g1
-        damp, work = self.stepper.dissipation_and_work(st.q, st.v, g0, g1)
-        w_body = work + 0.5 * (fL1 @ (self.G @ fL1) - st.fL @ (self.G @ st.fL))
+        q1, v1, hm1 = q1f + b1q * g1, v1f + b1v * g1, h1f + b1h * g1[:, None]
+        Gf1 = self.G @ fL1
+        k1, Gk1 = cr.advance(st.k, st.fL, fL1), cr.advance(st.Gk, st.Gf, Gf1)
+        fE1 = cr.gamma * fL1 + cr.free(st.k, st.fL)
+        damp, visc_m, work = self.stepper.losses_and_work(st.q, st.v, st.hm, g0, g1)
+        visc_r = cr.loss(st.k, st.Gk, st.fL, st.Gf, fL1, Gf1)
+        (el0, arm0), (el1, arm1) = self._residual_energy(st.fE, st.k, st.Gf, st.Gk), self._residual_energy(fE1, k1, Gf1, Gk1)
+        w_body = work + (el1 + arm1 - el0 - arm0) + visc_r      # modes (exact forms) plus the residual's intake
+        visc = visc_m + visc_r
+        d_arms = (arm1 - arm0) + self.stepper.stored(self.omega, q1, v1, hm1)[2] - self.stepper.stored(self.omega, st.q, st.v, st.hm)[2]
         dx = X0c + ux - x_prev
         dy = Y0c + uy - y_prev
         w_fric = st.w_fric - jnp.dot(ft, dx - (s1 - s0))
         w_ext = st.w_ext + jnp.sum(ft) * (s1 - s0) - jnp.dot(fn, dy)
         if self.force_mode:
-            core_u = lambda q, f: self.phi_L[2 * n:] @ q + self.G[2 * n:] @ f  # noqa: E731
-            w_ext = w_ext + jnp.dot(0.5 * (st.fL[2 * n:] + fcore), core_u(q1, fL1) - core_u(st.q, st.fL))
+            core_u = lambda q, fE: self.phi_L[2 * n:] @ q + self.G[2 * n:] @ fE  # noqa: E731
+            w_ext = w_ext + jnp.dot(0.5 * (st.fL[2 * n:] + fcore), core_u(q1, fE1) - core_u(st.q, st.fE))
         nc = self.X0.shape[0]
         slip_rate = jnp.where(cst == SLIP, jnp.abs(dx - (s1 - s0)) / dt, 0.0)
         full = lambda a, dtype=None: jnp.zeros(nc, a.dtype if dtype is None else dtype).at[self.cand].set(a)  # noqa: E731
-        new = ModalState(st.n + 1, q1, v1, fL1, (fL1 - st.fL) / dt, jnp.concatenate([ux, uy]), g1,
-                         full(fn), full(ft), full(cst), full(slip_rate),
-                         resid, (iters + 1000 * n_lu).astype(jnp.int32), lu, piv, pat, slope, st.w_damp + damp, w_fric, w_ext, st.w_contact + w_body,
-                         st.e0, st.bad_step)
+        new = ModalState(st.n + 1, q1, v1, hm1, fL1, (fL1 - st.fL) / dt, k1, Gk1, Gf1, fE1, (fE1 - st.fE) / dt,
+                         jnp.concatenate([ux, uy]), g1, full(fn), full(ft), full(cst), full(slip_rate),
+                         resid, (iters + 1000 * n_lu).astype(jnp.int32), lu, piv, pat, slope, st.w_damp + damp,
+                         st.w_visc + visc, st.w_arm + d_arms + visc, w_fric, w_ext,
+                         st.w_contact + w_body, st.e0, st.bad_step)
         # contact nodes outside the candidate set must stay clear of the surface
-        y_o = self.Y0[self.other] + self.other_y_q @ q1 + self.other_y_f @ fL1
+        y_o = self.Y0[self.other] + self.other_y_q @ q1 + self.other_y_f @ fE1
         x_o = self.X0[self.other]
         pen_o = jnp.max(y_o - (self.level(t1) - self.surface.height(x_o - s1)), initial=-1.0)
         ke = 0.5 * jnp.dot(v1, v1)
@@ -197,11 +228,20 @@ class ModalSystem(eqx.Module):
         bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid)
         return eqx.tree_at(lambda a: a.bad_step, new, jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step))
 
+    def _residual_energy(self, fE, k, Gf, Gk):
+        """``(elastic, arms)`` (J) stored in the residual flexibility."""
+        return self.creep.stored(fE, self.creep.effective(Gf, Gk), k, Gk)
+
+    def energy_parts(self, st: ModalState):
+        """``(kinetic, elastic, arms)`` (J) at ``t_n``: modes plus residual."""
+        kin, el, arms = self.stepper.stored(self.omega, st.q, st.v, st.hm)
+        el_r, arms_r = self._residual_energy(st.fE, st.k, st.Gf, st.Gk)
+        return kin, el + el_r, arms + arms_r
+
     def energy(self, st: ModalState):
-        """``(kinetic, strain, total)`` (J) at ``t_n``."""
-        kin = 0.5 * jnp.dot(st.v, st.v)
-        strain = 0.5 * jnp.dot(self.omega ** 2, st.q ** 2) + 0.5 * st.fL @ (self.G @ st.fL)
-        return kin, strain, kin + strain
+        """``(kinetic, strain, total)`` (J) at ``t_n``; ``strain`` includes the Maxwell arms' stored energy."""
+        kin, el, arms = self.energy_parts(st)
+        return kin, el + arms, kin + el + arms
 
 
 class ModalSampler(eqx.Module):
@@ -209,7 +249,9 @@ class ModalSampler(eqx.Module):
 
     Observation rows (``obs_q (no, m)``, ``obs_f (no, nL)``) in the order: contact x (nc), contact
     y (nc), base-y stiffness reaction, base-y mass row, base-sensor stiffness reaction, its mass row,
-    probes (3 per probe: sxx, syy, sxy), core displacement.
+    probes (3 per probe: sxx, syy, sxy), core displacement. ``stress`` (no,) bool marks the rows that
+    follow the stress (reactions, probes: ``K (g_inf u + sum_i h_i)`` of a Prony skin) rather than the
+    displacement.
     """
 
     obs_q: jnp.ndarray
@@ -220,13 +262,17 @@ class ModalSampler(eqx.Module):
     beta: jnp.ndarray
     field_q: jnp.ndarray | None
     field_f: jnp.ndarray | None
+    stress: jnp.ndarray
     nc: int = eqx.field(static=True)
     n_probe: int = eqx.field(static=True)
 
     def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
         t = st.n * sys.dt
-        ou = self.obs_q @ st.q + self.obs_f @ st.fL
-        ov = self.obs_q @ st.v + self.obs_f @ st.dfL
+        ou = self.obs_q @ st.q + self.obs_f @ st.fE
+        if sys.stepper.n_visc:
+            ou_s = self.obs_q @ sys.stepper.stress_coordinates(st.q, st.hm) + self.obs_f @ st.fL
+            ou = jnp.where(self.stress, ou_s, ou)
+        ov = self.obs_q @ st.v + self.obs_f @ st.dfE
         nc = self.nc
         x = sys.X0 + ou[:nc]
         y = sys.Y0 + ou[nc:2 * nc]
@@ -236,7 +282,8 @@ class ModalSampler(eqx.Module):
         sig = ou[i + 4:i + 4 + 3 * self.n_probe].reshape(self.n_probe, 3)
         shift = sys.scan.position(t)
         ys = sys.level(t) - sys.surface.height(x - shift)
-        kin, strain, _ = sys.energy(st)
+        kin, el, arms = sys.energy_parts(st)
+        strain = el + arms
         out = dict(
             pressure=react / self.area, base_sensor_pressure=preact / self.patch_area,
             normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
@@ -247,7 +294,9 @@ class ModalSampler(eqx.Module):
             penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=ou[-1],
             probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
             solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000)
+        if sys.stepper.n_visc:
+            out.update(viscous_dissipated=st.w_visc, viscous_work=st.w_arm, viscous_stored=arms)
         if self.field_q is not None:
-            out.update(field_u=self.field_q @ st.q + self.field_f @ st.fL,
-                       field_v=self.field_q @ st.v + self.field_f @ st.dfL)
+            out.update(field_u=self.field_q @ st.q + self.field_f @ st.fE,
+                       field_v=self.field_q @ st.v + self.field_f @ st.dfE)
         return out
