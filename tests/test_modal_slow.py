@@ -75,3 +75,19 @@ def test_modal_matches_explicit_through_a_reversal(explicit):
     assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured +0.15 %
     assert abs(m["ft"] - e["ft"]) < 0.01 * explicit["ft"]  # measured 6e-6 N against 0.040 N
     assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.006
+
+
+def test_modal_matches_explicit_with_the_prony_skin():
+    """The same grating on the viscoelastic skin (Prony series, no Rayleigh term), 0.25 s: a shorter record's
+    60-500 Hz band power scatters by about 10 % between the solvers (0.1 s: -12.8 %), as the stick-slip
+    phases drift apart; over 0.25 s it settles."""
+    over = {"material.model": "prony", "dynamic.damping_ratio": 0.0, "dynamic.duration": 0.25}
+    e = _metrics(**{"dynamic.solver": "explicit", **over})
+    m = _metrics(**{"dynamic.solver": "modal", **over})
+    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured -4.5 %
+    assert m["peak"] == e["peak"]                         # 3613 Hz
+    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured -0.03 %
+    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured -0.76 %
+    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.011
+    visc = lambda r: float(r["ds"]["viscous_dissipated"].values[-1])  # noqa: E731
+    assert abs(visc(m) / visc(e) - 1) < 0.15              # measured -8.1 %: the initial impact excites modes above the cutoff
