@@ -262,7 +262,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     layer = fluid_b = None
     kappa = 0.0
     if fluid:
-        layer, fluid_b, kappa = _fluid_layer(cfg, fe, minv, width, force)
+        layer, fluid_b, kappa = fluid_layer(cfg, fe, minv, width, force)
         core_mass = cfg.loading.core_mass if force else 0.0
     elif force:
         core[base_y] = 1.0
@@ -294,7 +294,7 @@ class AcousticCompactnessWarning(UserWarning):
     """The fluid layer is not acoustically compact over the sampled band: a lumped pressure is approximate."""
 
 
-def _fluid_layer(cfg: Config, fe, minv: np.ndarray, width: float, force: bool):
+def fluid_layer(cfg: Config, fe, minv: np.ndarray, width: float, force: bool):
     """``(FluidLayer, b (ndof,), kappa)`` of ``cfg.core`` on the skin of ``fe``."""
     c = cfg.core
     dofs, w = fluid_core.volume_weights(fe)

@@ -9,14 +9,15 @@ low-rank part by Sherman-Morrison), mass-normalised ``phi^T M phi = 1``, every
 mode with ``w / 2 pi <= cutoff``.
 
 The truncated modes still carry the static, local compliance under a contact
-load. For the load DOFs ``L`` (the contact candidates and the core) the residual
-flexibility is
+load. For the loads ``L`` (the columns of ``B_L``: unit vectors of the contact candidates' DOFs and
+of the core, or any load vector, e.g. a fluid layer's volume vector) the residual flexibility is
 
     G = B_L^T K_s^-1 B_L - Phi_L diag(1 / (w^2 + s)) Phi_L^T,      K_s = K + s M,
 
 which is ``sum_{k > m} phi_k phi_k^T / (w_k^2 + s)``, the static response of the
 discarded modes; ``s = 0`` with the base clamped, and a tiny shift
-``s = (1e-3 w_cutoff)^2`` in force mode, where the rigid core makes ``K`` singular
+``s = (1e-3 w_cutoff)^2`` in force mode or on a fluid core, where the rigid core or the floating skin
+makes ``K`` singular
 (relative error ``s / w_k^2 <= 1e-6``). ``Psi = K_s^-1 B_L - Phi diag(1/(w^2+s)) Phi_L^T``
 is the residual displacement field, used through observation rows ``O`` (contact
 positions, base reactions, stress probes) as ``O Psi``.
@@ -37,7 +38,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 #: bump when the cached content or its meaning changes
-CACHE_FORMAT = 1
+CACHE_FORMAT = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -179,7 +180,8 @@ def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray,
     m : (na,) lumped masses (kg) of the active DOFs (``T^T diag(m_lumped) T``, plus the rigid core's own
         mass on its column in force mode).
     T : sparse (ndof, na) reduction to the active DOFs (0/1 entries, disjoint columns).
-    load : int (nL,) active-DOF indices that carry loads (contact candidates, core).
+    load : int (nL,) active-DOF indices that carry loads (contact candidates, core), or sparse (na, nL)
+        load vectors ``B_L`` (a column per load: a unit vector, or e.g. a fluid layer's volume vector).
     obs : sparse (no, na) observation rows acting on the active displacement.
     cutoff_hz : float, Hz.
     shift : float
@@ -197,7 +199,12 @@ def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray,
     T = sp.csr_matrix(T)
     Ka = sp.csr_matrix(T.T @ sp.csr_matrix(K) @ T)
     ma = np.asarray(m, float)
-    load = np.asarray(load, np.int64)
+    na = Ka.shape[0]
+    if sp.issparse(load):
+        load = sp.csr_matrix(load, dtype=float)
+    else:
+        idx = np.asarray(load, np.int64)
+        load = sp.csr_matrix((np.ones(idx.size), (idx, np.arange(idx.size))), shape=(na, idx.size))
     obs = sp.csr_matrix(obs)
     key = _hash_arrays(CACHE_FORMAT, version, Ka, ma, T, load, obs, float(cutoff_hz), float(shift), bool(fields),
                        *[x for kb in lowrank for x in (kb[0], kb[1])])
@@ -213,12 +220,11 @@ def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray,
     t0 = time.perf_counter()
     solve = _ShiftedSolve(Ka, ma, shift, lowrank)
     omega, Phi = modes_below(Ka, ma, cutoff_hz, shift, lowrank, solve)
-    na = Ka.shape[0]
-    B = sp.csr_matrix((np.ones(load.size), (load, np.arange(load.size))), shape=(na, load.size))
+    B = load
     X = solve(B.toarray())                         # K_s^-1 B_L, (na, nL)
     inv = 1.0 / (omega ** 2 + shift)
-    phi_L = Phi[load]
-    G = X[load] - (phi_L * inv) @ phi_L.T
+    phi_L = np.asarray(B.T @ Phi)
+    G = np.asarray(B.T @ X) - (phi_L * inv) @ phi_L.T
     G = 0.5 * (G + G.T)
     obs_q = np.asarray(obs @ Phi)
     obs_f = np.asarray(obs @ X) - (obs_q * inv) @ phi_L.T

@@ -14,19 +14,20 @@ import scipy.sparse as sp
 
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.physics.contact import FrictionLaw
+from ridgedyn.physics import fluid_core
 from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.physics.viscoelastic import from_material
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
 from ridgedyn.fem.model import SkinModel, build_model
 from ridgedyn.physics.sensors import BaseSensor, StressProbes, base_sensor, base_y_dofs, stress_probes
 from ridgedyn.physics.scan import make_load, scan_of
-from ridgedyn.solvers.explicit.setup import require_x64
+from ridgedyn.solvers.explicit.setup import fluid_layer, require_x64
 from ridgedyn.physics.surfaces import make_surface
 
 from ridgedyn.solvers.modal.basis import ModalBasis, build_basis, default_cache_dir
 from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
-from ridgedyn.solvers.modal.system import ModalSampler, ModalSystem
+from ridgedyn.solvers.modal.system import FluidCoupling, ModalSampler, ModalSystem
 
 
 #: The contact force is held at its end-of-step value over each step. A first-order hold between the
@@ -82,6 +83,11 @@ class ModalSetup:
     def sample_period(self) -> float:
         return self.n_sub * self.dt
 
+    @property
+    def fluid_kappa(self) -> float:
+        """``K_f / V`` (Pa/m^3) of a fluid core, 0 on a rigid one."""
+        return float(self.system.fluid.kappa) if self.system.fluid is not None else 0.0
+
     def steady_from(self) -> float:
         c = self.config
         return c.loading.ramp_time + c.scan.ramp_time
@@ -94,21 +100,23 @@ class ModalSetup:
         return dataclasses.replace(self, system=sysm)
 
 
-def reduction(model: SkinModel, force: bool, core_mass: float):
+def reduction(model: SkinModel, force: bool, core_mass: float, fluid: bool = False):
     """``(T, m_a, core_col)``: active-DOF reduction (ndof, na), active masses (kg), the core's column (or -1).
 
-    Displacement mode keeps the free DOFs (the base is clamped). Force mode adds one column tying
-    every base y-DOF (the rigid core; base x-DOFs stay clamped) with mass ``core_mass`` plus the base
-    nodes' lumped masses, as the explicit solver's core.
+    Rigid core: displacement mode keeps the free DOFs (the base is clamped); force mode adds one column
+    tying every base y-DOF (the rigid core; base x-DOFs stay clamped) with mass ``core_mass`` plus the
+    base nodes' lumped masses, as the explicit solver's core. Fluid core: the skin floats (every DOF but
+    the side faces' x-DOFs is active) and, in force mode, the core is one more active DOF of its own,
+    of mass ``core_mass``, that only the fluid couples to the skin.
     """
     fe = model.fe
     m = np.asarray(fe.M_lumped, float)
-    free = np.asarray(model.free, np.int64)
+    free = np.setdiff1d(np.arange(fe.ndof), fluid_core.fixed_dofs(model)) if fluid else np.asarray(model.free, np.int64)
     rows, cols = list(free), list(range(free.size))
     ma = list(m[free])
     core_col = -1
     if force:
-        by = base_y_dofs(model)
+        by = np.zeros(0, np.int64) if fluid else base_y_dofs(model)
         core_col = free.size
         rows += list(by)
         cols += [core_col] * by.size
@@ -169,9 +177,6 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no tips), "
                           "got 'tips'")
     dyn = cfg.dynamic
-    if cfg.core.model != "rigid":
-        raise ConfigError(f"core.model must be 'rigid' with dynamic.solver = 'modal' (the fluid core runs on the "
-                          f"explicit solver), got {cfg.core.model!r}")
     if dyn.mass_scaling_dt > 0:
         raise ConfigError(f"dynamic.mass_scaling_dt must be 0 with dynamic.solver = 'modal' (the modal step has no "
                           f"stability limit to raise), got {dyn.mass_scaling_dt!r}")
@@ -192,12 +197,24 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         raise ConfigError(f"dynamic.modal_reach must be > 0 or 0 (every contact node), got {reach!r}")
     other = np.setdiff1d(np.arange(cd.shape[0]), cand)
     force = cfg.loading.mode == "force"
-    T, ma, core_col = reduction(model, force, cfg.loading.core_mass)
+    fluid = cfg.core.model == "fluid"
+    T, ma, core_col = reduction(model, force, cfg.loading.core_mass, fluid)
+    na = ma.size
     act = -np.ones(fe.ndof, np.int64)
-    act[model.free] = np.arange(model.free.size)
-    load = np.concatenate([act[cd[cand, 0]], act[cd[cand, 1]], [core_col] if force else []]).astype(np.int64)
+    rows_T, cols_T = sp.csr_matrix(T).nonzero()
+    act[rows_T] = cols_T
+    idx = np.concatenate([act[cd[cand, 0]], act[cd[cand, 1]], [core_col] if force else []]).astype(np.int64)
+    load = sp.csr_matrix((np.ones(idx.size), (idx, np.arange(idx.size))), shape=(na, idx.size + fluid))
     base_y = base_y_dofs(model)
     width = float(geo.width)
+    layer = None
+    if fluid:   # the fluid's load vector B = (b on the skin's inner face, -A on a moving core): p B
+        minv = np.zeros(fe.ndof)
+        minv[rows_T] = 1.0 / np.asarray(fe.M_lumped)[rows_T]
+        layer, _, _ = fluid_layer(cfg, fe, minv, width, force)
+        fl_rows = np.concatenate([act[np.asarray(layer.dofs)], [core_col] if force else []]).astype(np.int64)
+        fl_vals = np.concatenate([np.asarray(layer.w), [-float(layer.area)] if force else []])
+        load = load + sp.csr_matrix((fl_vals, (fl_rows, np.full(fl_rows.size, idx.size))), shape=load.shape)
     probe_y = geo.skin_thickness - dyn.probe_depth
     if not 0 < probe_y < geo.skin_thickness:
         raise ConfigError(f"dynamic.probe_depth must be in [0, {geo.skin_thickness:g}) (inside the slab), "
@@ -213,7 +230,13 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     obs = _observation_rows(model, cd, base_y, patch, probes, T)
-    shift = (2 * np.pi * 1e-3 * dyn.modal_cutoff) ** 2 if force else 0.0
+    if fluid:   # the last row is the core's displacement: its own DOF in force mode, fixed otherwise
+        obs = obs.tolil()
+        obs[obs.shape[0] - 1, :] = 0.0
+        if force:
+            obs[obs.shape[0] - 1, core_col] = 1.0
+        obs = obs.tocsr()
+    shift = (2 * np.pi * 1e-3 * dyn.modal_cutoff) ** 2 if (force or fluid) else 0.0
     from ridgedyn._version import __version__
 
     cache = None
@@ -229,10 +252,15 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     stepper = OscillatorStep.build(omega, alpha + beta * omega ** 2, dt, HOLD, series)
     creep = ResidualCreep.build(series, dt)
     n = cand.size
-    phi_c = basis.phi_L[:2 * n]
     b1 = np.asarray(stepper.B1[:, 0])
-    W = (phi_c * b1) @ phi_c.T + creep.gamma * basis.G[:2 * n, :2 * n]
-    W = 0.5 * (W + W.T)
+    W_all = (basis.phi_L * b1) @ basis.phi_L.T + creep.gamma * basis.G    # step operator of every load (nL, nL)
+    W_all = 0.5 * (W_all + W_all.T)
+    W = W_all[:2 * n, :2 * n]
+    coupling = None
+    if fluid:
+        coupling = FluidCoupling.build(W_all, 2 * n, float(layer.kappa), float(layer.volume))
+        W = W - coupling.c * np.outer(W_all[:2 * n, -1], W_all[:2 * n, -1])
+        W = 0.5 * (W + W.T)
     fr_ = cfg.friction
     f0 = fr_.reference_pressure * contact_areas(model, cd, cfg.contact.nodes)[cand] if fr_.pressure_exponent != 1.0 else 1.0
     law = FrictionLaw(fr_.mu_static, fr_.mu_kinetic, fr_.weakening_velocity, fr_.pressure_exponent, f0)
@@ -242,7 +270,8 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         stepper, creep, jnp.asarray(omega), jnp.asarray(basis.phi_L), jnp.asarray(basis.G), jnp.asarray(W),
         jnp.asarray(cand), jnp.asarray(other), jnp.asarray(basis.obs_q[oy]), jnp.asarray(basis.obs_f[oy]),
         jnp.asarray(X0), jnp.asarray(Y0), float(geo.apex_y), float(dt), make_surface(cfg.surface), scan_of(cfg),
-        make_load(cfg.loading), law, float(dyn.blowup_factor), force, float(dyn.modal_tol), int(dyn.modal_max_iter))
+        make_load(cfg.loading), law, float(dyn.blowup_factor), coupling, force, float(dyn.modal_tol),
+        int(dyn.modal_max_iter))
     fq = jnp.asarray(basis.field_q) if basis.field_q is not None else None
     ff = jnp.asarray(basis.field_f) if basis.field_f is not None else None
     sampler = ModalSampler(jnp.asarray(basis.obs_q), jnp.asarray(basis.obs_f), jnp.asarray(width * fe.depth),

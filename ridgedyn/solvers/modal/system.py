@@ -87,6 +87,39 @@ class ModalState(eqx.Module):
     bad_step: jnp.ndarray
 
 
+class FluidCoupling(eqx.Module):
+    """The lumped fluid layer as one more load of the modal system (:mod:`ridgedyn.physics.fluid_core`).
+
+    Its load vector is ``B = (b, -A)`` (the last load column) with magnitude the pressure ``p``, and its
+    "displacement" along ``B`` is the volume change ``s``, so ``p = -kappa s``. Over a step
+    ``s1 = s_free + Wc . f + Wss p1`` (``f`` the candidates' forces); eliminating ``p1`` gives
+    ``p1 = -c (s_free + Wc . f)``, ``c = kappa / (1 + kappa Wss)``, and the contact operator
+    ``W_cc - c Wc Wc^T``: a rank-one, constant correction. The pressure held over the step loses
+    ``kappa (s1 - s0)^2 / 2`` against a linear one (booked with the contact's hold loss, as ``impact``).
+
+    Attributes
+    ----------
+    Wc : (2n,) the candidates' step response to a unit pressure (m/Pa); ``Wss`` (m^3/Pa... per unit ``p``).
+    kappa : ``K_f / V`` (Pa/m^3); ``c`` (Pa/m^3); ``volume`` ``V`` (m^3).
+    """
+
+    Wc: jnp.ndarray
+    Wss: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    kappa: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    c: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    volume: jnp.ndarray = eqx.field(converter=jnp.asarray)
+
+    @classmethod
+    def build(cls, W_all, n2: int, kappa: float, volume: float) -> "FluidCoupling":
+        """From the step operator ``W_all`` (nL, nL) of every load (the fluid's column last), ``n2 = 2n``."""
+        Wss = float(W_all[-1, -1])
+        return cls(jnp.asarray(W_all[:n2, -1]), Wss, kappa, kappa / (1.0 + kappa * Wss), volume)
+
+    def energy(self, p):
+        """Stored energy ``p^2 / (2 kappa)`` (J) at pressure ``p`` (Pa)."""
+        return 0.5 * p * p / self.kappa
+
+
 class ModalSystem(eqx.Module):
     """Everything the modal step needs.
 
@@ -98,7 +131,8 @@ class ModalSystem(eqx.Module):
     cand : int (n,) contact-node indices of the candidates; ``other_y_q, other_y_f`` rows giving the
         y-displacement of the remaining contact nodes (reach check); ``other`` their indices.
     X0, Y0 : (nc,) reference positions of every contact node (m).
-    n_core : int (static) 1 in force mode, else 0.
+    fluid : FluidCoupling or None (a rigid core); ``force_mode`` (static): the core carries a prescribed force.
+    Load columns: candidates' x, candidates' y, the core (force mode), the fluid (fluid core).
     """
 
     stepper: OscillatorStep
@@ -120,6 +154,7 @@ class ModalSystem(eqx.Module):
     load: LoadProtocol
     law: FrictionLaw
     blowup_factor: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    fluid: FluidCoupling | None
     force_mode: bool = eqx.field(static=True)
     tol: float = eqx.field(static=True)
     max_iter: int = eqx.field(static=True)
@@ -127,6 +162,14 @@ class ModalSystem(eqx.Module):
     @property
     def n_cand(self) -> int:
         return self.cand.shape[0]
+
+    @property
+    def n_core(self) -> int:
+        return int(self.force_mode)
+
+    def fluid_energy(self, st: ModalState):
+        """Energy stored in the fluid (J); 0 on a rigid core."""
+        return self.fluid.energy(st.fL[-1]) if self.fluid is not None else jnp.zeros(())
 
     def level(self, t):
         """Height (m) of the surface reference line (apex level minus the indentation)."""
@@ -149,7 +192,10 @@ class ModalSystem(eqx.Module):
         q = jnp.zeros(m) if q0 is None else jnp.asarray(q0, jnp.float64)
         v = jnp.zeros(m) if v0 is None else jnp.asarray(v0, jnp.float64)
         hm = q[:, None] * self.stepper.g_arm[None, :]
-        fL = jnp.concatenate([jnp.zeros(2 * self.n_cand), self.core_force(0.0)])
+        fL = jnp.concatenate([jnp.zeros(2 * self.n_cand), self.core_force(0.0), jnp.zeros(int(self.fluid is not None))])
+        if self.fluid is not None:   # the pressure of the initial volume change: p0 = -kappa s0, s0 = phi_s q0 + G_s f_L
+            s_known = self.phi_L[-1] @ q + self.G[-1, :-1] @ fL[:-1]
+            fL = fL.at[-1].set(-self.fluid.kappa * s_known / (1.0 + self.fluid.kappa * self.G[-1, -1]))
         Gf = self.G @ fL
         k = self.creep.g[:, None] * fL[None, :]
         Gk = self.creep.g[:, None] * Gf[None, :]
@@ -176,10 +222,14 @@ class ModalSystem(eqx.Module):
         g0 = st.g
         q1f, v1f, h1f = self.stepper.free(st.q, st.v, st.hm, g0)
         fcore = self.core_force(t1)
-        phi_core, G_core = self.phi_L[2 * n:], self.G[:, 2 * n:]
+        core = slice(2 * n, 2 * n + self.n_core)
+        phi_core, G_core = self.phi_L[core], self.G[:, core]
         gcore = phi_core.T @ fcore
         Gr0 = cr.free(st.Gk, st.Gf)        # the residual's creep without the end force, G r0
-        u_free = self.phi_L[:2 * n] @ (q1f + b1q * gcore) + Gr0[:2 * n] + cr.gamma * (G_core[:2 * n] @ fcore)
+        free_L = self.phi_L @ (q1f + b1q * gcore) + Gr0 + cr.gamma * (G_core @ fcore)   # every load, no unknown force
+        u_free = free_L[:2 * n]
+        if self.fluid is not None:          # the pressure eliminated: a rank-one, constant change of W
+            u_free = u_free - self.fluid.c * self.fluid.Wc * free_L[-1]
         X0c, Y0c = self.X0[self.cand], self.Y0[self.cand]
         x_prev = X0c + st.uc[:n]
         y_prev = Y0c + st.uc[n:]
@@ -192,7 +242,9 @@ class ModalSystem(eqx.Module):
         ft, fn, ux, uy, cst, resid, iters, n_lu, (lu, piv, pat, slope) = contact.solve(
             self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
             ft_w, fn_w, (st.lu, st.piv, st.pattern, st.slope), self.tol, self.max_iter)
-        fL1 = jnp.concatenate([ft, -fn, fcore])
+        fc = jnp.concatenate([ft, -fn])
+        p1 = (-self.fluid.c * (free_L[-1] + self.fluid.Wc @ fc))[None] if self.fluid is not None else jnp.zeros(0)
+        fL1 = jnp.concatenate([fc, fcore, p1])
         g1 = self.phi_L.T @ fL1
         q1, v1, hm1 = q1f + b1q * g1, v1f + b1v * g1, h1f + b1h * g1[:, None]
         Gf1 = self.G @ fL1
@@ -202,6 +254,8 @@ class ModalSystem(eqx.Module):
         visc_r = cr.loss(st.k, st.Gk, st.fL, st.Gf, fL1, Gf1)
         (el0, arm0), (el1, arm1) = self._residual_energy(st.fE, st.k, st.Gf, st.Gk), self._residual_energy(fE1, k1, Gf1, Gk1)
         w_body = work + (el1 + arm1 - el0 - arm0) + visc_r      # modes (exact forms) plus the residual's intake
+        if self.fluid is not None:   # the fluid is part of the system: its energy change, not its work on the skin
+            w_body = w_body + self.fluid.energy(fL1[-1]) - self.fluid.energy(st.fL[-1])
         visc = visc_m + visc_r
         d_arms = (arm1 - arm0) + self.stepper.stored(self.omega, q1, v1, hm1)[2] - self.stepper.stored(self.omega, st.q, st.v, st.hm)[2]
         dx = X0c + ux - x_prev
@@ -209,8 +263,8 @@ class ModalSystem(eqx.Module):
         w_fric = st.w_fric - jnp.dot(ft, dx - (s1 - s0))
         w_ext = st.w_ext + jnp.sum(ft) * (s1 - s0) - jnp.dot(fn, dy)
         if self.force_mode:
-            core_u = lambda q, fE: self.phi_L[2 * n:] @ q + self.G[2 * n:] @ fE  # noqa: E731
-            w_ext = w_ext + jnp.dot(0.5 * (st.fL[2 * n:] + fcore), core_u(q1, fE1) - core_u(st.q, st.fE))
+            core_u = lambda q, fE: self.phi_L[core] @ q + self.G[core] @ fE  # noqa: E731
+            w_ext = w_ext + jnp.dot(0.5 * (st.fL[core] + fcore), core_u(q1, fE1) - core_u(st.q, st.fE))
         nc = self.X0.shape[0]
         slip_rate = jnp.where(cst == SLIP, jnp.abs(dx - (s1 - s0)) / dt, 0.0)
         full = lambda a, dtype=None: jnp.zeros(nc, a.dtype if dtype is None else dtype).at[self.cand].set(a)  # noqa: E731
@@ -233,10 +287,10 @@ class ModalSystem(eqx.Module):
         return self.creep.stored(fE, self.creep.effective(Gf, Gk), k, Gk)
 
     def energy_parts(self, st: ModalState):
-        """``(kinetic, elastic, arms)`` (J) at ``t_n``: modes plus residual."""
+        """``(kinetic, elastic, arms)`` (J) at ``t_n``: modes plus residual (elastic includes the fluid's energy)."""
         kin, el, arms = self.stepper.stored(self.omega, st.q, st.v, st.hm)
         el_r, arms_r = self._residual_energy(st.fE, st.k, st.Gf, st.Gk)
-        return kin, el + el_r, arms + arms_r
+        return kin, el + el_r + self.fluid_energy(st), arms + arms_r
 
     def energy(self, st: ModalState):
         """``(kinetic, strain, total)`` (J) at ``t_n``; ``strain`` includes the Maxwell arms' stored energy."""
@@ -285,7 +339,7 @@ class ModalSampler(eqx.Module):
         kin, el, arms = sys.energy_parts(st)
         strain = el + arms
         out = dict(
-            pressure=react / self.area, base_sensor_pressure=preact / self.patch_area,
+            pressure=st.fL[-1] if sys.fluid is not None else react / self.area, base_sensor_pressure=preact / self.patch_area,
             normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
             contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
             surface_position=shift, kinetic=kin, strain=strain,
@@ -294,6 +348,8 @@ class ModalSampler(eqx.Module):
             penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=ou[-1],
             probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
             solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000)
+        if sys.fluid is not None:
+            out.update(fluid_energy=sys.fluid_energy(st))
         if sys.stepper.n_visc:
             out.update(viscous_dissipated=st.w_visc, viscous_work=st.w_arm, viscous_stored=arms)
         if self.field_q is not None:
