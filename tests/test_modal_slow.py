@@ -91,3 +91,16 @@ def test_modal_matches_explicit_with_the_prony_skin():
     assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.011
     visc = lambda r: float(r["ds"]["viscous_dissipated"].values[-1])  # noqa: E731
     assert abs(visc(m) / visc(e) - 1) < 0.15              # measured -8.1 %: the initial impact excites modes above the cutoff
+
+
+def test_modal_matches_explicit_on_the_prony_skin_over_a_fluid_core():
+    """The grating on the viscoelastic skin floating on the fluid core (pressure: the fluid's), 0.25 s."""
+    over = {"material.model": "prony", "dynamic.damping_ratio": 0.0, "dynamic.duration": 0.25, "core.model": "fluid"}
+    e = _metrics(**{"dynamic.solver": "explicit", **over})
+    m = _metrics(**{"dynamic.solver": "modal", **over})
+    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured -0.18 %
+    assert m["peak"] == e["peak"]                         # 105 Hz: the grating's v / period
+    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured -0.11 %
+    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured -0.19 %
+    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.001
+    assert float(m["ds"]["solver_residual"].max()) < 1e-9 * e["fn"]
