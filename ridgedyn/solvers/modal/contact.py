@@ -23,51 +23,63 @@ Newton iteration. Its Jacobian depends on the contact pattern and on two slopes:
 nodes (normal) and sticking nodes (tangential) are rows of ``W`` (a touching node's normal row
 also carries the surface slope ``z'`` at its abscissa, since its gap moves with its tangential
 displacement), the others identity rows, and the friction limit of a slipping node enters through
-its slope ``d tau / d Fn`` (``mu`` for Coulomb). The LU factors are carried from iteration to
-iteration *and from step to step*, and refactorised (one dense LU of size 2n, vectorised over all
-nodes) only when a node changes state, or when a stale factor stops contracting the residual
-(a chord iteration: the answer never depends on which factor is used). Every other iteration
-costs one triangular solve and one product with ``W``. On a fixed pattern with Coulomb friction,
-on a piecewise-linear profile, the update is exact, so the residual drops to round-off in one
+its slope ``d tau / d Fn`` (``mu`` for Coulomb). The explicit inverse ``J^-1`` (2n, 2n) is carried
+from iteration to iteration *and from step to step*, so that an iteration costs two products with
+a (2n, 2n) matrix (``J^-1 R`` and ``W f``). When at most :data:`MAX_RANK` of its rows change
+(pattern, or a slope by more than 1e-3 relative) the inverse is updated in place by the
+Woodbury formula on those rows; it is accepted only if its Newton step solves the new linear system
+to :data:`UPDATE_CHECK` (relative), and otherwise, or when more rows change, the Jacobian is
+inverted afresh (dense LU of size 2n). The Newton iteration is exact on every step (the answer
+never depends on the inverse's history, only the cost does). On a fixed pattern with Coulomb friction
+on a piecewise-linear profile the update is exact, so the residual drops to round-off in one
 iteration once the pattern is found.
 """
 from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
-from jax.scipy.linalg import lu_factor, lu_solve
 
 from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw
 
 
-def jacobian(W, rt, rn, active, stick, slope, zslope=None):
-    """Active-set Jacobian (2n, 2n) of the pattern ``(active, stick)`` (bool (n,) each).
+def jacobian_rows(W, rt, rn, idx, stick, active, slope, zslope):
+    """Rows ``idx`` (r,) of the active-set Jacobian (r, 2n) of the pattern ``(stick, active)`` (bool (n,)).
 
-    ``slope`` (n,): ``d tau / d Fn`` times the slip direction of the slipping nodes (0 elsewhere).
-    ``zslope`` (n,): the surface slope ``z'`` under each node (default 0: a flat surface); the gap
-    ``Y - z(x - s) - y`` of a touching node moves by ``-z' dx - dy``.
+    Row ``i < n`` is node ``i``'s tangential row, ``n + i`` its normal row. ``slope`` (n,): ``d tau / d Fn``
+    times the slip direction of the slipping nodes (0 elsewhere); ``zslope`` (n,) the surface slope ``z'``
+    under each node (the gap ``Y - z(x - s) - y`` of a touching node moves by ``-z' dx - dy``).
     """
+    n = stick.shape[0]
+    i, tang = idx % n, idx < n
+    sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])   # z = (Ft, Fn) -> W acts on (Ft, -Fn)
+    cols = jnp.arange(2 * n)[None, :]
+    e_t, e_n = (cols == i[:, None]).astype(W.dtype), (cols == (n + i)[:, None]).astype(W.dtype)
+    Wt = rt[i, None] * W[i] * sg
+    Wn = -rn[i, None] * (W[n + i] + zslope[i, None] * W[i]) * sg
+    return jnp.where(tang[:, None], jnp.where(stick[i, None], Wt, e_t - slope[i, None] * e_n),
+                     jnp.where(active[i, None], Wn, e_n))
+
+
+def jacobian(W, rt, rn, active, stick, slope, zslope=None):
+    """The whole active-set Jacobian (2n, 2n) (see :func:`jacobian_rows`; ``zslope`` default 0: flat)."""
     n = active.shape[0]
-    eye = jnp.eye(n)
-    Wxx, Wxy, Wyx, Wyy = W[:n, :n], W[:n, n:], W[n:, :n], W[n:, n:]
     zs = jnp.zeros(n) if zslope is None else zslope
-    Jt = jnp.where(stick[:, None], jnp.concatenate([rt[:, None] * Wxx, -rt[:, None] * Wxy], 1),
-                   jnp.concatenate([eye, -slope[:, None] * eye], 1))
-    Jn = jnp.where(active[:, None],
-                   jnp.concatenate([-rn[:, None] * (Wyx + zs[:, None] * Wxx), rn[:, None] * (Wyy + zs[:, None] * Wxy)], 1),
-                   jnp.concatenate([jnp.zeros((n, n)), eye], 1))
-    return jnp.concatenate([Jt, Jn], 0)
+    return jacobian_rows(W, rt, rn, jnp.arange(2 * n), stick, active, slope, zs)
 
 
 def initial_factor(W):
-    """LU factors and pattern of the all-separated Jacobian (the identity) for a start state."""
+    """Inverse Jacobian, pattern and slopes of the all-separated Jacobian (the identity) for a start state.
+
+    The second entry is unused (an int32 (2n,) placeholder, kept for the state's fixed layout).
+    """
     n = W.shape[0] // 2
-    lu, piv = lu_factor(jnp.eye(2 * n))
-    return lu, piv, jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
+    return jnp.eye(2 * n), jnp.zeros(2 * n, jnp.int32), jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
 
 
-#: a stale Jacobian is kept while each iteration shrinks the residual at least this much
-STALE_CONTRACTION = 0.05
+#: at most this many changed Jacobian rows are updated in place (Woodbury); more: a full inversion
+MAX_RANK = 8
+#: a Woodbury update is accepted when its step solves the new Newton system to this relative accuracy
+UPDATE_CHECK = 1e-6
 
 
 def _load_slope(law: FrictionLaw, fn):
@@ -92,9 +104,10 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     height : callable, the surface profile ``z(xi)``.
     law : FrictionLaw; ``mu`` (n,) the friction coefficient of each node in this step.
     ft0, fn0 : (n,) start forces (N): the previous step's (warm start).
-    factor : (lu (2n, 2n), piv (2n,), pattern (3n,) bool, slopes (2n,))
-        LU factors of the Jacobian of ``pattern`` (``stick``, ``active``, slip direction) and of the
-        friction-limit and surface slopes ``slopes``, carried between steps.
+    factor : (Jinv (2n, 2n), spare (2n,) int32, pattern (3n,) bool, slopes (2n,))
+        Inverse of the Jacobian of ``pattern`` (``stick``, ``active``, slip direction) and of the
+        friction-limit and surface slopes ``slopes`` (``spare`` unused), carried between steps
+        (start: :func:`initial_factor`).
     tol : float
         Stop when ``max |R| <= tol * max(sum Fn, tiny)`` (N).
     max_iter : int
@@ -103,7 +116,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     -------
     ft, fn : (n,) forces (N); ``ux, uy`` (n,) final displacements (m);
     state : int (n,) SEPARATED / STICK / SLIP; ``resid`` max |R| (N); ``iters`` Newton iterations;
-    ``n_lu`` LU factorisations among them; ``factor`` for the next step.
+    ``n_lu`` full inversions among them (Woodbury updates not counted); ``factor`` for the next step.
     """
     n = X0.shape[0]
     dW = jnp.diag(W)
@@ -125,27 +138,57 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         slope = jnp.where(active & ~stick, jnp.sign(at) * mu * _load_slope(law, fn), 0.0)
         return R, active, stick, at > 0, jnp.concatenate([slope, jnp.where(active, zs, 0.0)])
 
+    sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
+
+    def apply(v, stick, active, slope):
+        """``J v`` of the pattern ``(stick, active)`` and slopes ``slope`` (2n,) without forming ``J``."""
+        w = W @ (sg * v)
+        return jnp.concatenate([jnp.where(stick, rt * w[:n], v[:n] - slope[:n] * v[n:]),
+                                jnp.where(active, -rn * (w[n:] + slope[n:] * w[:n]), v[n:])])
+
     def body(carry):
-        z, it, r_prev, n_lu, (R, active, stick, pos, slope), (lu, piv, pat, slope0) = carry
+        z, it, n_lu, (R, active, stick, pos, slope), (Ji, spare, pat, slope0) = carry
         r = jnp.max(jnp.abs(R))
+        pst, pact = pat[:n], pat[n:2 * n]
+        close = jnp.abs(slope - slope0) <= 1e-3 * jnp.abs(slope0) + 1e-300
+        ch = jnp.concatenate([(stick != pst) | ~close[:n], (active != pact) | ~close[n:]])   # changed rows
+        nch = jnp.sum(ch)
         new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
-        same = jnp.all(new_pat == pat) & jnp.all(jnp.abs(slope - slope0) <= 1e-3 * jnp.abs(slope0) + 1e-300)
-        # a stale factor (another pattern or slopes) still serves as a chord-method Jacobian while it
-        # contracts the residual fast; it is refreshed once it does not (the answer never depends on which is used)
-        keep = same | (r <= STALE_CONTRACTION * r_prev)
-        lu, piv, pat, slope_f = jax.lax.cond(
-            keep, lambda: (lu, piv, pat, slope0),
-            lambda: (*lu_factor(jacobian(W, rt, rn, active, stick, slope[:n], slope[n:])), new_pat, slope))
-        z = z - lu_solve((lu, piv), R)
-        return z, it + 1, r, n_lu + (~keep).astype(jnp.int32), parts(z), (lu, piv, pat, slope_f)
+        # the carried inverse is kept while no row changed, updated in place when a few did, else replaced
+        mode = jnp.where(nch == 0, 0, jnp.where(nch <= MAX_RANK, 1, 2))
+
+        def full():
+            J = jacobian_rows(W, rt, rn, jnp.arange(2 * n), stick, active, slope[:n], slope[n:])
+            return jnp.linalg.inv(J), new_pat, slope, jnp.asarray(1, jnp.int32)
+
+        def update():
+            # Woodbury on the changed rows C: J1 = J0 + E_C D, J1^-1 = J0^-1 - J0^-1 E_C (I + D J0^-1 E_C)^-1 D J0^-1
+            idx = jnp.nonzero(ch, size=MAX_RANK, fill_value=0)[0]
+            D = jnp.where((jnp.arange(MAX_RANK) < nch)[:, None],
+                          jacobian_rows(W, rt, rn, idx, stick, active, slope[:n], slope[n:])
+                          - jacobian_rows(W, rt, rn, idx, pst, pact, slope0[:n], slope0[n:]), 0.0)
+            V = D @ Ji
+            Ji1 = Ji - Ji[:, idx] @ jnp.linalg.solve(jnp.eye(MAX_RANK) + V[:, idx], V)
+            ct, cn = ch[:n], ch[n:]
+            pat1 = jnp.concatenate([jnp.where(ct, stick, pst), jnp.where(cn, active, pact),
+                                    jnp.where(ct, new_pat[2 * n:], pat[2 * n:])])
+            slope1 = jnp.where(ch, slope, slope0)
+            # accepted if its Newton step solves the updated system accurately (else: ill-conditioned, invert afresh)
+            err = jnp.max(jnp.abs(apply(Ji1 @ R, pat1[:n], pat1[n:2 * n], slope1) - R))
+            return jax.lax.cond(err <= UPDATE_CHECK * r, lambda: (Ji1, pat1, slope1, jnp.asarray(0, jnp.int32)), full)
+
+        keep = lambda: (Ji, pat, slope0, jnp.asarray(0, jnp.int32))  # noqa: E731
+        Ji, pat, slope_f, nf = jax.lax.switch(mode, [keep, update, full])
+        z = z - Ji @ R
+        return z, it + 1, n_lu + nf, parts(z), (Ji, spare, pat, slope_f)
 
     def cond(carry):
-        z, it, _, _, p, _ = carry
+        z, it, _, p, _ = carry
         return (it < max_iter) & (jnp.max(jnp.abs(p[0])) > tol * jnp.maximum(jnp.sum(jnp.abs(z[n:])), 1e-30))
 
     z0 = jnp.concatenate([ft0, fn0])
-    z, iters, _, n_lu, (R, active, stick, _, _), factor = jax.lax.while_loop(
-        cond, body, (z0, jnp.asarray(0), jnp.asarray(jnp.inf), jnp.asarray(0, jnp.int32), parts(z0), factor))
+    z, iters, n_lu, (R, active, stick, _, _), factor = jax.lax.while_loop(
+        cond, body, (z0, jnp.asarray(0), jnp.asarray(0, jnp.int32), parts(z0), factor))
     resid = jnp.max(jnp.abs(R))
     state = jnp.where(active, jnp.where(stick, STICK, SLIP), SEPARATED).astype(jnp.int32)
     fn = jnp.where(active, z[n:], 0.0)
