@@ -11,6 +11,10 @@ from __future__ import annotations
 import argparse
 import time
 
+import ridgedyn
+
+ridgedyn.enable_x64()  # the explicit dynamics needs 64-bit JAX
+
 
 def step_time(preset: str, n_ridges: int, samples: tuple[int, int]) -> dict:
     from ridgedyn.config import load_config

@@ -23,10 +23,13 @@ import time
 import jax
 import numpy as np
 
+import ridgedyn
 from ridgedyn.config import load_config
 from ridgedyn.fem.model import build_model
 from ridgedyn.solvers.explicit.setup import contact_dofs, summit_node_spacing
 from ridgedyn.solvers.run import build_any_setup, make_runner
+
+ridgedyn.enable_x64()  # both dynamic solvers need 64-bit JAX
 
 DEFAULT = {"surface.kind": "random", "scan.velocity": 0.02}
 REFINED = {"mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 400e-6}
