@@ -12,6 +12,11 @@ class _Obj:
     pass
 
 
+#: the handler the test process started with (``default_int_handler``, or SIG_IGN when the runner was
+#: started in the background by a non-interactive shell): every context must restore exactly it
+BEFORE = signal.getsignal(signal.SIGINT)
+
+
 @pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
 def test_sigint_raised_inside_a_finaliser_is_not_lost():
     with interrupts.handle_sigint():
@@ -23,7 +28,7 @@ def test_sigint_raised_inside_a_finaliser_is_not_lost():
         assert interrupts.requested()
         with pytest.raises(KeyboardInterrupt):
             interrupts.check()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is BEFORE
 
 
 def test_check_is_silent_without_a_signal():
@@ -49,11 +54,11 @@ def test_sigint_during_an_atomic_write_is_held_until_the_file_is_in_place(tmp_pa
         assert interrupts.requested()
     assert seen == ["after-signal"] and target.read_text() == "complete"
     assert not list(tmp_path.glob(".*.tmp"))
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is BEFORE
 
 
 def test_deferred_is_transparent_without_a_signal_and_when_nested():
     with interrupts.deferred():
         with interrupts.deferred():
             x = 1
-    assert x == 1 and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert x == 1 and signal.getsignal(signal.SIGINT) is BEFORE
