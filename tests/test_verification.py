@@ -131,12 +131,17 @@ def _slip_intervals(events, n, travel):
     return np.bincount(events.ridge[m], minlength=n)
 
 
-def test_slow_speed_limit_matches_the_quasistatic_coulomb_cascade():
+@pytest.mark.parametrize("solver", ["explicit", "modal"])
+def test_slow_speed_limit_matches_the_quasistatic_coulomb_cascade(solver, monkeypatch, tmp_path):
     """v = 0.2 mm/s with heavy damping over 30 um (6 sharp ridges): the mean slip interval per ridge over
     the second half of the travel equals the quasi-static kinetic-Coulomb cascade's (an independent solver).
 
     This is the full study's configuration: it is cheap enough (about 17 s of CPU). Measured: 97 / 99
-    slip events, mean interval 0.9278 / 0.9091 um (-2.0 %); band 8 %. What it excludes, measured with the
+    slip events, mean interval 0.9278 / 0.9091 um (-2.0 %); the modal solver (20 kHz, dt 3.125 us):
+    101 events, 0.8911 um (-4.0 %); band 8 %. (With no modes at all the modal solver is a quasi-static
+    time stepping, and a node that has started to slip at mu_k keeps slipping under the steadily
+    increasing load: the cascade's re-sticking after each event is a dynamic effect, so that limit is
+    not the cascade.) What it excludes, measured with the
     same quasi-static reference: the dynamic run with mu_k = 0.25 instead of 0.2 gives -26.5 %, with
     mu_s = 0.35 instead of 0.4 -23.0 %. At 4 ridges the two solvers' cascades differ (-27 %, the edge
     ridges dominate), so the reduction stops at 6.
@@ -144,6 +149,7 @@ def test_slow_speed_limit_matches_the_quasistatic_coulomb_cascade():
     import quasistatic
     from quasistatic.metrics import slip_events
 
+    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path))    # the modal solver's mode cache
     n, travel, v = 6, 30e-6, 2e-4
     common = {"geometry.n_ridges": n, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2}
     cq = load_config(preset="dynamic_sharp", overrides={**common, "friction.law": "coulomb", "quasistatic.method": "event",
@@ -151,7 +157,8 @@ def test_slow_speed_limit_matches_the_quasistatic_coulomb_cascade():
     dq = quasistatic.run(cq)
     cd = load_config(preset="dynamic_sharp", overrides={
         **common, "scan.velocity": v, "dynamic.duration": 5e-3 + travel / v, "loading.ramp_time": 3e-3,
-        "scan.ramp_time": 2e-3, "dynamic.damping_ratio": 0.3, "dynamic.damping_f1": 300.0, "dynamic.damping_f2": 1e5})
+        "scan.ramp_time": 2e-3, "dynamic.damping_ratio": 0.3, "dynamic.damping_f1": 300.0, "dynamic.damping_f2": 1e5,
+        "dynamic.solver": solver})
     ds = run_dynamic(cd, progress=False)
     cnt_d = _slip_intervals(slip_events(ds["contact_state"].values == SLIP, ds["surface_position"].values), n, travel)
     cnt_q = _slip_intervals(slip_events(dq["slipped"].values.astype(bool), dq["surface_travel"].values), n, travel)
