@@ -298,7 +298,9 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
 
     setups = [build_any_setup(c, model_for(c)) for c in cfgs]
     groups: dict = {}
-    for i, su in enumerate(setups):  # modal runs go one by one (their loop is short already)
+    # modal runs go one by one: under vmap the contact solve's branches (keep / Woodbury-update / invert the
+    # Jacobian) become selects that evaluate every branch, and a batch of 4 ran 9x slower than one by one
+    for i, su in enumerate(setups):
         key = ("modal", i) if getattr(su, "solver", "explicit") == "modal" else _batch_key(su)
         groups.setdefault(key, []).append(i)
     results: list = [None] * len(cfgs)
