@@ -7,3 +7,12 @@ os.environ.setdefault("JAX_PLATFORMS", "cpu") if os.environ.get("RIDGEDYN_TEST_G
 import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture
+def modal_cache(tmp_path_factory, monkeypatch):
+    """The modal solver's mode cache in the session's temporary directory (shared by the modal tests of one
+    worker, never the user's ``~/.cache``)."""
+    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))

@@ -16,9 +16,7 @@ from ridgedyn.solvers.modal.stepping import OscillatorStep
 SMALL = {"geometry.n_ridges": 4, "dynamic.solver": "modal"}
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))
+pytestmark = pytest.mark.usefixtures("modal_cache")
 
 
 def _cfg(**kw):

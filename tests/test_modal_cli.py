@@ -14,9 +14,7 @@ SMALL = ["--set", "geometry.n_ridges=3", "--no-progress", "--set", "dynamic.dura
          "--set", "loading.ramp_time=1e-3"]
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))
+pytestmark = pytest.mark.usefixtures("modal_cache")
 
 
 def test_cli_modal_run_writes_the_explicit_solvers_outputs(tmp_path):

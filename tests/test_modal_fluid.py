@@ -11,9 +11,7 @@ from ridgedyn.solvers.run import build_any_setup, run_dynamic, summarize
 BASE = {"geometry.n_ridges": 2, "core.model": "fluid", "dynamic.solver": "modal"}
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))
+pytestmark = pytest.mark.usefixtures("modal_cache")
 
 
 def _cfg(**kw):

@@ -12,9 +12,7 @@ from ridgedyn.solvers.run import build_any_setup, run_dynamic, summarize
 SMALL = {"geometry.n_ridges": 2, "dynamic.solver": "modal", "material.model": "prony", "dynamic.damping_ratio": 0.0}
 
 
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))
+pytestmark = pytest.mark.usefixtures("modal_cache")
 
 
 def _cfg(**kw):

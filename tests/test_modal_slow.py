@@ -12,16 +12,11 @@ from ridgedyn.analysis.spectra import band_power, psd
 from ridgedyn.config import INCH, load_config
 from ridgedyn.solvers.run import run_dynamic, summarize
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("modal_cache")]
 
 GRATING = {"geometry.n_ridges": 4, "surface.kind": "sine", "surface.amplitude": 1e-6, "surface.wavelength": INCH / 64,
            "scan.velocity": 0.04, "dynamic.duration": 0.1, "loading.ramp_time": 2e-3, "scan.ramp_time": 1e-3,
            "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2}
-
-
-@pytest.fixture(autouse=True)
-def _cache(tmp_path_factory, monkeypatch):
-    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))
 
 
 def _metrics(**over):
