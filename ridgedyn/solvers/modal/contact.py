@@ -60,20 +60,10 @@ def jacobian_rows(W, rt, rn, idx, stick, active, slope, zslope):
                      jnp.where(active[i, None], Wn, e_n))
 
 
-def jacobian(W, rt, rn, active, stick, slope, zslope=None):
-    """The whole active-set Jacobian (2n, 2n) (see :func:`jacobian_rows`; ``zslope`` default 0: flat)."""
-    n = active.shape[0]
-    zs = jnp.zeros(n) if zslope is None else zslope
-    return jacobian_rows(W, rt, rn, jnp.arange(2 * n), stick, active, slope, zs)
-
-
 def initial_factor(W):
-    """Inverse Jacobian, pattern and slopes of the all-separated Jacobian (the identity) for a start state.
-
-    The second entry is unused (an int32 (2n,) placeholder, kept for the state's fixed layout).
-    """
+    """Inverse Jacobian, pattern and slopes of the all-separated Jacobian (the identity) for a start state."""
     n = W.shape[0] // 2
-    return jnp.eye(2 * n), jnp.zeros(2 * n, jnp.int32), jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
+    return jnp.eye(2 * n), jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
 
 
 #: at most this many changed Jacobian rows are updated in place (Woodbury); more: a full inversion
@@ -104,10 +94,9 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     height : callable, the surface profile ``z(xi)``.
     law : FrictionLaw; ``mu`` (n,) the friction coefficient of each node in this step.
     ft0, fn0 : (n,) start forces (N): the previous step's (warm start).
-    factor : (Jinv (2n, 2n), spare (2n,) int32, pattern (3n,) bool, slopes (2n,))
+    factor : (Jinv (2n, 2n), pattern (3n,) bool, slopes (2n,))
         Inverse of the Jacobian of ``pattern`` (``stick``, ``active``, slip direction) and of the
-        friction-limit and surface slopes ``slopes`` (``spare`` unused), carried between steps
-        (start: :func:`initial_factor`).
+        friction-limit and surface slopes ``slopes``, carried between steps (start: :func:`initial_factor`).
     tol : float
         Stop when ``max |R| <= tol * max(sum Fn, tiny)`` (N).
     max_iter : int
@@ -147,7 +136,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
                                 jnp.where(active, -rn * (w[n:] + slope[n:] * w[:n]), v[n:])])
 
     def body(carry):
-        z, it, n_lu, (R, active, stick, pos, slope), (Ji, spare, pat, slope0) = carry
+        z, it, n_lu, (R, active, stick, pos, slope), (Ji, pat, slope0) = carry
         r = jnp.max(jnp.abs(R))
         pst, pact = pat[:n], pat[n:2 * n]
         close = jnp.abs(slope - slope0) <= 1e-3 * jnp.abs(slope0) + 1e-300
@@ -180,7 +169,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         keep = lambda: (Ji, pat, slope0, jnp.asarray(0, jnp.int32))  # noqa: E731
         Ji, pat, slope_f, nf = jax.lax.switch(mode, [keep, update, full])
         z = z - Ji @ R
-        return z, it + 1, n_lu + nf, parts(z), (Ji, spare, pat, slope_f)
+        return z, it + 1, n_lu + nf, parts(z), (Ji, pat, slope_f)
 
     def cond(carry):
         z, it, _, p, _ = carry

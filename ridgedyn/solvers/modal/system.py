@@ -42,16 +42,17 @@ class ModalState(eqx.Module):
         Prony internal variables (n_visc = 0 for an elastic skin).
     fL : (nL,) load-DOF forces at the step end (N); ``dfL`` (nL,) their rate over the last step (N/s).
     k, Gk : (n_visc, nL) the residual's internal variables (N) and their images ``G k`` (m)
-        (:mod:`ridgedyn.solvers.modal.creep`); ``Gf`` (nL,) ``G f_L`` (m).
+        (:mod:`ridgedyn.solvers.modal.creep`; the effective load is :meth:`ModalSystem.effective_load`);
+        ``Gf`` (nL,) ``G f_L`` (m); ``dfE`` (nL,) the effective load's rate over the last step (N/s).
     uc : (2n,) the candidates' displacements ``(ux, uy)`` at the step end (m); ``g`` (m,) the modal
-        load ``Phi_L^T f_L`` (N / sqrt(kg)); ``fE, dfE`` (nL,) the residual's effective load (N) and its
-        rate (N/s): carried so that a step needs no product to recover them.
+        load ``Phi_L^T f_L`` (N / sqrt(kg)): carried so that a step needs no product to recover them.
     fn, ft, cstate, slip : (nc,) contact forces (N), states, slip rates (m/s) of every contact node.
     resid : float, the contact solve's residual max |R| (N); ``iters`` its Newton iterations plus 1000 x
         the LU factorisations among them.
-    lu, piv, pattern, slope : the contact Jacobian's factors, and the contact pattern and slopes they belong to.
-    w_damp, w_visc, w_arm, w_fric, w_ext, w_contact : accumulated works (J): Rayleigh and viscous losses,
-        work on the Maxwell arms, friction, external and body work; ``e0`` initial energy; ``bad_step``.
+    jinv, pattern, slope : the contact Jacobian's inverse, and the contact pattern and slopes it belongs to.
+    w_damp, w_visc, w_fric, w_ext, w_contact : accumulated works (J): Rayleigh and viscous losses,
+        friction, external and body work; ``e0`` initial energy; ``arms0`` the Maxwell arms' initial
+        stored energy (the work on the arms is their stored energy less ``arms0`` plus ``w_visc``); ``bad_step``.
     """
 
     n: jnp.ndarray
@@ -63,7 +64,6 @@ class ModalState(eqx.Module):
     k: jnp.ndarray
     Gk: jnp.ndarray
     Gf: jnp.ndarray
-    fE: jnp.ndarray
     dfE: jnp.ndarray
     uc: jnp.ndarray
     g: jnp.ndarray
@@ -73,17 +73,16 @@ class ModalState(eqx.Module):
     slip: jnp.ndarray
     resid: jnp.ndarray
     iters: jnp.ndarray
-    lu: jnp.ndarray
-    piv: jnp.ndarray
+    jinv: jnp.ndarray
     pattern: jnp.ndarray
     slope: jnp.ndarray
     w_damp: jnp.ndarray
     w_visc: jnp.ndarray
-    w_arm: jnp.ndarray
     w_fric: jnp.ndarray
     w_ext: jnp.ndarray
     w_contact: jnp.ndarray
     e0: jnp.ndarray
+    arms0: jnp.ndarray
     bad_step: jnp.ndarray
 
 
@@ -201,13 +200,18 @@ class ModalSystem(eqx.Module):
         Gk = self.creep.g[:, None] * Gf[None, :]
         z = jnp.zeros(nc)
         zero = jnp.zeros(())   # strongly typed, as the step's outputs: one compilation per chunk shape
-        lu, piv, pat, slope = contact.initial_factor(self.W)
+        jinv, pat, slope = contact.initial_factor(self.W)
         uL = self.phi_L @ q + Gf
         s = ModalState(jnp.asarray(0, jnp.int64), q, v, hm.reshape(m, nv), fL, jnp.zeros_like(fL), k, Gk, Gf,
-                       fL, jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_L.T @ fL, z, z,
-                       jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), lu, piv, pat, slope,
+                       jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_L.T @ fL, z, z,
+                       jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), jinv, pat, slope,
                        zero, zero, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))
-        return eqx.tree_at(lambda a: a.e0, s, self.energy(s)[2])
+        _, _, arms = self.energy_parts(s)
+        return eqx.tree_at(lambda a: (a.e0, a.arms0), s, (self.energy(s)[2], arms))
+
+    def effective_load(self, st: ModalState):
+        """The residual's effective load ``f_E`` (nL,) (N): ``f_L`` itself for an elastic skin."""
+        return self.creep.effective(st.fL, st.k)
 
     def load_displacement(self, st: ModalState):
         """Displacements (m) of the load DOFs: ``Phi_L q + G f_E``."""
@@ -239,9 +243,9 @@ class ModalSystem(eqx.Module):
         # warm start: the forces extrapolated linearly from the last two steps (the answer does not depend on it)
         ft_w = st.fL[:n] + dt * st.dfL[:n]
         fn_w = jnp.maximum(-(st.fL[n:2 * n] + dt * st.dfL[n:2 * n]), 0.0)
-        ft, fn, ux, uy, cst, resid, iters, n_lu, (lu, piv, pat, slope) = contact.solve(
+        ft, fn, ux, uy, cst, resid, iters, n_lu, (jinv, pat, slope) = contact.solve(
             self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
-            ft_w, fn_w, (st.lu, st.piv, st.pattern, st.slope), self.tol, self.max_iter)
+            ft_w, fn_w, (st.jinv, st.pattern, st.slope), self.tol, self.max_iter)
         fc = jnp.concatenate([ft, -fn])
         p1 = (-self.fluid.c * (free_L[-1] + self.fluid.Wc @ fc))[None] if self.fluid is not None else jnp.zeros(0)
         fL1 = jnp.concatenate([fc, fcore, p1])
@@ -252,27 +256,26 @@ class ModalSystem(eqx.Module):
         fE1 = cr.gamma * fL1 + cr.free(st.k, st.fL)
         damp, visc_m, work = self.stepper.losses_and_work(st.q, st.v, st.hm, g0, g1)
         visc_r = cr.loss(st.k, st.Gk, st.fL, st.Gf, fL1, Gf1)
-        (el0, arm0), (el1, arm1) = self._residual_energy(st.fE, st.k, st.Gf, st.Gk), self._residual_energy(fE1, k1, Gf1, Gk1)
+        fE0 = self.effective_load(st)
+        (el0, arm0), (el1, arm1) = self._residual_energy(fE0, st.k, st.Gf, st.Gk), self._residual_energy(fE1, k1, Gf1, Gk1)
         w_body = work + (el1 + arm1 - el0 - arm0) + visc_r      # modes (exact forms) plus the residual's intake
         if self.fluid is not None:   # the fluid is part of the system: its energy change, not its work on the skin
             w_body = w_body + self.fluid.energy(fL1[-1]) - self.fluid.energy(st.fL[-1])
         visc = visc_m + visc_r
-        d_arms = (arm1 - arm0) + self.stepper.stored(self.omega, q1, v1, hm1)[2] - self.stepper.stored(self.omega, st.q, st.v, st.hm)[2]
         dx = X0c + ux - x_prev
         dy = Y0c + uy - y_prev
         w_fric = st.w_fric - jnp.dot(ft, dx - (s1 - s0))
         w_ext = st.w_ext + jnp.sum(ft) * (s1 - s0) - jnp.dot(fn, dy)
         if self.force_mode:
             core_u = lambda q, fE: self.phi_L[core] @ q + self.G[core] @ fE  # noqa: E731
-            w_ext = w_ext + jnp.dot(0.5 * (st.fL[core] + fcore), core_u(q1, fE1) - core_u(st.q, st.fE))
+            w_ext = w_ext + jnp.dot(0.5 * (st.fL[core] + fcore), core_u(q1, fE1) - core_u(st.q, fE0))
         nc = self.X0.shape[0]
         slip_rate = jnp.where(cst == SLIP, jnp.abs(dx - (s1 - s0)) / dt, 0.0)
         full = lambda a, dtype=None: jnp.zeros(nc, a.dtype if dtype is None else dtype).at[self.cand].set(a)  # noqa: E731
-        new = ModalState(st.n + 1, q1, v1, hm1, fL1, (fL1 - st.fL) / dt, k1, Gk1, Gf1, fE1, (fE1 - st.fE) / dt,
+        new = ModalState(st.n + 1, q1, v1, hm1, fL1, (fL1 - st.fL) / dt, k1, Gk1, Gf1, (fE1 - fE0) / dt,
                          jnp.concatenate([ux, uy]), g1, full(fn), full(ft), full(cst), full(slip_rate),
-                         resid, (iters + 1000 * n_lu).astype(jnp.int32), lu, piv, pat, slope, st.w_damp + damp,
-                         st.w_visc + visc, st.w_arm + d_arms + visc, w_fric, w_ext,
-                         st.w_contact + w_body, st.e0, st.bad_step)
+                         resid, (iters + 1000 * n_lu).astype(jnp.int32), jinv, pat, slope, st.w_damp + damp,
+                         st.w_visc + visc, w_fric, w_ext, st.w_contact + w_body, st.e0, st.arms0, st.bad_step)
         # contact nodes outside the candidate set must stay clear of the surface
         y_o = self.Y0[self.other] + self.other_y_q @ q1 + self.other_y_f @ fE1
         x_o = self.X0[self.other]
@@ -289,7 +292,7 @@ class ModalSystem(eqx.Module):
     def energy_parts(self, st: ModalState):
         """``(kinetic, elastic, arms)`` (J) at ``t_n``: modes plus residual (elastic includes the fluid's energy)."""
         kin, el, arms = self.stepper.stored(self.omega, st.q, st.v, st.hm)
-        el_r, arms_r = self._residual_energy(st.fE, st.k, st.Gf, st.Gk)
+        el_r, arms_r = self._residual_energy(self.effective_load(st), st.k, st.Gf, st.Gk)
         return kin, el + el_r + self.fluid_energy(st), arms + arms_r
 
     def energy(self, st: ModalState):
@@ -322,7 +325,8 @@ class ModalSampler(eqx.Module):
 
     def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
         t = st.n * sys.dt
-        ou = self.obs_q @ st.q + self.obs_f @ st.fE
+        fE = sys.effective_load(st)
+        ou = self.obs_q @ st.q + self.obs_f @ fE
         if sys.stepper.n_visc:
             ou_s = self.obs_q @ sys.stepper.stress_coordinates(st.q, st.hm) + self.obs_f @ st.fL
             ou = jnp.where(self.stress, ou_s, ou)
@@ -351,8 +355,8 @@ class ModalSampler(eqx.Module):
         if sys.fluid is not None:
             out.update(fluid_energy=sys.fluid_energy(st))
         if sys.stepper.n_visc:
-            out.update(viscous_dissipated=st.w_visc, viscous_work=st.w_arm, viscous_stored=arms)
+            out.update(viscous_dissipated=st.w_visc, viscous_work=arms - st.arms0 + st.w_visc, viscous_stored=arms)
         if self.field_q is not None:
-            out.update(field_u=self.field_q @ st.q + self.field_f @ st.fE,
+            out.update(field_u=self.field_q @ st.q + self.field_f @ fE,
                        field_v=self.field_q @ st.v + self.field_f @ st.dfE)
         return out
