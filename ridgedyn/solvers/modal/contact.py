@@ -25,11 +25,12 @@ also carries the surface slope ``z'`` at its abscissa, since its gap moves with 
 displacement), the others identity rows, and the friction limit of a slipping node enters through
 its slope ``d tau / d Fn`` (``mu`` for Coulomb). The explicit inverse ``J^-1`` (2n, 2n) is carried
 from iteration to iteration *and from step to step*, so that an iteration costs two products with
-a (2n, 2n) matrix (``J^-1 R`` and ``W f``). When at most :data:`MAX_RANK` of its rows change
-(pattern, or a slope by more than 1e-3 relative) the inverse is updated in place by the
-Woodbury formula on those rows; it is accepted only if its Newton step solves the new linear system
-to :data:`UPDATE_CHECK` (relative), and otherwise, or when more rows change, the Jacobian is
-inverted afresh (dense LU of size 2n). The Newton iteration is exact on every step (the answer
+a (2n, 2n) matrix (``J^-1 R`` and ``W f``). When rows change (pattern, or a slope by more than
+1e-3 relative) the inverse is updated in place by the Woodbury formula, :data:`MAX_RANK` rows at a
+time; the result is accepted only if its Newton step solves the new linear system to
+:data:`UPDATE_CHECK` (relative), and otherwise the Jacobian is inverted afresh (Gauss-Jordan of size
+2n, :mod:`ridgedyn.solvers.modal.dense`, which says why not LAPACK). The Newton iteration is exact on
+every step (the answer
 never depends on the inverse's history, only the cost does). On a fixed pattern with Coulomb friction
 on a piecewise-linear profile the update is exact, so the residual drops to round-off in one
 iteration once the pattern is found.
@@ -40,6 +41,7 @@ import jax
 import jax.numpy as jnp
 
 from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw
+from ridgedyn.solvers.modal import dense
 
 
 def jacobian_rows(W, rt, rn, idx, stick, active, slope, zslope):
@@ -66,7 +68,7 @@ def initial_factor(W):
     return jnp.eye(2 * n), jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
 
 
-#: at most this many changed Jacobian rows are updated in place (Woodbury); more: a full inversion
+#: changed Jacobian rows are folded into the carried inverse this many at a time (Woodbury)
 MAX_RANK = 8
 #: a Woodbury update is accepted when its step solves the new Newton system to this relative accuracy
 UPDATE_CHECK = 1e-6
@@ -135,41 +137,42 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         return jnp.concatenate([jnp.where(stick, rt * w[:n], v[:n] - slope[:n] * v[n:]),
                                 jnp.where(active, -rn * (w[n:] + slope[n:] * w[:n]), v[n:])])
 
+    def rows(idx, pattern, slopes):
+        return jacobian_rows(W, rt, rn, idx, pattern[:n], pattern[n:2 * n], slopes[:n], slopes[n:])
+
     def body(carry):
         z, it, n_lu, (R, active, stick, pos, slope), (Ji, pat, slope0) = carry
         r = jnp.max(jnp.abs(R))
-        pst, pact = pat[:n], pat[n:2 * n]
         close = jnp.abs(slope - slope0) <= 1e-3 * jnp.abs(slope0) + 1e-300
-        ch = jnp.concatenate([(stick != pst) | ~close[:n], (active != pact) | ~close[n:]])   # changed rows
-        nch = jnp.sum(ch)
+        ch = jnp.concatenate([(stick != pat[:n]) | ~close[:n], (active != pat[n:2 * n]) | ~close[n:]])   # changed rows
         new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
-        # the carried inverse is kept while no row changed, updated in place when a few did, else replaced
-        mode = jnp.where(nch == 0, 0, jnp.where(nch <= MAX_RANK, 1, 2))
+        new_slope = jnp.where(ch, slope, slope0)
 
-        def full():
-            J = jacobian_rows(W, rt, rn, jnp.arange(2 * n), stick, active, slope[:n], slope[n:])
-            return jnp.linalg.inv(J), new_pat, slope, jnp.asarray(1, jnp.int32)
-
-        def update():
-            # Woodbury on the changed rows C: J1 = J0 + E_C D, J1^-1 = J0^-1 - J0^-1 E_C (I + D J0^-1 E_C)^-1 D J0^-1
-            idx = jnp.nonzero(ch, size=MAX_RANK, fill_value=0)[0]
-            D = jnp.where((jnp.arange(MAX_RANK) < nch)[:, None],
-                          jacobian_rows(W, rt, rn, idx, stick, active, slope[:n], slope[n:])
-                          - jacobian_rows(W, rt, rn, idx, pst, pact, slope0[:n], slope0[n:]), 0.0)
+        def woodbury(c):
+            """Bring up to MAX_RANK of the rows still to change (``todo``) of the inverse to the new pattern:
+            ``J1 = J0 + E_C D``, ``J1^-1 = J0^-1 - J0^-1 E_C (I + D J0^-1 E_C)^-1 D J0^-1``."""
+            Ji, todo = c
+            idx = jnp.nonzero(todo, size=MAX_RANK, fill_value=0)[0]
+            use = jnp.arange(MAX_RANK) < jnp.sum(todo)
+            D = jnp.where(use[:, None], rows(idx, new_pat, slope) - rows(idx, pat, slope0), 0.0)
             V = D @ Ji
-            Ji1 = Ji - Ji[:, idx] @ jnp.linalg.solve(jnp.eye(MAX_RANK) + V[:, idx], V)
-            ct, cn = ch[:n], ch[n:]
-            pat1 = jnp.concatenate([jnp.where(ct, stick, pst), jnp.where(cn, active, pact),
-                                    jnp.where(ct, new_pat[2 * n:], pat[2 * n:])])
-            slope1 = jnp.where(ch, slope, slope0)
-            # accepted if its Newton step solves the updated system accurately (else: ill-conditioned, invert afresh)
-            err = jnp.max(jnp.abs(apply(Ji1 @ R, pat1[:n], pat1[n:2 * n], slope1) - R))
-            return jax.lax.cond(err <= UPDATE_CHECK * r, lambda: (Ji1, pat1, slope1, jnp.asarray(0, jnp.int32)), full)
+            Ji = Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(MAX_RANK) + V[:, idx], V)
+            return Ji, todo & ~jnp.zeros(2 * n, bool).at[idx].max(use)
 
-        keep = lambda: (Ji, pat, slope0, jnp.asarray(0, jnp.int32))  # noqa: E731
-        Ji, pat, slope_f, nf = jax.lax.switch(mode, [keep, update, full])
-        z = z - Ji @ R
-        return z, it + 1, n_lu + nf, parts(z), (Ji, pat, slope_f)
+        Ji, _ = jax.lax.while_loop(lambda c: jnp.any(c[1]), woodbury, (Ji, ch))
+        dz = Ji @ R
+        # the updates are accepted if their Newton step solves the new system accurately; else (an
+        # ill-conditioned update) the Jacobian is inverted afresh
+        err = jnp.max(jnp.abs(apply(dz, stick, active, slope) - R))
+
+        def invert(c):
+            Ji = dense.inverse(rows(jnp.arange(2 * n), new_pat, slope))
+            return Ji, Ji @ R, slope, jnp.asarray(1, jnp.int32)
+
+        Ji, dz, new_slope, nf = dense.when(jnp.any(ch) & ~(err <= UPDATE_CHECK * r), invert,
+                                           (Ji, dz, new_slope, jnp.asarray(0, jnp.int32)))
+        z = z - dz
+        return z, it + 1, n_lu + nf, parts(z), (Ji, new_pat, new_slope)
 
     def cond(carry):
         z, it, _, p, _ = carry
