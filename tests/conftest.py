@@ -11,6 +11,16 @@ jax.config.update("jax_enable_x64", True)
 import pytest  # noqa: E402
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _no_user_cache(tmp_path_factory):
+    """No test writes to the user's ``~/.cache/ridgedyn``: every cache of the session (the modal solver's
+    modes) goes to the session's temporary directory unless a test points it elsewhere."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "cache"))
+    yield
+    mp.undo()
+
+
 @pytest.fixture
 def modal_cache(tmp_path_factory, monkeypatch):
     """The modal solver's mode cache in the session's temporary directory (shared by the modal tests of one

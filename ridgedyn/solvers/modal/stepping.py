@@ -129,25 +129,40 @@ class OscillatorStep(eqx.Module):
         return cls(jnp.asarray(A), jnp.asarray(B0), jnp.asarray(B1), jnp.asarray(sym(Qd)), jnp.zeros((m, 4, 4)),
                    jnp.asarray(sym(Qw)), jnp.zeros((0,)), float(h), hold, 1.0)
 
+    # The per-mode maps act on a handful of (m,) columns. They are written out as sums of element-wise
+    # products (unrolled over the static 2+n or 4+n components) rather than as batched einsums: XLA fuses
+    # them into one loop, where the batched (m, k, k) dots cost about 120 us a step on the default mesh.
+
+    def _columns(self, q, v, hm):
+        return [q, v] + [hm[:, i] for i in range(self.n_visc)]
+
     def free(self, q, v, hm, g0):
         """End-of-step ``(q, v, hm)`` without the end force ``g1`` (add ``B1 g1``); ``hm`` (m, n) internal variables."""
-        x = jnp.concatenate([q[:, None], v[:, None], hm], axis=1)
-        x1 = jnp.einsum("kij,kj->ki", self.A, x) + self.B0 * g0[:, None]
-        return x1[:, 0], x1[:, 1], x1[:, 2:]
+        x = self._columns(q, v, hm)
+        x1 = [sum(self.A[:, i, j] * xj for j, xj in enumerate(x)) + self.B0[:, i] * g0 for i in range(len(x))]
+        h1 = jnp.stack(x1[2:], axis=1) if self.n_visc else jnp.zeros((q.shape[0], 0), q.dtype)
+        return x1[0], x1[1], h1
 
     def z0(self, q, v, hm, g0, g1):
-        """Augmented start state ``(m, 4+n)`` of the step for the work / dissipation forms."""
+        """Augmented start state of the step for the work / dissipation forms: its ``4+n`` columns (m,)."""
         if self.hold == "linear":
-            tail = [g0[:, None], ((g1 - g0) / self.h)[:, None]]
+            tail = [g0, (g1 - g0) / self.h]
         else:
-            tail = [g1[:, None], jnp.zeros_like(g1)[:, None]]
-        return jnp.concatenate([q[:, None], v[:, None], hm, *tail], axis=1)
+            tail = [g1, jnp.zeros_like(g1)]
+        return self._columns(q, v, hm) + tail
+
+    @staticmethod
+    def _form(Q, z):
+        """``sum_k z_k^T Q_k z_k`` for ``Q`` (m, k, k) and the columns ``z`` (k of shape (m,))."""
+        terms = [Q[:, i, i] * z[i] * z[i] for i in range(len(z))]
+        terms += [(Q[:, i, j] + Q[:, j, i]) * z[i] * z[j] for i in range(len(z)) for j in range(i + 1, len(z))]
+        return jnp.sum(sum(terms))
 
     def losses_and_work(self, q, v, hm, g0, g1):
         """``(damping loss, viscous loss, work of g)`` (J) of the step from ``(q, v, hm)`` with end forces ``g0, g1``."""
         z = self.z0(q, v, hm, g0, g1)
-        form = lambda Q: jnp.einsum("ki,kij,kj->", z, Q, z)  # noqa: E731
-        return form(self.Qd), form(self.Qv), form(self.Qw)
+        visc = self._form(self.Qv, z) if self.n_visc else jnp.zeros((), q.dtype)
+        return self._form(self.Qd, z), visc, self._form(self.Qw, z)
 
     def stored(self, omega, q, v, hm):
         """``(kinetic, elastic, arms)`` (J): ``1/2 v^2``, ``1/2 w^2 g_inf q^2``, ``1/2 w^2 sum h^2 / g``, summed over modes."""
