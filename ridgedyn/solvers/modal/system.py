@@ -28,7 +28,7 @@ from ridgedyn.physics.contact import SLIP, FrictionLaw
 from ridgedyn.physics.scan import LoadProtocol, ScanProtocol
 from ridgedyn.physics.surfaces import Surface
 
-from ridgedyn.solvers.modal import contact
+from ridgedyn.solvers.modal import contact, dense
 from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 
@@ -131,6 +131,8 @@ class ModalSystem(eqx.Module):
         y-displacement of the remaining contact nodes (reach check); ``other`` their indices.
     X0, Y0 : (nc,) reference positions of every contact node (m).
     fluid : FluidCoupling or None (a rigid core); ``force_mode`` (static): the core carries a prescribed force.
+    reach_every : int (static), the steps between checks that no node outside the candidates touches (a
+        first touch is flagged as a bad step at the first check after it: the output sample holding it).
     Load columns: candidates' x, candidates' y, the core (force mode), the fluid (fluid core).
     """
 
@@ -157,6 +159,7 @@ class ModalSystem(eqx.Module):
     force_mode: bool = eqx.field(static=True)
     tol: float = eqx.field(static=True)
     max_iter: int = eqx.field(static=True)
+    reach_every: int = eqx.field(static=True, default=1)
 
     @property
     def n_cand(self) -> int:
@@ -276,10 +279,14 @@ class ModalSystem(eqx.Module):
                          jnp.concatenate([ux, uy]), g1, full(fn), full(ft), full(cst), full(slip_rate),
                          resid, (iters + 1000 * n_lu).astype(jnp.int32), jinv, pat, slope, st.w_damp + damp,
                          st.w_visc + visc, w_fric, w_ext, st.w_contact + w_body, st.e0, st.arms0, st.bad_step)
-        # contact nodes outside the candidate set must stay clear of the surface
-        y_o = self.Y0[self.other] + self.other_y_q @ q1 + self.other_y_f @ fE1
-        x_o = self.X0[self.other]
-        pen_o = jnp.max(y_o - (self.level(t1) - self.surface.height(x_o - s1)), initial=-1.0)
+        # contact nodes outside the candidate set must stay clear of the surface (checked every
+        # `reach_every` steps: on the fingertip the check reads a 16 MB matrix, 1 ms a step)
+        def reach(_):
+            y_o = self.Y0[self.other] + self.other_y_q @ q1 + self.other_y_f @ fE1
+            x_o = self.X0[self.other]
+            return jnp.max(y_o - (self.level(t1) - self.surface.height(x_o - s1)), initial=-1.0)
+
+        pen_o = dense.when((st.n + 1) % self.reach_every == 0, reach, jnp.asarray(-1.0))
         ke = 0.5 * jnp.dot(v1, v1)
         bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
         bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid)

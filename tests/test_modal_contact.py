@@ -1,0 +1,60 @@
+"""The modal contact solve's dense algebra: Gauss-Jordan, the zero-or-one-trip branch, and the carried
+inverse kept equal to the Jacobian's inverse through blocks of Woodbury updates."""
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from ridgedyn.physics.contact import SEPARATED, STICK, FrictionLaw
+from ridgedyn.solvers.modal import contact, dense
+
+
+def test_gauss_jordan_solve_matches_lapack_and_pivots():
+    rng = np.random.default_rng(0)
+    A = rng.standard_normal((30, 30)) + 5 * np.eye(30)
+    B = rng.standard_normal((30, 7))
+    X = np.asarray(dense.gauss_jordan_solve(jnp.asarray(A), jnp.asarray(B)))
+    assert np.abs(X - np.linalg.solve(A, B)).max() < 1e-12
+    P = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 2.0]])   # zero pivots without row exchanges
+    assert np.abs(np.asarray(dense.inverse(jnp.asarray(P))) @ P - np.eye(3)).max() < 1e-15
+    assert not np.isfinite(np.asarray(dense.inverse(jnp.zeros((3, 3))))).all()   # singular: not a plausible answer
+
+
+def test_when_runs_the_branch_only_if_asked():
+    x = (jnp.arange(3.0), jnp.asarray(2))
+    y = dense.when(True, lambda c: (c[0] * 2, c[1] + 1), x)
+    z = dense.when(False, lambda c: (c[0] * 2, c[1] + 1), x)
+    assert np.allclose(y[0], [0, 2, 4]) and int(y[1]) == 3
+    assert np.allclose(z[0], [0, 1, 2]) and int(z[1]) == 2
+
+
+def _problem(n, seed=1):
+    rng = np.random.default_rng(seed)
+    L = rng.standard_normal((2 * n, 2 * n)) / np.sqrt(2 * n)
+    W = 1e-6 * (L @ L.T + 0.5 * np.eye(2 * n))             # SPD step operator (m/N)
+    X0 = np.linspace(0.0, 1e-3, n)
+    Y0 = np.zeros(n)
+    u_free = np.concatenate([rng.uniform(-1e-7, 1e-7, n), rng.uniform(-1e-6, 2e-6, n)])   # some nodes penetrate
+    return jnp.asarray(W), jnp.asarray(u_free), jnp.asarray(X0), jnp.asarray(Y0)
+
+
+@pytest.mark.parametrize("n", [5, 20])
+def test_carried_inverse_is_the_final_jacobians_inverse_after_block_updates(n):
+    """From the all-separated start, more rows change than one Woodbury block holds (n = 20: 2n = 40
+    rows); the carried inverse must still be the inverse of the Jacobian of the final pattern and
+    slopes, and the answer must solve the contact conditions."""
+    W, u_free, X0, Y0 = _problem(n)
+    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
+    height = lambda xi: 2e-3 * xi                          # noqa: E731  (a sloped plane: the slope term is exercised)
+    ft, fn, ux, uy, state, resid, iters, n_lu, (Ji, pat, slope) = contact.solve(
+        W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, jnp.full(n, 0.5), jnp.zeros(n), jnp.zeros(n),
+        contact.initial_factor(W), 1e-12, 50)
+    state = np.asarray(state)
+    assert (state != SEPARATED).sum() >= n // 3 and float(resid) < 1e-12 * float(jnp.sum(fn))
+    assert n < 10 or (state != SEPARATED).sum() + (state == STICK).sum() > 2 * contact.MAX_RANK   # several blocks
+    J = contact.jacobian_rows(W, 1 / jnp.diag(W)[:n], 1 / jnp.diag(W)[n:], jnp.arange(2 * n), pat[:n], pat[n:2 * n],
+                              slope[:n], slope[n:])
+    assert np.abs(np.asarray(Ji @ J) - np.eye(2 * n)).max() < 1e-9
+    assert np.array_equal(np.asarray(pat[:n]), state == STICK) and np.array_equal(np.asarray(pat[n:2 * n]), state != SEPARATED)
+    gap = -height(X0 + ux) - (Y0 + uy)
+    assert float(jnp.min(gap)) > -1e-15 and float(jnp.max(jnp.abs(jnp.where(fn > 0, gap, 0.0)))) < 1e-15
+    assert np.all(np.abs(np.asarray(ft)) <= 0.5 * np.asarray(fn) * (1 + 1e-12) + 1e-18)
