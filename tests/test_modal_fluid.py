@@ -44,7 +44,7 @@ def test_bobbing_on_a_soft_fluid_is_the_mode_of_ridgedyn_modes_and_loses_energy_
     load alone (the skin's own modes have a rigid translation there). Its frequency is exact; holding the
     pressure over each step dissipates ``kappa ds^2 / 2`` per step, a numerical damping ``~ w dt / 4``
     that halves with dt (measured: -4.9 % / -2.5 % of the energy over 20 periods at 1.56 / 0.78 us)."""
-    f1, f, drift, ds = _free_vibration(1e3, 20)
+    f1, f, drift, ds = _free_vibration(1e3, 20, substeps=16)
     assert f == pytest.approx(f1, rel=1e-5)                   # measured -7.8e-8
     assert ds["fluid_energy"].values.max() > 0.99 * (ds["kinetic"].values[0] + ds["strain"].values[0])
     f1, f_half, drift_half, _ = _free_vibration(1e3, 20, substeps=32)
@@ -56,7 +56,7 @@ def test_skin_on_water_rings_at_the_mode_of_ridgedyn_modes():
     """Water (2.2 GPa): the lowest mode nearly preserves the volume (1796 Hz); the modal run rings at it. The
     held pressure's numerical loss is again first order (measured -7.5 % of the energy over 20 periods at
     1.56 us, an equivalent damping ratio of 3e-4)."""
-    f1, f, drift, _ = _free_vibration(2.2e9, 20)
+    f1, f, drift, _ = _free_vibration(2.2e9, 20, substeps=16)
     assert f == pytest.approx(f1, rel=5e-4)                   # measured 9.8e-5
     assert -0.15 < drift < 0.0
 

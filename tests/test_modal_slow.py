@@ -53,7 +53,7 @@ def test_modal_matches_explicit_on_a_sine_grating(explicit, modal):
 def test_band_power_converges_in_dt_and_in_the_cutoff(modal):
     """Halving dt from the default, and doubling the cutoff, each change the band power by less than 2 %
     (measured: cutoff 20 -> 40 kHz -0.6 %)."""
-    half = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_dt": 1.5625e-6})
+    half = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_dt": 3.125e-6})
     double = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_cutoff": 40000.0})
     assert abs(half["band"] / modal["band"] - 1) < 0.02
     assert abs(double["band"] / modal["band"] - 1) < 0.02
@@ -73,19 +73,23 @@ def test_modal_matches_explicit_through_a_reversal(explicit):
 
 
 def test_modal_matches_explicit_with_the_prony_skin():
-    """The same grating on the viscoelastic skin (Prony series, no Rayleigh term), 0.25 s: a shorter record's
-    60-500 Hz band power scatters by about 10 % between the solvers (0.1 s: -12.8 %), as the stick-slip
-    phases drift apart; over 0.25 s it settles."""
-    over = {"material.model": "prony", "dynamic.damping_ratio": 0.0, "dynamic.duration": 0.25}
+    """The same grating on the viscoelastic skin (Prony series, no Rayleigh term), 0.5 s. With almost no
+    loss at high frequency the stick-slip phases of the two solvers drift apart, and a record's 60-500 Hz
+    band power scatters with its length (0.1 s: about 10 %; 0.25 s: -4.5 / -5.2 % at dt 3.125 / 6.25 us).
+    Over 0.5 s each solver is converged (modal: 85.85 / 85.70 / 86.78 Pa^2 at dt 3.125 / 6.25 / 12.5 us,
+    85.51 / 85.73 at 10 / 40 kHz; explicit: 90.02 / 90.09 at its step and half of it), and what is left is
+    a systematic -4.8 % of the modal band against the explicit one, not yet explained
+    (docs/theory/modal.md); this test keeps it from growing."""
+    over = {"material.model": "prony", "dynamic.damping_ratio": 0.0, "dynamic.duration": 0.5}
     e = _metrics(**{"dynamic.solver": "explicit", **over})
     m = _metrics(**{"dynamic.solver": "modal", **over})
-    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured -4.5 %
-    assert m["peak"] == e["peak"]                         # 3613 Hz
-    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured -0.03 %
-    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured -0.76 %
-    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.011
+    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured -4.8 %
+    assert m["peak"] == e["peak"]                         # 399 Hz
+    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured -0.14 %
+    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured -0.13 %
+    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.004
     visc = lambda r: float(r["ds"]["viscous_dissipated"].values[-1])  # noqa: E731
-    assert abs(visc(m) / visc(e) - 1) < 0.15              # measured -8.1 %: the initial impact excites modes above the cutoff
+    assert abs(visc(m) / visc(e) - 1) < 0.15              # measured -5.2 %: the initial impact excites modes above the cutoff
 
 
 def test_modal_matches_explicit_on_the_prony_skin_over_a_fluid_core():

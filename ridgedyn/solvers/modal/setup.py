@@ -37,7 +37,7 @@ from ridgedyn.solvers.modal.system import FluidCoupling, ModalSampler, ModalSyst
 HOLD = "constant"
 
 #: modal steps per output sample when ``dynamic.modal_dt = 0`` (the dt-convergence study in docs/theory/modal.md)
-DEFAULT_SUBSTEPS = 16
+DEFAULT_SUBSTEPS = 8
 
 
 @dataclass(frozen=True, eq=False)
