@@ -35,22 +35,41 @@ DEFAULT = {"surface.kind": "random", "scan.velocity": 0.02}
 REFINED = {"mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 400e-6}
 
 
-def per_step(cfg, model=None, chunks: int = 3):
-    """Online seconds per step after compilation (best chunk of ``chunks``), and the set-up."""
+def steady(cfg, model=None):
+    """Set-up, chunk runner and a state in steady sliding (compiled, past the load and velocity ramps)."""
     su = build_any_setup(cfg, model)
     runner, S = make_runner(su)
     st = su.system.initial_state()
-    # compile, then run through the load and velocity ramps: time steady sliding only
     for _ in range(max(1, int(np.ceil(su.steady_from() / (S * su.sample_period))))):
         st, _ = runner(st)
     jax.block_until_ready(st)
-    best = np.inf
-    for _ in range(chunks):
-        t = time.perf_counter()
-        st, _ = runner(st)
-        jax.block_until_ready(st)
-        best = min(best, (time.perf_counter() - t) / (S * su.n_sub))
-    return best, su
+    return su, runner, S, st
+
+
+def chunk_seconds(su, runner, S, st):
+    """Wall seconds per step of one chunk from ``st``, and the state after it."""
+    t = time.perf_counter()
+    st, _ = runner(st)
+    jax.block_until_ready(st)
+    return (time.perf_counter() - t) / (S * su.n_sub), st
+
+
+def side_by_side(runs, rounds: int = 5):
+    """Best seconds per step of each of ``runs`` ((su, runner, S, st) tuples), their chunks interleaved
+    round by round so that a change of the machine's load falls on all of them alike."""
+    best = [np.inf] * len(runs)
+    states = [r[3] for r in runs]
+    for _ in range(rounds):
+        for i, (su, runner, S, _) in enumerate(runs):
+            c, states[i] = chunk_seconds(su, runner, S, states[i])
+            best[i] = min(best[i], c)
+    return best
+
+
+def per_step(cfg, model=None, chunks: int = 3):
+    """Online seconds per step after compilation (best chunk of ``chunks``), and the set-up."""
+    su, runner, S, st = steady(cfg, model)
+    return side_by_side([(su, runner, S, st)], chunks)[0], su
 
 
 def main():
@@ -70,23 +89,23 @@ def main():
     cfg_e = load_config(preset="dynamic", overrides={**DEFAULT, "dynamic.duration": 1.0, "dynamic.chunk_samples": 40})
     model = build_model(cfg_e)
     t = time.perf_counter()
-    pe, sue = per_step(cfg_e, model, chunks=2)
-    te_all = time.perf_counter() - t
+    run_e = steady(cfg_e, model)
     cfg_m = cfg_e.replace(**{"dynamic.solver": "modal"})
-    t = time.perf_counter()
-    pm, sum_ = per_step(cfg_m, model, chunks=2)
-    tm_all = time.perf_counter() - t
+    run_m = steady(cfg_m, model)
+    pe, pm = side_by_side([run_e, run_m], rounds=2 if a.quick else 5)
+    t_all = time.perf_counter() - t
+    sue, sum_ = run_e[0], run_m[0]
     cold = sum_.setup_seconds
     t = time.perf_counter()
     warm_su = build_any_setup(cfg_m, model)
     warm = time.perf_counter() - t
     te, tm = pe * total / sue.dt, pm * total / sum_.dt
     print(f"default mesh ({model.fe.ndof} dofs, {sue.contact_dofs.shape[0]} contact nodes), {total:g} s at 20 mm/s:")
-    print(f"  explicit: dt {sue.dt:.3g} s, {pe * 1e6:.0f} us/step -> {te:.1f} s ({te_all:.1f} s spent measuring)")
+    print(f"  explicit: dt {sue.dt:.3g} s, {pe * 1e6:.0f} us/step -> {te:.1f} s")
     print(f"  modal: {sum_.basis.n_modes} modes <= {cfg_m.dynamic.modal_cutoff:g} Hz, {sum_.candidates.size} candidates, "
           f"dt {sum_.dt:.3g} s, {pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up cold {cold:.1f} s (modes + residual "
           f"{sum_.basis.setup_seconds:.1f} s), warm {warm:.2f} s (cache hit: {warm_su.basis.cached}); "
-          f"{tm_all:.1f} s spent measuring")
+          f"{t_all:.1f} s spent measuring both (chunks interleaved, best of each)")
     print(f"  ratio explicit / modal online: {te / tm:.1f}x; with the warm set-up {te / (tm + warm):.1f}x, "
           f"with the cold one {te / (tm + cold):.1f}x")
     if a.skip_refined:
@@ -99,9 +118,11 @@ def main():
     cfg_re = load_config(preset="dynamic", overrides=ov)
     model_r = build_model(cfg_re)
     h = summit_node_spacing(model_r, contact_dofs(model_r, "surface"))
-    pe, sur = per_step(cfg_re, model_r, chunks=1)
+    run_re = steady(cfg_re, model_r)
     cfg_rm = cfg_re.replace(**{"dynamic.solver": "modal"})
-    pm, surm = per_step(cfg_rm, model_r, chunks=2)
+    run_rm = steady(cfg_rm, model_r)
+    pe, pm = side_by_side([run_re, run_rm], rounds=2)
+    sur, surm = run_re[0], run_rm[0]
     te, tm = pe * 0.25 / sur.dt, pm * 0.25 / surm.dt
     print(f"refined summits ({model_r.fe.ndof} dofs, summit node spacing {h * 1e6:.2f} um: "
           f"{50e-6 / h:.1f} nodes per 50 um), extrapolated to 0.25 s from {w:g} s:")

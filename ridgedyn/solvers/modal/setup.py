@@ -267,7 +267,8 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     nc = cd.shape[0]
     oy = nc + other
     system = ModalSystem(
-        stepper, creep, jnp.asarray(omega), jnp.asarray(basis.phi_L), jnp.asarray(basis.G), jnp.asarray(W),
+        stepper, creep, jnp.asarray(omega), jnp.asarray(basis.phi_L), jnp.asarray(np.ascontiguousarray(basis.phi_L.T)),
+        jnp.asarray(basis.G), jnp.asarray(W),
         jnp.asarray(cand), jnp.asarray(other), jnp.asarray(basis.obs_q[oy]), jnp.asarray(basis.obs_f[oy]),
         jnp.asarray(X0), jnp.asarray(Y0), float(geo.apex_y), float(dt), make_surface(cfg.surface), scan_of(cfg),
         make_load(cfg.loading), law, float(dyn.blowup_factor), coupling, force, float(dyn.modal_tol),

@@ -125,7 +125,9 @@ class ModalSystem(eqx.Module):
     Attributes
     ----------
     stepper : OscillatorStep; ``creep`` : ResidualCreep (the identity map for an elastic skin).
-    omega : (m,) rad/s; ``phi_L`` (nL, m); ``G`` (nL, nL) residual flexibility (m/N).
+    omega : (m,) rad/s; ``phi_L`` (nL, m) and its transpose ``phi_Lt`` (m, nL), stored apart so that both
+        products read a row-major matrix (XLA otherwise transposes ``phi_L`` on every step); ``G`` (nL, nL)
+        residual flexibility (m/N).
     W : (2n, 2n) step operator of the candidates (m/N): ``Phi_c diag(b1) Phi_c^T + gamma G_cc``.
     cand : int (n,) contact-node indices of the candidates; ``other_y_q, other_y_f`` rows giving the
         y-displacement of the remaining contact nodes (reach check); ``other`` their indices.
@@ -140,6 +142,7 @@ class ModalSystem(eqx.Module):
     creep: ResidualCreep
     omega: jnp.ndarray
     phi_L: jnp.ndarray
+    phi_Lt: jnp.ndarray
     G: jnp.ndarray
     W: jnp.ndarray
     cand: jnp.ndarray
@@ -206,7 +209,7 @@ class ModalSystem(eqx.Module):
         jinv, pat, slope = contact.initial_factor(self.W)
         uL = self.phi_L @ q + Gf
         s = ModalState(jnp.asarray(0, jnp.int64), q, v, hm.reshape(m, nv), fL, jnp.zeros_like(fL), k, Gk, Gf,
-                       jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_L.T @ fL, z, z,
+                       jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_Lt @ fL, z, z,
                        jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), jinv, pat, slope,
                        zero, zero, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))
         _, _, arms = self.energy_parts(s)
@@ -252,7 +255,7 @@ class ModalSystem(eqx.Module):
         fc = jnp.concatenate([ft, -fn])
         p1 = (-self.fluid.c * (free_L[-1] + self.fluid.Wc @ fc))[None] if self.fluid is not None else jnp.zeros(0)
         fL1 = jnp.concatenate([fc, fcore, p1])
-        g1 = self.phi_L.T @ fL1
+        g1 = self.phi_Lt @ fL1
         q1, v1, hm1 = q1f + b1q * g1, v1f + b1v * g1, h1f + b1h * g1[:, None]
         Gf1 = self.G @ fL1
         k1, Gk1 = cr.advance(st.k, st.fL, fL1), cr.advance(st.Gk, st.Gf, Gf1)
@@ -337,13 +340,15 @@ class ModalSampler(eqx.Module):
         if sys.stepper.n_visc:
             ou_s = self.obs_q @ sys.stepper.stress_coordinates(st.q, st.hm) + self.obs_f @ st.fL
             ou = jnp.where(self.stress, ou_s, ou)
-        ov = self.obs_q @ st.v + self.obs_f @ st.dfE
         nc = self.nc
+        i = 2 * nc
+        # velocities only of the four reaction rows (their damping terms): the full product would read the
+        # whole observation matrix a second time each sample
+        ov = self.obs_q[i:i + 4] @ st.v + self.obs_f[i:i + 4] @ st.dfE
         x = sys.X0 + ou[:nc]
         y = sys.Y0 + ou[nc:2 * nc]
-        i = 2 * nc
-        react = ou[i] + self.beta * ov[i] + self.alpha * ov[i + 1]
-        preact = ou[i + 2] + self.beta * ov[i + 2] + self.alpha * ov[i + 3]
+        react = ou[i] + self.beta * ov[0] + self.alpha * ov[1]
+        preact = ou[i + 2] + self.beta * ov[2] + self.alpha * ov[3]
         sig = ou[i + 4:i + 4 + 3 * self.n_probe].reshape(self.n_probe, 3)
         shift = sys.scan.position(t)
         ys = sys.level(t) - sys.surface.height(x - shift)
