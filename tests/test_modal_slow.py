@@ -42,17 +42,17 @@ def modal():
 
 def test_modal_matches_explicit_on_a_sine_grating(explicit, modal):
     e, m = explicit, modal
-    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured +0.27 %
+    assert abs(m["band"] / e["band"] - 1) < 0.05          # measured +0.1 % (dt 6.25 us; +0.27 % at 3.125 us)
     assert m["peak"] == e["peak"]                         # 5367 Hz, the same Welch bin
-    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured -0.06 %
-    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured +0.1 %
-    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.004
+    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured -0.2 %
+    assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured +0.9 %
+    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.013
     assert float(m["ds"]["solver_residual"].max()) < 1e-9 * e["fn"]
 
 
 def test_band_power_converges_in_dt_and_in_the_cutoff(modal):
     """Halving dt from the default, and doubling the cutoff, each change the band power by less than 2 %
-    (measured: cutoff 20 -> 40 kHz -0.6 %)."""
+    (measured: dt 6.25 -> 3.125 us +0.2 %; cutoff 20 -> 40 kHz -0.6 % at 3.125 us)."""
     half = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_dt": 3.125e-6})
     double = _metrics(**{"dynamic.solver": "modal", "dynamic.modal_cutoff": 40000.0})
     assert abs(half["band"] / modal["band"] - 1) < 0.02

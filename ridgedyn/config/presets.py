@@ -16,7 +16,7 @@ from ridgedyn.config.schema import INCH
 #: viscoelastic skin on a fluid core, 0.75 N in force control, 50 mm/s, a fine random texture
 #: (0.1-0.4 mm: 125-500 Hz at 50 mm/s). It is not the default: with the explicit solver its stable
 #: step is tiny, and with the modal solver the dense contact solve of its 860 candidates costs about
-#: 64 ms a step (docs/studies-fingertip.md).
+#: 30 ms a step, about 21 min per 0.25 s (docs/studies-fingertip.md).
 PRESETS: dict[str, dict[str, Any]] = {
     "thesis": {},
     "converged": {
