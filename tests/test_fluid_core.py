@@ -87,6 +87,7 @@ def test_rank_one_modes_match_a_dense_eigensolve(model):
 
 
 @pytest.mark.parametrize("bulk", [1e3, 2.2e9])
+@pytest.mark.filterwarnings("ignore::ridgedyn.solvers.explicit.setup.AcousticCompactnessWarning")  # the soft fluid, on purpose
 def test_free_vibration_on_the_fluid_is_the_mode_of_ridgedyn_modes(model, bulk):
     """Undamped, frictionless, surface out of reach: the explicit run oscillates at the lowest frequency of
     ``ridgedyn modes`` (same core), and its energy, fluid included, is conserved."""
