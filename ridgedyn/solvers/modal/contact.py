@@ -30,10 +30,9 @@ a (2n, 2n) matrix (``J^-1 R`` and ``W f``). When rows change (pattern, or a slop
 time; the result is accepted only if its Newton step solves the new linear system to
 :data:`UPDATE_CHECK` (relative), and otherwise the Jacobian is inverted afresh (Gauss-Jordan of size
 2n, :mod:`ridgedyn.solvers.modal.dense`, which says why not LAPACK). The Newton iteration is exact on
-every step (the answer
-never depends on the inverse's history, only the cost does). On a fixed pattern with Coulomb friction
-on a piecewise-linear profile the update is exact, so the residual drops to round-off in one
-iteration once the pattern is found.
+every step (the answer never depends on the inverse's history, only the cost does). On a fixed
+pattern with Coulomb friction on a piecewise-linear profile the update is exact, so the residual
+drops to round-off in one iteration once the pattern is found.
 """
 from __future__ import annotations
 
