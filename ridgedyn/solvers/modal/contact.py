@@ -160,16 +160,19 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
         Ji, _ = jax.lax.while_loop(lambda c: jnp.any(c[1]), woodbury, (Ji, ch))
         dz = Ji @ R
-        # the updates are accepted if their Newton step solves the new system accurately; else (an
-        # ill-conditioned update) the Jacobian is inverted afresh
-        err = jnp.max(jnp.abs(apply(dz, stick, active, slope) - R))
 
         def invert(c):
             Ji = dense.inverse(rows(jnp.arange(2 * n), new_pat, slope))
             return Ji, Ji @ R, slope, jnp.asarray(1, jnp.int32)
 
-        Ji, dz, new_slope, nf = dense.when(jnp.any(ch) & ~(err <= UPDATE_CHECK * r), invert,
-                                           (Ji, dz, new_slope, jnp.asarray(0, jnp.int32)))
+        def check(c):
+            # the updates are accepted if their Newton step solves the new system accurately; else (an
+            # ill-conditioned update) the Jacobian is inverted afresh
+            err = jnp.max(jnp.abs(apply(c[1], stick, active, slope) - R))
+            return dense.when(~(err <= UPDATE_CHECK * r), invert, c)
+
+        # an unchanged inverse was checked when it was made: no product with W for the check then
+        Ji, dz, new_slope, nf = dense.when(jnp.any(ch), check, (Ji, dz, new_slope, jnp.asarray(0, jnp.int32)))
         z = z - dz
         return z, it + 1, n_lu + nf, parts(z), (Ji, new_pat, new_slope)
 
