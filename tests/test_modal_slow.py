@@ -78,8 +78,8 @@ def test_modal_matches_explicit_with_the_prony_skin():
     band power scatters with its length (0.1 s: about 10 %; 0.25 s: -4.5 / -5.2 % at dt 3.125 / 6.25 us).
     Over 0.5 s each solver is converged (modal: 85.85 / 85.70 / 86.78 Pa^2 at dt 3.125 / 6.25 / 12.5 us,
     85.51 / 85.73 at 10 / 40 kHz; explicit: 90.02 / 90.09 at its step and half of it), and what is left is
-    a systematic -4.8 % of the modal band against the explicit one, not yet explained
-    (docs/theory/modal.md); this test keeps it from growing."""
+    a systematic -4.8 % of the modal band against the explicit one: the explicit solver's nearly
+    lossless mesh modes above the modal cutoff (the next test damps them). This test keeps it from growing."""
     over = {"material.model": "prony", "dynamic.damping_ratio": 0.0, "dynamic.duration": 0.5}
     e = _metrics(**{"dynamic.solver": "explicit", **over})
     m = _metrics(**{"dynamic.solver": "modal", **over})
@@ -90,6 +90,23 @@ def test_modal_matches_explicit_with_the_prony_skin():
     assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.004
     visc = lambda r: float(r["ds"]["viscous_dissipated"].values[-1])  # noqa: E731
     assert abs(visc(m) / visc(e) - 1) < 0.15              # measured -5.2 %: the initial impact excites modes above the cutoff
+
+
+def test_modal_matches_explicit_with_the_prony_skin_and_damped_mesh_modes():
+    """The Prony comparison above with the mesh modes above the cutoff damped (Rayleigh anchored at 1 Hz
+    and 100 kHz: ratio 2 % at 100 kHz, 1.3e-4 at 400 Hz). The -4.8 % gap closes to +0.06 % (measured:
+    explicit 87.40, modal 87.46 Pa^2; at ratios 0.5 % and 5 % -1.5 % and +1.0 %, the scatter of this
+    record's band under small changes), which places the gap in the modes the modal solver keeps
+    quasi-static (docs/theory/modal.md)."""
+    over = {"material.model": "prony", "dynamic.damping_ratio": 0.02, "dynamic.damping_f1": 1.0,
+            "dynamic.damping_f2": 1e5, "dynamic.duration": 0.5}
+    e = _metrics(**{"dynamic.solver": "explicit", **over})
+    m = _metrics(**{"dynamic.solver": "modal", **over})
+    assert abs(m["band"] / e["band"] - 1) < 0.02          # measured +0.06 %
+    assert m["peak"] == e["peak"]                         # 399 Hz
+    assert abs(m["fn"] / e["fn"] - 1) < 0.01              # measured -0.12 %
+    assert abs(m["ft"] / e["ft"] - 1) < 0.02              # measured +1.0 %
+    assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.006
 
 
 def test_modal_matches_explicit_on_the_prony_skin_over_a_fluid_core():
