@@ -58,3 +58,22 @@ def test_carried_inverse_is_the_final_jacobians_inverse_after_block_updates(n):
     gap = -height(X0 + ux) - (Y0 + uy)
     assert float(jnp.min(gap)) > -1e-15 and float(jnp.max(jnp.abs(jnp.where(fn > 0, gap, 0.0)))) < 1e-15
     assert np.all(np.abs(np.asarray(ft)) <= 0.5 * np.asarray(fn) * (1 + 1e-12) + 1e-18)
+
+
+def test_an_inexact_carried_inverse_costs_iterations_not_accuracy():
+    """A carried inverse off by 5e-4 (inside the Woodbury acceptance forcing term) is used as it is: the
+    Newton iteration, whose residual is exact, converges to the same forces with more iterations and no
+    fresh inversion."""
+    n = 20
+    W, u_free, X0, Y0 = _problem(n)
+    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
+    height = lambda xi: 2e-3 * xi                          # noqa: E731
+    mu = jnp.full(n, 0.5)
+    args = (W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, mu)
+    ft, fn, *_, (Ji, pat, slope) = contact.solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    start = (ft * (1 + 1e-3), fn * (1 - 1e-3))              # the same pattern: no row changes, no check
+    ft1, fn1, _, _, _, resid1, it1, lu1, _ = contact.solve(*args, *start, (Ji, pat, slope), 1e-13, 50)
+    ft2, fn2, _, _, _, resid2, it2, lu2, _ = contact.solve(*args, *start, (Ji * (1 + 5e-4), pat, slope), 1e-13, 50)
+    assert int(lu1) == int(lu2) == 0 and int(it2) > int(it1)
+    assert float(resid2) < 1e-13 * float(jnp.sum(fn))
+    assert np.abs(np.asarray(fn2 - fn1)).max() < 1e-12 * float(jnp.sum(fn)) and np.abs(np.asarray(ft2 - ft1)).max() < 1e-12 * float(jnp.sum(fn))

@@ -28,7 +28,7 @@ from iteration to iteration *and from step to step*, so that an iteration costs 
 a (2n, 2n) matrix (``J^-1 R`` and ``W f``). When rows change (pattern, or a slope by more than
 1e-3 relative) the inverse is updated in place by the Woodbury formula, :data:`MAX_RANK` rows at a
 time; the result is accepted only if its Newton step solves the new linear system to
-:data:`UPDATE_CHECK` (relative), and otherwise the Jacobian is inverted afresh (Gauss-Jordan of size
+:data:`UPDATE_CHECK` (relative: an inexact Newton step), and otherwise the Jacobian is inverted afresh (Gauss-Jordan of size
 2n, :mod:`ridgedyn.solvers.modal.dense`, which says why not LAPACK). The Newton iteration is exact on
 every step (the answer never depends on the inverse's history, only the cost does). On a fixed
 pattern with Coulomb friction on a piecewise-linear profile the update is exact, so the residual
@@ -69,8 +69,13 @@ def initial_factor(W):
 
 #: changed Jacobian rows are folded into the carried inverse this many at a time (Woodbury)
 MAX_RANK = 8
-#: a Woodbury update is accepted when its step solves the new Newton system to this relative accuracy
-UPDATE_CHECK = 1e-6
+#: a Woodbury update is accepted when its step solves the new Newton system to this relative accuracy (the
+#: forcing term of an inexact Newton iteration: the residual is evaluated exactly, so an inverse this
+#: accurate costs at most an extra iteration, never accuracy). At 1e-6 the updated inverses of the
+#: fingertip's finely spaced contact band, ill-conditioned, failed it on most steps of a fine grating and
+#: were inverted afresh (0.63 Gauss-Jordan inversions a step, 29 against 12-16 s for the same run);
+#: from 1e-4 up none are, with 1.48 against 1.11 iterations a step and the same forces to 8 digits.
+UPDATE_CHECK = 1e-3
 
 
 def _load_slope(law: FrictionLaw, fn):
