@@ -97,3 +97,33 @@ def test_sliding_on_the_fluid_matches_the_explicit_solver_and_balances_energy(sl
     assert sm["energy_balance_error"] < 1e-9 and sm["energy_identity_error"] < 1e-9
     assert m["fluid_energy"].values.max() > 0 and sm["viscous_dissipated"] > 0
     assert m.attrs["core_model"] == "fluid" and m.attrs["solver"] == "modal"
+
+
+def test_a_smooth_skin_whose_end_nodes_the_side_walls_hold_slides_on_the_fluid():
+    """A flat (smooth) skin on the fluid core: every top node is a contact node, the two end nodes among
+    them with their x-DOFs held by the side walls (in the modal solver, zero columns of the contact
+    operator). They touch but carry no friction (the wall takes their tangential load) and do not move
+    along x, in both solvers; pressed at rest and sliding, the solvers agree."""
+    ov = {"geometry.ridge_profile": "flat", "contact.nodes": "surface", "loading.mode": "force",
+          "loading.normal_force": 0.06, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2,
+          "dynamic.duration": 0.012, "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3}
+    rest = {**ov, "scan.velocity": 0.0, "dynamic.damping_ratio": 0.3}
+    m0 = run_dynamic(_cfg(**rest), progress=False)
+    e0 = run_dynamic(_cfg(**rest, **{"dynamic.solver": "explicit"}), progress=False)
+    assert float(m0["pressure"][-1]) == pytest.approx(float(e0["pressure"][-1]), rel=1e-3)            # measured 1.8e-4
+    assert float(m0["core_position"][-1]) == pytest.approx(float(e0["core_position"][-1]), rel=2e-3)  # measured 3.2e-4
+    m = run_dynamic(_cfg(**ov), progress=False)
+    e = run_dynamic(_cfg(**ov, **{"dynamic.solver": "explicit"}), progress=False)
+    sm, se = summarize(m), summarize(e)
+    late = m["time"].values > 6e-3
+    for ds in (m, e):
+        x = ds["contact_x"].values
+        ends = np.isin(x, [x.min(), x.max()])
+        assert ends.sum() == 2 and np.all(ds["contact_fn"].values[late][:, ends] > 0)
+        assert np.all(ds["contact_ft"].values[:, ends] == 0.0)
+    # in full slip (stick fraction 0 in both) the solvers agree closely: measured 1.2e-6 (Fn), 2.4e-6
+    # (pressure), 1.2e-6 (friction force)
+    for k in ("mean_normal_force", "mean_pressure", "mean_friction_force"):
+        assert sm[k] == pytest.approx(se[k], rel=1e-4), k
+    assert sm["energy_balance_error"] < 1e-9
+    assert float(m["solver_residual"].max()) < 1e-9 * 0.06

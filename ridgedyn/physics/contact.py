@@ -74,7 +74,7 @@ class FrictionLaw(eqx.Module):
 
 
 def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, law: FrictionLaw,
-            prev_state, prev_slip_rate, n_iter: int = 8):
+            prev_state, prev_slip_rate, n_iter: int = 8, grip=None):
     """Kinematic contact corrector for all contact nodes at once.
 
     Parameters
@@ -101,6 +101,9 @@ def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, la
     n_iter : int
         Fixed-point passes coupling the normal force to the slip abscissa on sloped profiles
         (on a flat profile the first pass is exact).
+    grip : array (nc,) or None
+        Factor on each node's friction coefficient (None: 1). 0 for a node whose x-DOF is held (a side
+        wall): it gets no friction force and keeps its predicted abscissa, so the held DOF never moves.
 
     Returns
     -------
@@ -120,6 +123,8 @@ def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, la
     x_stick = x_prev + dshift
     ft_trial = mx * (x_stick - x_pred) / dt2
     mu = jnp.where(prev_state == SLIP, law.mu_slip(prev_slip_rate), law.mu_static)
+    if grip is not None:
+        mu = mu * grip
     # normal force and slip position are coupled through the surface slope under the node: a few
     # fixed-point passes (each shrinks the mismatch by ~ mu * slope * my / mx, < 1e-2 for the
     # profiles of interest) make Fn consistent with the final abscissa to rounding

@@ -301,7 +301,8 @@ class ExplicitSystem(eqx.Module):
         y_prev = self.Y0 + st.u[self.cy]
         x_new, y_new, fn, ft, cstate, slip = correct(
             self.X0 + u_pred[self.cx], self.Y0 + u_pred[self.cy], x_prev, self.m[self.cx], self.m[self.cy], dt,
-            self.level(t1), s1_, s1_ - s0, self.surface.height, self.law, st.cstate, st.slip)
+            self.level(t1), s1_, s1_ - s0, self.surface.height, self.law, st.cstate, st.slip,
+            grip=(self.minv[self.cx] > 0).astype(u_pred.dtype))   # a held x-DOF (side wall) is not moved
         u1 = u_pred.at[self.cx].set(x_new - self.X0).at[self.cy].set(y_new - self.Y0)
         v1 = v_pred.at[self.cx].set((x_new - x_prev) / dt).at[self.cy].set((y_new - y_prev) / dt)
         Kv1 = self.K(v1)

@@ -115,6 +115,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     """
     n = X0.shape[0]
     dW = jnp.diag(W)
+    dW = jnp.where(dW > 0, dW, 1.0)   # a held DOF (zero row of W) gets a unit scale: its friction limit is 0
     rt, rn = 1.0 / dW[:n], 1.0 / dW[n:]
 
     def parts(z):
@@ -128,7 +129,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         active = an > 0
         tau = jnp.where(active, mu * law.load_term(jnp.maximum(fn, 0.0)), 0.0)
         at = ft - rt * d
-        stick = active & (jnp.abs(at) <= tau)
+        stick = active & (tau > 0) & (jnp.abs(at) <= tau)   # no friction: no sticking row (it may be a zero row)
         R = jnp.concatenate([ft - jnp.clip(at, -tau, tau), fn - jnp.maximum(an, 0.0)])
         slope = jnp.where(active & ~stick, jnp.sign(at) * mu * _load_slope(law, fn), 0.0)
         return R, active, stick, at > 0, jnp.concatenate([slope, jnp.where(active, zs, 0.0)])

@@ -203,8 +203,14 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     act = -np.ones(fe.ndof, np.int64)
     rows_T, cols_T = sp.csr_matrix(T).nonzero()
     act[rows_T] = cols_T
+    held_y = act[cd[cand, 1]] < 0
+    if held_y.any():  # pragma: no cover - every reduction keeps the contact nodes' y-DOFs
+        raise ConfigError(f"contact.nodes: {int(held_y.sum())} contact candidates have a fixed y-DOF, which the "
+                          f"modal solver cannot put in contact; use dynamic.solver=explicit")
+    held_x = act[cd[cand, 0]] < 0   # a side wall holds it (smooth skin on the fluid core): a zero load column
     idx = np.concatenate([act[cd[cand, 0]], act[cd[cand, 1]], [core_col] if force else []]).astype(np.int64)
-    load = sp.csr_matrix((np.ones(idx.size), (idx, np.arange(idx.size))), shape=(na, idx.size + fluid))
+    live = idx >= 0
+    load = sp.csr_matrix((np.ones(int(live.sum())), (idx[live], np.arange(idx.size)[live])), shape=(na, idx.size + fluid))
     base_y = base_y_dofs(model)
     width = float(geo.width)
     layer = None
@@ -272,7 +278,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         jnp.asarray(cand), jnp.asarray(other), jnp.asarray(basis.obs_q[oy]), jnp.asarray(basis.obs_f[oy]),
         jnp.asarray(X0), jnp.asarray(Y0), float(geo.apex_y), float(dt), make_surface(cfg.surface), scan_of(cfg),
         make_load(cfg.loading), law, float(dyn.blowup_factor), coupling, force, float(dyn.modal_tol),
-        int(dyn.modal_max_iter), n_sub)
+        int(dyn.modal_max_iter), n_sub, jnp.asarray(np.where(held_x, 0.0, 1.0)) if held_x.any() else None)
     fq = jnp.asarray(basis.field_q) if basis.field_q is not None else None
     ff = jnp.asarray(basis.field_f) if basis.field_f is not None else None
     sampler = ModalSampler(jnp.asarray(basis.obs_q), jnp.asarray(basis.obs_f), jnp.asarray(width * fe.depth),

@@ -135,6 +135,9 @@ class ModalSystem(eqx.Module):
     fluid : FluidCoupling or None (a rigid core); ``force_mode`` (static): the core carries a prescribed force.
     reach_every : int (static), the steps between checks that no node outside the candidates touches (a
         first touch is flagged as a bad step at the first check after it: the output sample holding it).
+    grip : (n,) float or None, a factor on each candidate's friction coefficient: 0 for a node whose
+        x-DOF a side wall holds (the end nodes of a smooth skin on the fluid core, which cannot slide:
+        the wall, not the skin, takes their tangential load), 1 elsewhere; None: 1 everywhere.
     Load columns: candidates' x, candidates' y, the core (force mode), the fluid (fluid core).
     """
 
@@ -163,6 +166,7 @@ class ModalSystem(eqx.Module):
     tol: float = eqx.field(static=True)
     max_iter: int = eqx.field(static=True)
     reach_every: int = eqx.field(static=True, default=1)
+    grip: jnp.ndarray | None = None
 
     @property
     def n_cand(self) -> int:
@@ -246,6 +250,8 @@ class ModalSystem(eqx.Module):
         s0, s1 = self.scan.position(t0), self.scan.position(t1)
         prev = st.cstate[self.cand]
         mu = jnp.where(prev == SLIP, self.law.mu_slip(st.slip[self.cand]), self.law.mu_static)
+        if self.grip is not None:
+            mu = mu * self.grip
         # warm start: the forces extrapolated linearly from the last two steps (the answer does not depend on it)
         ft_w = st.fL[:n] + dt * st.dfL[:n]
         fn_w = jnp.maximum(-(st.fL[n:2 * n] + dt * st.dfL[n:2 * n]), 0.0)
