@@ -61,18 +61,19 @@ def test_fingertip_band_covers_the_static_patch(small_fingertip):
     assert np.all(r.active.sum() > 15)
 
 
-@pytest.mark.slow
 def test_grating_line_sits_at_v_over_lambda():
-    """One ridge of the fingertip on a 50 um sine grating at 200 mm/s, 2 ms analysed (about 120 s here):
-    the friction force's strongest peak above v/(2 Lambda) is in the bin of v / Lambda (4 kHz).
-    Measured: friction force 4000 Hz (line share 0.33); the fluid pressure's strongest peak is 7000 Hz
-    (a mode of the one-ridge section), with 0.15 of the power in the line (docs/studies-fingertip.md)."""
+    """Two ridges of the fingertip (their share of the load and of the core) on a 50 um sine grating at
+    200 mm/s, reduced-order solver, 20 ms analysed after 57 ms of ramps and settling: the fluid
+    pressure's strongest peak is in the bin of v / Lambda (4 kHz), and nearly all its power is in the
+    harmonics of v / Lambda. Measured: peak 4000 Hz, line share 0.77, harmonics 0.9999
+    (docs/studies-fingertip.md, section 3)."""
     lam = 50e-6
     from study_fingertip_gratings import grating_config, grating_line
 
     from ridgedyn.solvers.run import run_dynamic
 
-    cfg = grating_config(lam, 0.2, 1, 2e-3)
+    cfg = grating_config(lam, 0.2, 2, 20e-3)
     ds = run_dynamic(cfg, progress=False)
-    res = grating_line(ds, cfg, "friction_force", fmin=0.5 * 0.2 / lam)
-    assert res["in_bin"], res
+    res = grating_line(ds, cfg, "pressure", fmin=0.5 * 0.2 / lam)
+    assert res["in_bin"] and res["harmonic"] == 1, res["peak"]
+    assert res["line_share"] > 0.5 and res["comb_share"] > 0.99, (res["line_share"], res["comb_share"])
