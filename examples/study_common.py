@@ -16,6 +16,7 @@ end to end in seconds; its numbers are not results.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import sys
@@ -70,12 +71,14 @@ def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = Fa
     return cfg.replace(**{"dynamic.duration": start + analysed, "spectrum.start_time": start})
 
 
+@functools.lru_cache(maxsize=None)
 def solver_version() -> str:
     """Key of the code that produced a cached run: the package version plus a SHA-256 of every source file.
 
     Every ``*.py`` file of the ``ridgedyn`` and ``quasistatic`` packages is hashed (path and content,
     in sorted order), so any change of the code, in whatever module, gives a new key and cached runs
-    never mix code versions.
+    never mix code versions. The key is taken once per process, at its first run: the code a study
+    has loaded, even if the files are edited while it runs.
     """
     import hashlib
 
