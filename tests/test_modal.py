@@ -249,6 +249,33 @@ def test_a_contact_node_outside_the_reach_that_touches_stops_the_run(small_model
         run_dynamic(cfg, progress=False)
 
 
+def test_a_contact_solve_left_unconverged_stops_the_run(small_model):
+    """One Newton iteration a step cannot follow a stick-slip run: the step whose residual is left far
+    from the tolerance stops the run with an error naming dynamic.modal_max_iter (no silent answer)."""
+    from ridgedyn.errors import NumericalBlowUp
+
+    cfg = _cfg(**{"friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.01,
+                  "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3, "dynamic.modal_max_iter": 1})
+    with pytest.raises(NumericalBlowUp, match="modal_max_iter"):
+        run_dynamic(cfg, setup=build_any_setup(cfg, small_model), progress=False)
+
+
+def test_the_sub_linear_friction_law_converges_and_matches_the_explicit_solver(small_model):
+    """The sub-linear local law (m = 0.6), whose slope grows without bound at a patch's edge: the capped
+    slope keeps the Newton iteration converging, and the run matches the explicit one."""
+    ov = {"friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "friction.pressure_exponent": 0.6,
+          "contact.nodes": "surface", "surface.kind": "sine", "surface.amplitude": 1e-6,
+          "surface.wavelength": 0.4e-3, "scan.velocity": 0.04, "dynamic.duration": 0.015,
+          "loading.ramp_time": 2e-3, "scan.ramp_time": 1e-3}
+    m = run_dynamic(_cfg(**ov), progress=False)
+    e = run_dynamic(_cfg(**ov, **{"dynamic.solver": "explicit"}), progress=False)
+    sm, se = summarize(m), summarize(e)
+    assert float(m["solver_residual"].max()) < 1e-9 * sm["mean_normal_force"]
+    # measured (full slip in both): Fn -3.9e-5, Ft +3.7e-4; 2.25 iterations a step on average, at most 12
+    assert sm["mean_normal_force"] == pytest.approx(se["mean_normal_force"], rel=1e-3)
+    assert sm["mean_friction_force"] == pytest.approx(se["mean_friction_force"], rel=5e-3)
+
+
 def test_force_control_rigid_core_carries_the_load_and_matches_the_explicit_core(small_model):
     """Force mode: the rigid core (an exactly integrated rigid-body mode) settles where the explicit solver's does."""
     ov = {"loading.mode": "force", "loading.normal_force": 0.2, "scan.velocity": 0.0, "dynamic.duration": 0.015,

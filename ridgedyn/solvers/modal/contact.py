@@ -78,13 +78,24 @@ MAX_RANK = 8
 UPDATE_CHECK = 1e-3
 
 
+#: the friction limit's slope ``dL/dFn`` enters the Jacobian capped at this (Coulomb's is 1)
+SLOPE_CAP = 1.0
+
+
 def _load_slope(law: FrictionLaw, fn):
-    """``dL/dFn`` of the pressure law (1 for Coulomb)."""
+    """``dL/dFn`` of the pressure law (1 for Coulomb), capped at :data:`SLOPE_CAP` in the Jacobian.
+
+    A sub-linear law's slope ``m (Fn / F0)^(m - 1)`` grows without bound as ``Fn -> 0``: at the edge of
+    a contact patch the exact Newton step then overshot and cycled (a two-ridge fingertip with
+    ``m = 0.6`` hit ``dynamic.modal_max_iter`` with a residual of 1 % of the load). Capped, the
+    iteration is a quasi-Newton one with the exact residual, so it converges to the same forces
+    (1.9 iterations a step, at most 4, residual below 1e-11 N on that run).
+    """
     if law.pressure_exponent == 1.0:
         return jnp.ones_like(fn)
     f0 = law.reference_force
     m = law.pressure_exponent
-    return m * jnp.power(jnp.maximum(fn, 1e-12 * f0) / f0, m - 1.0)
+    return jnp.minimum(m * jnp.power(jnp.maximum(fn, 1e-12 * f0) / f0, m - 1.0), SLOPE_CAP)
 
 
 def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: FrictionLaw, mu, ft0, fn0,

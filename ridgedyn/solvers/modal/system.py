@@ -86,6 +86,10 @@ class ModalState(eqx.Module):
     bad_step: jnp.ndarray
 
 
+#: a step whose contact residual exceeds this fraction of the total normal force stops the run
+NONCONVERGED = 1e-6
+
+
 class FluidCoupling(eqx.Module):
     """The lumped fluid layer as one more load of the modal system (:mod:`ridgedyn.physics.fluid_core`).
 
@@ -298,7 +302,10 @@ class ModalSystem(eqx.Module):
         pen_o = dense.when((st.n + 1) % self.reach_every == 0, reach, jnp.asarray(-1.0))
         ke = 0.5 * jnp.dot(v1, v1)
         bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
-        bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid)
+        # a contact solve left unconverged (dynamic.modal_max_iter reached far from the tolerance) is a
+        # failure, not a result: converged steps sit below 1e-9 of the load
+        unconverged = resid > NONCONVERGED * jnp.maximum(jnp.sum(fn), 1e-30)
+        bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid) | unconverged
         return eqx.tree_at(lambda a: a.bad_step, new, jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step))
 
     def _residual_energy(self, fE, k, Gf, Gk):
