@@ -142,6 +142,9 @@ class ModalSystem(eqx.Module):
     grip : (n,) float or None, a factor on each candidate's friction coefficient: 0 for a node whose
         x-DOF a side wall holds (the end nodes of a smooth skin on the fluid core, which cannot slide:
         the wall, not the skin, takes their tangential load), 1 elsewhere; None: 1 everywhere.
+    force_scale : float (static), the run's force scale (N) against which an unconverged contact residual
+        is judged when the contact forces are still smaller (the first touch): the prescribed load in
+        force control, the force that presses one node by the indentation otherwise.
     Load columns: candidates' x, candidates' y, the core (force mode), the fluid (fluid core).
     """
 
@@ -171,6 +174,7 @@ class ModalSystem(eqx.Module):
     max_iter: int = eqx.field(static=True)
     reach_every: int = eqx.field(static=True, default=1)
     grip: jnp.ndarray | None = None
+    force_scale: float = eqx.field(static=True, default=0.0)
 
     @property
     def n_cand(self) -> int:
@@ -304,7 +308,7 @@ class ModalSystem(eqx.Module):
         bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
         # a contact solve left unconverged (dynamic.modal_max_iter reached far from the tolerance) is a
         # failure, not a result: converged steps sit below 1e-9 of the load
-        unconverged = resid > NONCONVERGED * jnp.maximum(jnp.sum(fn), 1e-30)
+        unconverged = resid > NONCONVERGED * jnp.maximum(jnp.sum(fn), self.force_scale + 1e-30)
         bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid) | unconverged
         return eqx.tree_at(lambda a: a.bad_step, new, jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step))
 
