@@ -86,8 +86,11 @@ class ModalState(eqx.Module):
     bad_step: jnp.ndarray
 
 
-#: a step whose contact residual exceeds this fraction of the total normal force stops the run
-NONCONVERGED = 1e-6
+#: a step whose contact residual exceeds this fraction of the contact forces (or of the run's force scale,
+#: whichever is larger) stops the run. Converged steps sit below 1e-9; the first touch of a smooth skin
+#: under the sub-linear law, all nodes at once at near-zero force, leaves 1e-4 to 1e-3 of the load on
+#: one step, from which the next steps recover; a diverging solve leaves 1e-2 and more
+NONCONVERGED = 1e-3
 
 
 class FluidCoupling(eqx.Module):
@@ -307,7 +310,7 @@ class ModalSystem(eqx.Module):
         ke = 0.5 * jnp.dot(v1, v1)
         bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
         # a contact solve left unconverged (dynamic.modal_max_iter reached far from the tolerance) is a
-        # failure, not a result: converged steps sit below 1e-9 of the load
+        # failure, not a result
         unconverged = resid > NONCONVERGED * jnp.maximum(jnp.sum(fn), self.force_scale + 1e-30)
         bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid) | unconverged
         return eqx.tree_at(lambda a: a.bad_step, new, jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step))
