@@ -83,7 +83,8 @@ def plot(results: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    fig, axes = plt.subplots(len(SIGNALS), len(LAWS), figsize=(10, 2.6 * len(SIGNALS)), squeeze=False)
+    fig, axes = plt.subplots(len(SIGNALS), len(LAWS), figsize=(10, 2.8 * len(SIGNALS)), squeeze=False,
+                             constrained_layout=True)
     for j, law in enumerate(LAWS):
         keys = [k for k in results if k[1] == law]
         if not keys:
