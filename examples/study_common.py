@@ -71,14 +71,12 @@ def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = Fa
     return cfg.replace(**{"dynamic.duration": start + analysed, "spectrum.start_time": start})
 
 
-@functools.lru_cache(maxsize=None)
-def solver_version() -> str:
-    """Key of the code that produced a cached run: the package version plus a SHA-256 of every source file.
+def source_key() -> str:
+    """The package version plus a SHA-256 of every source file, read now.
 
     Every ``*.py`` file of the ``ridgedyn`` and ``quasistatic`` packages is hashed (path and content,
     in sorted order), so any change of the code, in whatever module, gives a new key and cached runs
-    never mix code versions. The key is taken once per process, at its first run: the code a study
-    has loaded, even if the files are edited while it runs.
+    never mix code versions.
     """
     import hashlib
 
@@ -92,6 +90,13 @@ def solver_version() -> str:
             h.update(str(f.relative_to(root.parent)).encode())
             h.update(f.read_bytes())
     return f"{ridgedyn.__version__}-{h.hexdigest()[:10]}"
+
+
+@functools.lru_cache(maxsize=None)
+def solver_version() -> str:
+    """Key of the code that produced a cached run: :func:`source_key` taken once per process, at its first
+    run, so that it names the code the study has loaded even if the files are edited while it runs."""
+    return source_key()
 
 
 def simulate(cfg: Config, cache: Path, use_cache: bool = True):

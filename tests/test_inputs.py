@@ -317,8 +317,8 @@ def test_study_cache_key_covers_every_source_file(monkeypatch, tmp_path):
         sys.path.remove(str(ROOT / "examples"))
     import ridgedyn
 
-    key = study_common.solver_version()
-    assert key.startswith(ridgedyn.__version__ + "-")
+    key = study_common.source_key()
+    assert key.startswith(ridgedyn.__version__ + "-") and study_common.solver_version() == key
     # a copy of the package: changing any module (here one the old key left out) changes the key
     import shutil
 
@@ -329,13 +329,14 @@ def test_study_cache_key_covers_every_source_file(monkeypatch, tmp_path):
         shutil.copytree(Path(pkg.__file__).parent, fake / pkg.__name__, ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(ridgedyn, "__file__", str(fake / "ridgedyn" / "__init__.py"))
     monkeypatch.setattr(quasistatic, "__file__", str(fake / "quasistatic" / "__init__.py"))
-    assert study_common.solver_version() == key
+    assert study_common.source_key() == key
     keys = {key}
     for rel in ("ridgedyn/solvers/explicit/setup.py", "ridgedyn/solvers/explicit/mass_scaling.py",
                 "ridgedyn/fem/geometry.py", "ridgedyn/config/schema.py", "quasistatic/cascade.py"):
         f = fake / rel
         f.write_text(f.read_text() + "\n# changed\n")
-        keys.add(study_common.solver_version())
+        keys.add(study_common.source_key())
     assert len(keys) == 6
+    assert study_common.solver_version() == key   # the process's key stays that of the code it loaded
     monkeypatch.setattr(ridgedyn, "__version__", "999.0")
-    assert study_common.solver_version().startswith("999.0-")
+    assert study_common.source_key().startswith("999.0-")
