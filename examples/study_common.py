@@ -71,6 +71,27 @@ def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = Fa
     return cfg.replace(**{"dynamic.duration": start + analysed, "spectrum.start_time": start})
 
 
+#: load and scan ramps (s) of the reduced fingertip runs, and the settling time after them: the
+#: force-controlled core's bounce on the skin, excited by the load ramp, decays by about 2.3x per 10 ms
+#: (docs/studies-fingertip.md)
+FINGERTIP_RAMPS = {"loading.ramp_time": 5e-3, "scan.ramp_time": 2e-3}
+FINGERTIP_SETTLE = 50e-3
+
+
+def section_config(overrides: dict, n_ridges: int, analysed: float, extra: list[str] | None = None,
+                   preset: str = "fingertip", settle: float = FINGERTIP_SETTLE) -> Config:
+    """``n_ridges`` of ``preset``'s section carrying their share of its normal force and of its core mass
+    (so that the core's bounce on the skin keeps the frequency it has under the whole section), with
+    :data:`FINGERTIP_RAMPS`, then ``settle`` s, then ``analysed`` s from ``spectrum.start_time``."""
+    base = load_config(preset=preset)
+    share = n_ridges / base.geometry.n_ridges
+    ov = {"geometry.n_ridges": n_ridges, "loading.normal_force": base.loading.normal_force * share,
+          "loading.core_mass": base.loading.core_mass * share, **FINGERTIP_RAMPS, **overrides}
+    cfg = make_config(ov, extra, analysed=analysed, preset=preset)
+    start = FINGERTIP_RAMPS["loading.ramp_time"] + FINGERTIP_RAMPS["scan.ramp_time"] + settle
+    return cfg.replace(**{"dynamic.duration": start + analysed, "spectrum.start_time": start})
+
+
 def source_key() -> str:
     """The package version plus a SHA-256 of every source file, read now.
 
@@ -183,5 +204,5 @@ def strip_arrays(res: dict) -> dict:
     return {k: v for k, v in res.items() if k not in ("frequency", "psd")}
 
 
-__all__ = ["INCH", "parser", "make_config", "simulate", "ridge_frequency", "spectrum_of", "line_power",
+__all__ = ["INCH", "parser", "make_config", "section_config", "FINGERTIP_RAMPS", "FINGERTIP_SETTLE", "simulate", "ridge_frequency", "spectrum_of", "line_power",
            "markdown_table", "finish", "strip_arrays", "save_figure", "json"]

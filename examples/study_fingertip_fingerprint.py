@@ -20,17 +20,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ridgedyn.config import load_config
-from study_common import (finish, line_power, make_config, markdown_table, parser, ridge_frequency, save_figure,
-                          simulate, spectrum_of)
+from study_common import (finish, line_power, markdown_table, parser, ridge_frequency, save_figure, section_config,
+                          simulate, spectrum_of, strip_arrays)
 
 #: the fine texture: every wavelength below the 397 um ridge period
 TEXTURE = {"surface.kind": "random", "surface.rms": 0.5e-6, "surface.hurst": 0.8, "surface.lambda_min": 50e-6,
            "surface.lambda_max": 300e-6}
-
-#: ramps and settling (s), as in study_fingertip_gratings: the core's bounce excited by the load ramp decays first
-RAMPS = {"loading.ramp_time": 5e-3, "scan.ramp_time": 2e-3}
-SETTLE = 50e-3
 
 SKINS = {"ridged": {}, "smooth": {"geometry.ridge_profile": "flat", "mesh.contact_band": 0.0}}
 LAWS = {"coulomb": 1.0, "sub-linear": 0.6}
@@ -44,19 +39,14 @@ SIGNALS = (("fluid pressure", "pressure", "none"), ("local stress", "local_syy",
 
 def case_config(skin: str, exponent: float, spacing: float | None, n_ridges: int, v: float, analysed: float,
                 extra: list[str] | None = None, preset: str = "fingertip", seed: int = 0):
-    """One run: ``skin`` over the fine texture at scan speed ``v`` (m/s), ``n_ridges`` of the section."""
-    base = load_config(preset=preset)
-    share = n_ridges / base.geometry.n_ridges
-    ov = {"geometry.n_ridges": n_ridges, "scan.velocity": v, **TEXTURE, "surface.seed": seed,
-          "loading.normal_force": base.loading.normal_force * share,
-          "loading.core_mass": base.loading.core_mass * share, "friction.pressure_exponent": exponent,
-          "dynamic.solver": "modal", **RAMPS, **SKINS[skin]}
+    """One run: ``skin`` over the fine texture at scan speed ``v`` (m/s), ``n_ridges`` of the section
+    (:func:`study_common.section_config`)."""
+    ov = {"scan.velocity": v, **TEXTURE, "surface.seed": seed, "friction.pressure_exponent": exponent,
+          "dynamic.solver": "modal", **SKINS[skin]}
     if spacing:
         ov["mesh.contact_spacing"] = spacing
-    cfg = make_config(ov, extra, analysed=analysed, preset=preset)
-    start = RAMPS["loading.ramp_time"] + RAMPS["scan.ramp_time"] + SETTLE
-    return cfg.replace(**{"dynamic.duration": start + analysed, "spectrum.start_time": start,
-                          "spectrum.segment_duration": min(analysed, 0.025)})
+    cfg = section_config(ov, n_ridges, analysed, extra, preset)
+    return cfg.replace(**{"spectrum.segment_duration": min(analysed, 0.025)})
 
 
 def measure(ds, cfg) -> dict:
@@ -129,7 +119,7 @@ def main(argv=None) -> int:
                     rows.append([law, f"{h * 1e6:g}", skin, label, r["ridge_line"], r["band"], r["fn"], r["peak"],
                                  wall if wall is not None else float("nan")])
                     data["runs"].append(dict(law=law, spacing=h, skin=skin, signal=label, wall_s=wall,
-                                             **{k: v for k, v in r.items() if k not in ("frequency", "psd")}))
+                                             **strip_arrays(r)))
                 print(rows[-1], flush=True)
     ratio_rows = []
     for law in args.laws:

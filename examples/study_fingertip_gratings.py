@@ -21,34 +21,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ridgedyn.config import load_config
-from study_common import finish, make_config, markdown_table, parser, save_figure, simulate, spectrum_of, strip_arrays
-
-#: load and scan ramps of the reduced runs (s)
-RAMPS = {"loading.ramp_time": 5e-3, "scan.ramp_time": 2e-3}
-
-#: time after the ramps before the analysed record (s): the force-controlled core's bounce on the skin,
-#: excited by the load ramp, decays by about 2.3x per 10 ms (docs/studies-fingertip.md)
-SETTLE = 50e-3
-
+from study_common import (FINGERTIP_SETTLE, finish, markdown_table, parser, save_figure, section_config, simulate,
+                          spectrum_of, strip_arrays)
 
 def grating_config(lam: float, v: float, n_ridges: int, analysed: float, amplitude: float = 1e-6,
                    extra: list[str] | None = None, preset: str = "fingertip", solver: str = "modal",
-                   settle: float = SETTLE):
-    """The reduced fingertip configuration of one grating.
-
-    ``n_ridges`` of the preset's 20 ridges carry their share of its normal force and of its core mass,
-    so that the core's bounce on the skin keeps the frequency it has under the whole section.
-    """
-    base = load_config(preset=preset)
-    share = n_ridges / base.geometry.n_ridges
-    ov = {"geometry.n_ridges": n_ridges, "scan.velocity": v, "surface.kind": "sine", "surface.wavelength": lam,
-          "surface.amplitude": amplitude, "loading.normal_force": base.loading.normal_force * share,
-          "loading.core_mass": base.loading.core_mass * share, "dynamic.solver": solver, **RAMPS}
-    cfg = make_config(ov, extra, analysed=analysed, preset=preset)
-    start = RAMPS["loading.ramp_time"] + RAMPS["scan.ramp_time"] + settle
-    return cfg.replace(**{"dynamic.duration": start + analysed, "spectrum.start_time": start,
-                          "spectrum.segment_duration": analysed, "spectrum.band_low": 0.0,
+                   settle: float = FINGERTIP_SETTLE):
+    """The reduced fingertip configuration of one grating (:func:`study_common.section_config`)."""
+    ov = {"scan.velocity": v, "surface.kind": "sine", "surface.wavelength": lam, "surface.amplitude": amplitude,
+          "dynamic.solver": solver}
+    cfg = section_config(ov, n_ridges, analysed, extra, preset, settle)
+    return cfg.replace(**{"spectrum.segment_duration": analysed, "spectrum.band_low": 0.0,
                           "spectrum.band_high": min(0.45 * cfg.dynamic.sample_rate, 4 * v / lam)})
 
 
@@ -113,7 +96,7 @@ def main(argv=None) -> int:
     p.add_argument("--solver", default="modal", choices=("modal", "explicit"))
     p.add_argument("--periods", type=float, default=10.0, help="grating periods per analysed record")
     p.add_argument("--longest", type=float, default=0.1, help="longest analysed record, s")
-    p.add_argument("--settle", type=float, default=SETTLE, help="settling time after the ramps, s")
+    p.add_argument("--settle", type=float, default=FINGERTIP_SETTLE, help="settling time after the ramps, s")
     p.add_argument("--min-line", type=float, default=50.0,
                    help="skip cases whose v / Lambda is below this, Hz (they need records of many times --longest)")
     p.set_defaults(preset="fingertip")
@@ -132,8 +115,7 @@ def main(argv=None) -> int:
                 extra = list(args.set) + ([f"mesh.contact_spacing={h}"] if h else [])
                 analysed = analysed_duration(lam, v, shortest, args.periods, args.longest)
                 cfg = grating_config(lam, v, args.n_ridges, analysed, extra=extra, solver=args.solver,
-                                     settle=args.settle,
-                                     preset=args.preset)
+                                     settle=args.settle, preset=args.preset)
                 ds, wall = simulate(cfg, Path(args.cache), use_cache=not args.no_cache)
                 res = grating_line(ds, cfg, args.signal, fmin=0.5 * v / lam)
                 spectra[(lam, v, cfg.mesh.contact_spacing)] = (res["frequency"], res["psd"])
