@@ -1,19 +1,24 @@
-"""The README's main job (`ridgedyn run`) end to end on a small configuration."""
+"""The README's main job (`ridgedyn run`) end to end on its defaults, and its fingertip section preset."""
 import json
 
+import pytest
+
 from ridgedyn.cli import main
+from ridgedyn.config import load_config
+from ridgedyn.config.presets import FINGERTIP_CORE_MASS, FINGERTIP_RIDGES, SECTION_RIDGES
 
 
-def test_main_job_writes_every_stage(tmp_path, capsys):
+def test_main_job_writes_every_stage_and_traces_its_spectrum(tmp_path, capsys, modal_cache):
+    """The default main job: every stage's files, the fingertip section on the modal solver, and a spectrum
+    whose strongest line is the core's bounce, the lowest held-contact mode (measured: 930.5 Hz against
+    929 Hz, 52 % of the power), with every line above 1 % of the power traced to a source."""
     out = tmp_path / "results"
-    rc = main(["run", "-o", str(out), "--no-progress",
-               "--set", "geometry.n_ridges=4", "--set", "mesh.tip_refinement=0",
-               "--set", "quasistatic.iterations=40", "--set", "dynamic.duration=0.006",
-               "--set", "surface.lambda_max=0.5e-3"])
+    rc = main(["run", "-o", str(out), "--no-progress", "--set", "quasistatic.iterations=40"])
     assert rc == 0
     text = capsys.readouterr().out
     for stage in ("[1/4] mesh", "[2/4] quasistatic", "[3/4] dynamic", "[4/4] spectrum"):
         assert stage in text
+    assert "prony skin on a fluid core, modal solver" in text
     for f in ("mesh/mesh.png", "mesh/mesh.vtu", "mesh/modes.json", "quasistatic/quasistatic.nc",
               "quasistatic/summary.json", "quasistatic/tip_displacement.png", "dynamic/dynamic.nc",
               "dynamic/summary.json", "dynamic/forces.png", "spectrum/spectrum.png", "spectrum/spectrum.csv",
@@ -21,9 +26,29 @@ def test_main_job_writes_every_stage(tmp_path, capsys):
         assert (out / f).stat().st_size > 0, f
     spec = json.loads((out / "spectrum" / "spectrum.json").read_text())
     assert spec["total_power"] > 0 and 0 <= spec["band_fraction"] <= 1
+    strongest = spec["lines"][0]
+    assert strongest["sources"][0].startswith("held-contact mode 1 ")
+    assert strongest["frequency"] == pytest.approx(spec["held_contact_modes"][0], rel=0.03)
+    assert strongest["share"] > 0.3
+    assert all(r["explained"] for r in spec["lines"] if r["share"] > 0.01)
+    assert spec["band_fraction"] > 0.2          # measured 0.43: the texture's band reaches the Pacinian band
     dyn = json.loads((out / "dynamic" / "summary.json").read_text())
-    assert json.loads(dyn["provenance"]["config"])["surface"]["kind"] == "random"
+    c = json.loads(dyn["provenance"]["config"])
+    assert (c["surface"]["kind"], c["dynamic"]["solver"], c["core"]["model"]) == ("random", "modal", "fluid")
     assert not (out / "dynamic" / "dynamic.ckpt.npz").exists()
+
+
+def test_the_fingertip_section_carries_its_share_of_the_fingertip():
+    whole, sec = load_config(preset="fingertip"), load_config(preset="fingertip_section")
+    assert (whole.geometry.n_ridges, whole.loading.core_mass) == (FINGERTIP_RIDGES, FINGERTIP_CORE_MASS)
+    share = SECTION_RIDGES / FINGERTIP_RIDGES
+    assert sec.geometry.n_ridges == SECTION_RIDGES
+    assert sec.loading.normal_force == pytest.approx(whole.loading.normal_force * share, rel=1e-15)
+    assert sec.loading.core_mass == pytest.approx(whole.loading.core_mass * share, rel=1e-15)
+    for key in ("material", "core", "friction", "surface"):
+        assert getattr(whole, key) == getattr(sec, key), key
+    assert sec.scan.velocity == whole.scan.velocity
+    assert sec.dynamic.solver == "modal" and sec.spectrum.start_time < sec.dynamic.duration
 
 
 def test_main_job_bad_input_exit_2(tmp_path, capsys):

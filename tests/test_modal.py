@@ -10,7 +10,7 @@ from ridgedyn.solvers.run import build_any_setup, run_dynamic, summarize
 from ridgedyn.fem.assembly import condense, natural_frequencies
 from ridgedyn.fem.model import build_model
 from ridgedyn.solvers.modal.basis import build_basis
-from ridgedyn.solvers.modal.setup import reduction
+from ridgedyn.physics.held_modes import active_reduction as reduction
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 
 SMALL = {"geometry.n_ridges": 4, "dynamic.solver": "modal"}

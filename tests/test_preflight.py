@@ -175,3 +175,16 @@ def test_large_mesh_is_announced_before_meshing(capsys):
     check_stages(load_config(), ["mesh"], "mesh")
     assert capsys.readouterr().err == ""
     assert np.isfinite(preflight(load_config(), ["mesh"]).memory_bytes)
+
+
+def test_modal_sampling_far_above_its_cutoff_is_refused_before_meshing():
+    """The modal solver has no stability limit to refuse a huge sample rate (1e9 Hz would run 6e7 samples
+    of the main job); it refuses a Nyquist frequency above 10x its cutoff, naming the range."""
+    from ridgedyn.physics.preflight import check_dynamic
+
+    cfg = load_config(preset="fingertip_section")
+    top = 20 * cfg.dynamic.modal_cutoff
+    check_dynamic(cfg.replace(**{"dynamic.sample_rate": top}))
+    with pytest.raises(ConfigError, match=r"dynamic.sample_rate must be in \(0, 400000\] Hz with dynamic.solver"):
+        check_dynamic(cfg.replace(**{"dynamic.sample_rate": top * 1.01}))
+    check_dynamic(cfg.replace(**{"dynamic.sample_rate": 1e6, "dynamic.solver": "explicit"}))   # its own rule

@@ -55,7 +55,8 @@ def analyze_signal(sig, cfg: Config, ridge_f: float | None, return_psd: bool = T
     return res
 
 
-def write_spectrum_outputs(sig, res: dict, out: Path, cfg: Config, ridge_f: float | None) -> dict:
+def write_spectrum_outputs(sig, res: dict, out: Path, cfg: Config, ridge_f: float | None,
+                           modes: list[float] | None = None) -> dict:
     from ridgedyn.files import write_csv, write_json
     from ridgedyn.results.io import save_figure
     from ridgedyn.analysis.spectra import prepare, spectrogram
@@ -69,6 +70,8 @@ def write_spectrum_outputs(sig, res: dict, out: Path, cfg: Config, ridge_f: floa
         from ridgedyn.apps.plots.spectrum import plot_psd, plot_spectrogram
 
         marks = {f"v/ridge_period = {ridge_f:.0f} Hz": ridge_f} if ridge_f and ridge_f < f[-1] else {}
+        if modes and 0 < modes[0] < f[-1]:
+            marks[f"lowest held-contact mode {modes[0]:.0f} Hz"] = modes[0]
         title = (f"{sig.name}: peak {res['peak_frequency']:.0f} Hz, band fraction {res['band_fraction']:.3f}"
                  if np.isfinite(res["peak_frequency"]) else f"{sig.name}: no spectral line found")
         save_figure(plot_psd(f, P, res["band"], res["peaks"], unit=unit, title=title, marks=marks), out / "spectrum.png")
@@ -83,7 +86,8 @@ def write_spectrum_outputs(sig, res: dict, out: Path, cfg: Config, ridge_f: floa
     return res
 
 
-def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | None = None) -> dict:
+def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | None = None,
+                   explain: bool = False) -> dict:
     """Analyse one signal of a run dataset and write the spectrum outputs.
 
     Parameters
@@ -97,6 +101,10 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
     cfg : Config
         Its ``[spectrum]`` section sets the analysis; ``scan.velocity`` /
         ``geometry.ridge_period`` mark the ridge frequency.
+    explain : bool
+        Also say where each strong line comes from (texture, ridges, held-contact modes of the skin
+        on its core; :func:`ridgedyn.apps.line_report.explain_run_spectrum`): ``spectrum.json`` then
+        has ``lines``, ``held_contact_modes``, ``held_nodes`` and ``hold``.
 
     Returns
     -------
@@ -109,7 +117,12 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
     out = ensure_output_dir(out_dir)
     sig = from_dataset(ds, signal_name, select, source="run")
     rf = ridge_frequency(cfg)
-    return write_spectrum_outputs(sig, analyze_signal(sig, cfg, rf), out, cfg, rf)
+    res = analyze_signal(sig, cfg, rf)
+    if explain:
+        from ridgedyn.apps.line_report import explain_run_spectrum
+
+        res.update(explain_run_spectrum(ds, cfg, res))
+    return write_spectrum_outputs(sig, res, out, cfg, rf, res.get("held_contact_modes"))
 
 
 def mean_normal_force(ds, cfg: Config, fs_hint: float) -> float | None:

@@ -17,6 +17,11 @@ from ridgedyn.config.schema import INCH
 #: (0.1-0.4 mm: 125-500 Hz at 50 mm/s). It is not the default: with the explicit solver its stable
 #: step is tiny, and with the modal solver the dense contact solve of its 860 candidates costs about
 #: 30 ms a step, about 21 min per 0.25 s (docs/studies-fingertip.md).
+#: ``fingertip_section`` is the main job's dynamic run: :data:`SECTION_RIDGES` ridges of ``fingertip``
+#: carrying their share of its normal force and of its core mass (the core's bounce on the skin then
+#: keeps the frequency it has under the whole finger), with the modal solver, short ramps and
+#: :data:`SECTION_ANALYSED` s analysed after :data:`SECTION_SETTLE` s of settling: the converged
+#: sub-section of docs/studies-fingertip.md, in about 15 s.
 PRESETS: dict[str, dict[str, Any]] = {
     "thesis": {},
     "converged": {
@@ -54,8 +59,30 @@ PRESETS: dict[str, dict[str, Any]] = {
         "surface.lambda_max": 0.4e-3,
         "quasistatic.tip_load": "constraint",
     },
+    "fingertip_section": {},  # filled below from ``fingertip``
     "dynamic_sharp": {
         "mesh.tip_refinement": 0,
         "quasistatic.tip_load": "constraint",
     },
 }
+
+#: Ridges of the ``fingertip`` preset's section (the schema's default ``geometry.n_ridges``) and of
+#: ``fingertip_section``; the defaults' core mass (kg), of which the section carries its share.
+FINGERTIP_RIDGES = 20
+FINGERTIP_CORE_MASS = 1e-3
+SECTION_RIDGES = 2
+#: Load and scan ramps (s), settling after them (s) and analysed record (s) of ``fingertip_section``.
+SECTION_RAMPS = {"loading.ramp_time": 5e-3, "scan.ramp_time": 2e-3}
+SECTION_SETTLE = 3e-3
+SECTION_ANALYSED = 50e-3
+
+
+def _section(base: dict[str, Any]) -> dict[str, Any]:
+    share = SECTION_RIDGES / FINGERTIP_RIDGES
+    start = sum(SECTION_RAMPS.values()) + SECTION_SETTLE
+    return {**base, "geometry.n_ridges": SECTION_RIDGES, "loading.normal_force": base["loading.normal_force"] * share,
+            "loading.core_mass": FINGERTIP_CORE_MASS * share, **SECTION_RAMPS, "dynamic.solver": "modal",
+            "dynamic.duration": start + SECTION_ANALYSED, "spectrum.start_time": start}
+
+
+PRESETS["fingertip_section"] = _section(PRESETS["fingertip"])

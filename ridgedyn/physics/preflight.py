@@ -43,6 +43,9 @@ STAGES = ("mesh", "quasistatic", "dynamic", "spectrum")
 
 #: A requested output sample period forcing the step more than this factor below the stable step is refused.
 MAX_STEP_REDUCTION = 10.0
+#: The modal solver's output Nyquist frequency may be at most this many times its cutoff: its modes
+#: resolve nothing above the cutoff, and a faster sampling only multiplies steps and output.
+MODAL_MAX_OVERSAMPLING = 10.0
 
 
 class ProfileLengthWarning(UserWarning):
@@ -157,7 +160,7 @@ def check_surface(cfg: Config):
 
 
 def check_dynamic(cfg: Config) -> None:
-    """Everything the explicit dynamic run needs that can be checked before meshing."""
+    """Everything a dynamic run needs that can be checked before meshing."""
     g = cfg.geometry
     if g.ridge_profile == "flat" and cfg.contact.nodes == "tips":
         raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no "
@@ -172,6 +175,12 @@ def check_dynamic(cfg: Config) -> None:
         if k < 1 or abs(k * fr - dyn.sample_rate) > 1e-9 * dyn.sample_rate:
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
+    if dyn.solver == "modal":
+        top = 2 * MODAL_MAX_OVERSAMPLING * dyn.modal_cutoff
+        if dyn.sample_rate > top * (1 + 1e-12):
+            raise ConfigError(f"dynamic.sample_rate must be in (0, {top:g}] Hz with dynamic.solver = 'modal' (its "
+                              f"Nyquist frequency at most {MODAL_MAX_OVERSAMPLING:g}x dynamic.modal_cutoff = "
+                              f"{dyn.modal_cutoff:g} Hz, above which the modes resolve nothing), got {dyn.sample_rate!r}")
     check_scan(cfg)
     check_surface(cfg)
 

@@ -13,18 +13,20 @@ def add_config_args(p: argparse.ArgumentParser, output: str | None = "results") 
                    help="override one key (repeatable), e.g. --set friction.mu_static=0.3")
     p.add_argument("--preset", default=None, choices=sorted(PRESETS),
                    help="start from a named preset (overrides the file's top-level preset key; default: the "
-                        "file's, else the command's own: dynamic for dynamic runs, none otherwise)")
+                        "file's, else the command's own: dynamic for dynamic runs, fingertip_section for the main job's dynamic stage, none otherwise)")
     if output is not None:
         p.add_argument("-o", "--output", default=output, metavar="DIR", help=f"output folder (default: {output})")
 
 
 #: The preset of a dynamic run when neither ``--preset`` nor the file names one (flat-topped ridges in
-#: surface contact on the coarse mesh). The same for ``dynamic``, ``sweep --mode dynamic`` and the main
-#: job's dynamic stage.
+#: surface contact on the coarse mesh). The same for ``dynamic`` and ``sweep --mode dynamic``.
 DYNAMIC_PRESET = "dynamic"
+#: The preset of the main job's dynamic stage: two ridges of the physical fingertip (Prony skin, fluid
+#: core, force control, a fine random texture) with the modal solver.
+MAIN_PRESET = "fingertip_section"
 
 #: Default preset of each kind of run (:func:`ridgedyn.config.resolve_preset`).
-MODE_PRESETS = {"dynamic": DYNAMIC_PRESET}
+MODE_PRESETS = {"dynamic": DYNAMIC_PRESET, "main": MAIN_PRESET}
 
 
 def config_from_args(args: argparse.Namespace, mode: str | None = None, extra: list[str] | None = None) -> Config:

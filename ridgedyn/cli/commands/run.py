@@ -5,11 +5,13 @@ Stages, each writing into its own sub-folder of ``-o DIR`` as soon as it finishe
 
 1. ``mesh/``: the thesis mesh (figure, ParaView file) and its lowest natural frequencies;
 2. ``quasistatic/``: the thesis's stick/slip cascade on its own settings;
-3. ``dynamic/``: explicit dynamic sliding of the ridged skin over a random rough
-   surface (the preset is resolved as for every dynamic run: ``--preset``, else the file's
-   ``preset`` key, else ``dynamic``; the surface is ``random`` unless your configuration names one);
-4. ``spectrum/``: the spectrum of the fluid-pressure proxy of stage 3, with the
-   Pacinian band marked.
+3. ``dynamic/``: dynamic sliding of the physical fingertip's two-ridge section (Prony skin on a
+   fluid-filled core in force control, 50 mm/s over a fine random texture, the modal solver; the
+   preset is ``--preset``, else the file's ``preset`` key, else ``fingertip_section``; the surface is
+   ``random`` unless your configuration names one);
+4. ``spectrum/``: the spectrum of stage 3's fluid pressure (the sensor signal), with the Pacinian
+   band marked and each strong line traced to the texture, the ridges or a mode of the skin on its
+   core with the contact held (``lines`` in ``spectrum.json``, printed as the stage ends).
 
 Every stage's configuration is validated (:mod:`ridgedyn.physics.preflight`, and the dynamic
 stage's time step on its assembled mesh) before the first stage runs: bad input exits 2 with
@@ -60,17 +62,17 @@ def run(args) -> int:
     # resolve and validate every stage's configuration before anything runs
     cfg_thesis = config_from_args(args)
     dyn_extra = [] if _names_surface(args) else ["surface.kind=random"]
-    cfg_dyn = config_from_args(args, mode="dynamic", extra=dyn_extra)
+    cfg_dyn = config_from_args(args, mode="main", extra=dyn_extra)
     for stage in stages:
         cfg = cfg_thesis if stage in ("mesh", "quasistatic") else cfg_dyn
         check_stages(cfg, [stage], "run", context=f"main job stage '{stage}'; --skip {stage} leaves it out")
     setup = None
     if "dynamic" in stages:  # the time-step check needs the dynamic stage's assembled mesh
         from ridgedyn.errors import ConfigError
-        from ridgedyn.solvers.explicit.setup import build_setup
+        from ridgedyn.solvers.run import build_any_setup
 
         try:
-            setup = build_setup(cfg_dyn)
+            setup = build_any_setup(cfg_dyn)
         except ConfigError as exc:
             raise ConfigError(f"{exc} (main job stage 'dynamic'; --skip dynamic leaves it out)") from None
     out = ensure_output_dir(args.output)
@@ -143,13 +145,19 @@ def _stage_dynamic(cfg, out: Path, progress: bool, setup=None):
         ckpt.unlink()
     print("", file=sys.stderr, flush=True)
     return ds, (f"{cfg.dynamic.duration * 1e3:g} ms over a {cfg.surface.kind} surface at "
-                f"{cfg.scan.velocity * 1e3:g} mm/s: {s['steps']} steps, mean normal force {s['mean_normal_force']:.3f} N, "
-                f"stick fraction {s['stick_fraction']:.2f}, energy balance error {s['energy_balance_error']:.1e}")
+                f"{cfg.scan.velocity * 1e3:g} mm/s ({cfg.geometry.n_ridges} ridges, {cfg.material.model} skin on a "
+                f"{cfg.core.model} core, {cfg.dynamic.solver} solver): {s['steps']} steps, mean normal force "
+                f"{s['mean_normal_force']:.3f} N, stick fraction {s['stick_fraction']:.2f}, energy balance error "
+                f"{s['energy_balance_error']:.1e}")
 
 
 def _stage_spectrum(ds, cfg, out: Path) -> str:
+    from ridgedyn.apps.line_report import format_lines
     from ridgedyn.apps.spectrum_report import write_spectrum
 
-    r = write_spectrum(ds, "pressure", out, cfg)
-    return (f"pressure proxy: peak {r['peak_frequency']:.0f} Hz, {cfg.spectrum.band_low:g}-{cfg.spectrum.band_high:g} Hz "
-            f"band fraction {r['band_fraction']:.3f}, spectral centroid {r['spectral_centroid']:.0f} Hz")
+    r = write_spectrum(ds, "pressure", out, cfg, explain=True)
+    name = "fluid pressure" if cfg.core.model == "fluid" else "pressure proxy (load / base area)"
+    head = (f"{name}: peak {r['peak_frequency']:.0f} Hz, {cfg.spectrum.band_low:g}-{cfg.spectrum.band_high:g} Hz "
+            f"band fraction {r['band_fraction']:.3f}, spectral centroid {r['spectral_centroid']:.0f} Hz; lowest "
+            f"held-contact modes {', '.join(f'{x:.0f}' for x in r['held_contact_modes'][:3])} Hz; its lines:")
+    return "\n    ".join([head, *format_lines(r)])

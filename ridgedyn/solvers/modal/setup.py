@@ -14,7 +14,7 @@ import scipy.sparse as sp
 
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.physics.contact import FrictionLaw
-from ridgedyn.physics import fluid_core
+from ridgedyn.physics.held_modes import active_reduction
 from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.physics.viscoelastic import from_material
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
@@ -100,31 +100,6 @@ class ModalSetup:
         return dataclasses.replace(self, system=sysm)
 
 
-def reduction(model: SkinModel, force: bool, core_mass: float, fluid: bool = False):
-    """``(T, m_a, core_col)``: active-DOF reduction (ndof, na), active masses (kg), the core's column (or -1).
-
-    Rigid core: displacement mode keeps the free DOFs (the base is clamped); force mode adds one column
-    tying every base y-DOF (the rigid core; base x-DOFs stay clamped) with mass ``core_mass`` plus the
-    base nodes' lumped masses, as the explicit solver's core. Fluid core: the skin floats (every DOF but
-    the side faces' x-DOFs is active) and, in force mode, the core is one more active DOF of its own,
-    of mass ``core_mass``, that only the fluid couples to the skin.
-    """
-    fe = model.fe
-    m = np.asarray(fe.M_lumped, float)
-    free = np.setdiff1d(np.arange(fe.ndof), fluid_core.fixed_dofs(model)) if fluid else np.asarray(model.free, np.int64)
-    rows, cols = list(free), list(range(free.size))
-    ma = list(m[free])
-    core_col = -1
-    if force:
-        by = np.zeros(0, np.int64) if fluid else base_y_dofs(model)
-        core_col = free.size
-        rows += list(by)
-        cols += [core_col] * by.size
-        ma.append(core_mass + float(m[by].sum()))
-    T = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(fe.ndof, len(ma)))
-    return T, np.array(ma), core_col
-
-
 def _observation_rows(model, cd, base_y, patch, probes, T) -> sp.csr_matrix:
     fe = model.fe
     nd = fe.ndof
@@ -198,7 +173,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     other = np.setdiff1d(np.arange(cd.shape[0]), cand)
     force = cfg.loading.mode == "force"
     fluid = cfg.core.model == "fluid"
-    T, ma, core_col = reduction(model, force, cfg.loading.core_mass, fluid)
+    T, ma, core_col = active_reduction(model, force, cfg.loading.core_mass, fluid)
     na = ma.size
     act = -np.ones(fe.ndof, np.int64)
     rows_T, cols_T = sp.csr_matrix(T).nonzero()

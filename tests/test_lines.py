@@ -1,0 +1,75 @@
+"""Where a spectrum's lines come from: matching peaks to the texture, the ridges and modes; the ridge array."""
+import numpy as np
+import pytest
+
+from ridgedyn.analysis.lines import (LineSource, band_source, explain_peaks, harmonic_sources, mode_sources,
+                                     ridge_array_gain, texture_sources)
+from ridgedyn.analysis.spectra import find_peaks, psd
+from ridgedyn.config import load_config
+
+FS = 20000.0
+
+
+def _spectrum(lines, T=0.5, noise=1e-3, seed=0):
+    t = np.arange(int(T * FS)) / FS
+    x = sum(a * np.sin(2 * np.pi * f * t + 0.3 * i) for i, (f, a) in enumerate(lines))
+    x = x + noise * np.random.default_rng(seed).standard_normal(t.size)
+    f, P = psd(x, FS, segment_duration=0.1)
+    return f, P
+
+
+def test_each_line_is_traced_to_its_source_and_an_alien_one_is_not():
+    """A grating's two harmonics, a mode and a line of no source: each is matched (or not) and carries its power."""
+    v, L = 0.05, 200e-6                          # 250 Hz and its second harmonic 500 Hz
+    lines = [(250.0, 1.0), (500.0, 0.5), (1930.0, 2.0), (3333.0, 0.7)]
+    f, P = _spectrum(lines)
+    cfg = load_config(preset="dynamic", overrides={"surface.kind": "sine", "surface.wavelength": L})
+    sources = texture_sources(cfg.surface, v, f[-1]) + mode_sources([1925.0, 7000.0])
+    out = explain_peaks(f, P, find_peaks(f, P, fmin=f[1]), sources, n=4)
+    by_f = {round(r["frequency"] / 10) * 10: r for r in out}
+    assert set(by_f) == {250, 500, 1930, 3330}
+    assert by_f[250]["sources"] == ["texture 1 (v/L)"]
+    assert by_f[500]["sources"] == ["texture 2 (2 v/L)"]
+    assert by_f[1930]["sources"] == ["held-contact mode 1 (1925 Hz)"]
+    assert by_f[3330]["sources"] == [] and not by_f[3330]["explained"]
+    # a sine of amplitude a has power a^2 / 2; the lines hold it (Hann window, +-1.5 bins)
+    total = sum(a * a / 2 for _, a in lines)
+    for fl, a in lines:
+        r = by_f[round(fl / 10) * 10]
+        assert r["power"] == pytest.approx(a * a / 2, rel=0.05)
+        assert r["share"] == pytest.approx(a * a / 2 / total, rel=0.05)
+
+
+def test_a_mode_too_far_from_a_peak_is_not_its_source():
+    f, P = _spectrum([(1000.0, 1.0)])
+    pk = find_peaks(f, P, fmin=f[1])
+    near = explain_peaks(f, P, pk, mode_sources([1025.0]), n=1)[0]     # 2.5 %: within the 3 % of a mode
+    far = explain_peaks(f, P, pk, mode_sources([1050.0]), n=1)[0]      # 5 %: outside
+    assert near["explained"] and not far["explained"]
+
+
+def test_a_random_texture_gives_a_band_and_the_nearest_source_comes_first():
+    cfg = load_config(preset="fingertip")
+    src = texture_sources(cfg.surface, 0.05, 10000.0)
+    assert len(src) == 1 and (src[0].low, src[0].high) == pytest.approx((125.0, 500.0))
+    assert texture_sources(load_config(preset="dynamic").surface, 0.05, 1e4) == []      # flat
+    f, P = _spectrum([(252.0, 1.0)])
+    srcs = [band_source("texture", 125.0, 500.0, "band")] + harmonic_sources("ridge", 126.0, 1000.0, "ridge", "v/P")
+    r = explain_peaks(f, P, find_peaks(f, P, fmin=f[1]), srcs, n=1)[0]
+    assert r["sources"] == ["band", "ridge 2 (2 v/P)"]
+
+
+def test_ridge_array_gain_is_the_sum_of_the_crests_phasors():
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 5, 20):
+        delay = 397e-6 / 0.05
+        f = rng.uniform(1, 2000, 50)
+        direct = np.abs(np.exp(2j * np.pi * np.outer(f, np.arange(n)) * delay).sum(1)) ** 2 / n ** 2
+        np.testing.assert_allclose(ridge_array_gain(f, n, delay), direct, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(ridge_array_gain(np.arange(1, 4) / delay, n, delay), 1.0, rtol=1e-9)
+    assert ridge_array_gain(0.5 / (397e-6 / 0.05), 2, 397e-6 / 0.05) == pytest.approx(0.0, abs=1e-20)
+
+
+def test_a_source_refuses_an_inverted_band():
+    with pytest.raises(ValueError, match="low <= high"):
+        LineSource("x", "mode", 200.0, 100.0)
