@@ -27,6 +27,7 @@ import numpy as np
 
 import ridgedyn
 from ridgedyn.config import INCH, Config, load_config, parse_overrides
+from ridgedyn.config.presets import SECTION_RAMPS, SECTION_SETTLE
 from ridgedyn.files import ensure_output_dir, write_json
 from ridgedyn.results.io import read_netcdf, save_figure, write_netcdf
 from ridgedyn.analysis.spectra import analyze
@@ -74,8 +75,8 @@ def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = Fa
 #: load and scan ramps (s) of the reduced fingertip runs, and the settling time after them: the
 #: force-controlled core's bounce on the skin, excited by the load ramp, decays by about 2.3x per 10 ms
 #: (docs/studies-fingertip.md)
-FINGERTIP_RAMPS = {"loading.ramp_time": 5e-3, "scan.ramp_time": 2e-3}
-FINGERTIP_SETTLE = 50e-3
+FINGERTIP_RAMPS = SECTION_RAMPS      # the main job's fingertip_section uses the same ramps and settling
+FINGERTIP_SETTLE = SECTION_SETTLE
 
 
 def section_config(overrides: dict, n_ridges: int, analysed: float, extra: list[str] | None = None,

@@ -43,8 +43,8 @@ def test_each_line_is_traced_to_its_source_and_an_alien_one_is_not():
 def test_a_mode_too_far_from_a_peak_is_not_its_source():
     f, P = _spectrum([(1000.0, 1.0)])
     pk = find_peaks(f, P, fmin=f[1])
-    near = explain_peaks(f, P, pk, mode_sources([1025.0]), n=1)[0]     # 2.5 %: within the 3 % of a mode
-    far = explain_peaks(f, P, pk, mode_sources([1050.0]), n=1)[0]      # 5 %: outside
+    near = explain_peaks(f, P, pk, mode_sources([1040.0]), n=1)[0]     # 4 %: within the 5 % of a mode
+    far = explain_peaks(f, P, pk, mode_sources([1070.0]), n=1)[0]      # 7 %: outside
     assert near["explained"] and not far["explained"]
 
 

@@ -10,8 +10,9 @@ from ridgedyn.config.presets import FINGERTIP_CORE_MASS, FINGERTIP_RIDGES, SECTI
 
 def test_main_job_writes_every_stage_and_traces_its_spectrum(tmp_path, capsys, modal_cache):
     """The default main job: every stage's files, the fingertip section on the modal solver, and a spectrum
-    whose strongest line is the core's bounce, the lowest held-contact mode (measured: 930.5 Hz against
-    929 Hz, 52 % of the power), with every line above 1 % of the power traced to a source."""
+    whose strongest line lies in the texture's band (measured: 398.5 Hz, 25 % of the power), with the core's
+    bounce next to the lowest held-contact mode (969.6 Hz against 941 Hz, 21 %) and every line above 1 % of
+    the power traced to a source."""
     out = tmp_path / "results"
     rc = main(["run", "-o", str(out), "--no-progress", "--set", "quasistatic.iterations=40"])
     assert rc == 0
@@ -26,16 +27,27 @@ def test_main_job_writes_every_stage_and_traces_its_spectrum(tmp_path, capsys, m
         assert (out / f).stat().st_size > 0, f
     spec = json.loads((out / "spectrum" / "spectrum.json").read_text())
     assert spec["total_power"] > 0 and 0 <= spec["band_fraction"] <= 1
-    strongest = spec["lines"][0]
-    assert strongest["sources"][0].startswith("held-contact mode 1 ")
-    assert strongest["frequency"] == pytest.approx(spec["held_contact_modes"][0], rel=0.03)
-    assert strongest["share"] > 0.3
+    assert spec["lines"][0]["sources"][0].startswith("texture band")
+    bounce = [r for r in spec["lines"] if r["sources"] and r["sources"][0].startswith("held-contact mode 1 ")]
+    assert len(bounce) == 1 and bounce[0]["share"] > 0.1
     assert all(r["explained"] for r in spec["lines"] if r["share"] > 0.01)
-    assert spec["band_fraction"] > 0.2          # measured 0.43: the texture's band reaches the Pacinian band
+    assert spec["band_fraction"] > 0.5          # measured 0.74: the texture's band reaches the Pacinian band
     dyn = json.loads((out / "dynamic" / "summary.json").read_text())
     c = json.loads(dyn["provenance"]["config"])
     assert (c["surface"]["kind"], c["dynamic"]["solver"], c["core"]["model"]) == ("random", "modal", "fluid")
     assert not (out / "dynamic" / "dynamic.ckpt.npz").exists()
+    # `ridgedyn spectrum --lines` on the run file gives the same account
+    again = tmp_path / "again"
+    assert main(["spectrum", str(out / "dynamic" / "dynamic.nc"), "--lines", "-o", str(again)]) == 0
+    text = capsys.readouterr().out
+    assert f"held-contact modes ({spec['held_nodes']} nodes held, {spec['hold']})" in text
+    redo = json.loads((again / "spectrum.json").read_text())
+    assert [r["sources"] for r in redo["lines"]] == [r["sources"] for r in spec["lines"]]
+    assert redo["held_contact_modes"] == pytest.approx(spec["held_contact_modes"], rel=1e-9)
+    csv = tmp_path / "x.csv"
+    csv.write_text("time,value\n" + "".join(f"{i * 1e-4},{(-1) ** i}\n" for i in range(400)))
+    assert main(["spectrum", str(csv), "--lines", "-o", str(tmp_path / "c")]) == 2
+    assert "--lines needs a dynamic run file" in capsys.readouterr().err
 
 
 def test_the_fingertip_section_carries_its_share_of_the_fingertip():

@@ -26,8 +26,10 @@ __all__ = ["LineSource", "harmonic_sources", "band_source", "mode_sources", "tex
 #: Half-width, as a fraction of the fundamental ``v / L``, within which a peak belongs to a kinematic
 #: line ``k v / L`` (the convention of :func:`ridgedyn.analysis.spectra.analyze`'s ridge line).
 KINEMATIC_TOLERANCE = 0.1
-#: Relative half-width for a mode (its frequency is computed, not kinematic).
-MODE_TOLERANCE = 0.03
+#: Relative half-width for a mode. A held-contact mode is a linearisation about the mean contact set: on
+#: the main job's fingertip section the driven core bounce sits 1.3 % (mu = 0.01) to 3.3 % (mu = 0.4)
+#: above it (the patch's edge breathing and the friction coupling, docs/studies-fingertip.md).
+MODE_TOLERANCE = 0.05
 #: A line's power is integrated over this many PSD bins on each side of its peak.
 LINE_HALF_WIDTH_BINS = 1.5
 

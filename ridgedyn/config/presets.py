@@ -71,9 +71,11 @@ PRESETS: dict[str, dict[str, Any]] = {
 FINGERTIP_RIDGES = 20
 FINGERTIP_CORE_MASS = 1e-3
 SECTION_RIDGES = 2
-#: Load and scan ramps (s), settling after them (s) and analysed record (s) of ``fingertip_section``.
+#: Load and scan ramps (s), settling after them (s) and analysed record (s) of ``fingertip_section``: the
+#: ramps set the core bouncing, and its ringing decays about 2.8x per 10 ms (a 1.4-1.8 % damping ratio
+#: at 930 Hz), so 50 ms of settling leave the texture's response, not the ramp's, in the record.
 SECTION_RAMPS = {"loading.ramp_time": 5e-3, "scan.ramp_time": 2e-3}
-SECTION_SETTLE = 3e-3
+SECTION_SETTLE = 50e-3
 SECTION_ANALYSED = 50e-3
 
 

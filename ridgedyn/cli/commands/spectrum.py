@@ -42,6 +42,9 @@ def register(sub) -> None:
     p = sub.add_parser("spectrum", help="PSD, peaks, band powers and spectrogram of one signal of a run file")
     p.add_argument("run_file", metavar="RUN", help="netCDF file with a 'time' coordinate, or a CSV of time,value")
     _add_common(p)
+    p.add_argument("--lines", action="store_true",
+                   help="trace each strong line to the texture, the ridges or a held-contact mode of the skin on its "
+                        "core (needs a dynamic run file with its configuration; written to spectrum.json)")
     p.set_defaults(func=run)
     q = sub.add_parser("compare", help="overlay the spectra of several run files and tabulate band powers")
     q.add_argument("run_files", nargs="+", metavar="RUN", help="two or more netCDF run files (or CSVs)")
@@ -86,15 +89,41 @@ def run(args) -> int:
     cfg = _resolve_config(args, ds)
     out = ensure_output_dir(args.output)
     rf = ridge_frequency(stored_config(ds)) if ds is not None else None
-    res = write_spectrum_outputs(sig, analyze_signal(sig, cfg, rf), out, cfg, rf)
+    res = analyze_signal(sig, cfg, rf)
+    report = None
+    if args.lines:
+        report = _line_report(ds, cfg, res)
+        res.update(report)
+    res = write_spectrum_outputs(sig, res, out, cfg, rf, res.get("held_contact_modes"))
     u = res["units"]["power"]
     print(f"{sig.name}: {res['n_samples']} samples at {res['fs']:g} Hz, df = {res['df']:.3g} Hz ({res['engine']} FFT)")
     print(f"peak {res['peak_frequency']:.1f} Hz; band {res['band'][0]:g}-{res['band'][1]:g} Hz power "
           f"{res['band_power']:.4g} {u} = {100 * res['band_fraction']:.2f} % of {res['total_power']:.4g} {u}; "
           f"centroid {res['spectral_centroid']:.1f} Hz")
     names = ["spectrum.csv", "spectrum.json"] + (["spectrum.png", "spectrogram.png"] if cfg.output.figures else [])
+    if report is not None:
+        from ridgedyn.apps.line_report import format_lines
+
+        modes = ", ".join(f"{x:.0f}" for x in report["held_contact_modes"][:3])
+        print(f"held-contact modes ({report['held_nodes']} nodes held, {report['hold']}): {modes} Hz; lines:")
+        for line in format_lines(report, sig.unit if sig.unit not in ("?", "") else "unit"):
+            print("  " + line)
     print("wrote " + ", ".join(str(out / n) for n in names if (out / n).is_file()))
     return 0
+
+
+def _line_report(ds, cfg: Config, res: dict) -> dict:
+    """:func:`ridgedyn.apps.line_report.explain_run_spectrum` of a run file, refusing what it cannot explain."""
+    from ridgedyn.apps.line_report import explain_run_spectrum
+    from ridgedyn.errors import UsageError
+
+    run_cfg = stored_config(ds) if ds is not None else None
+    if run_cfg is None or "contact_state" not in ds.data_vars:
+        raise UsageError("--lines needs a dynamic run file (netCDF) that records its configuration and contact_state")
+    try:
+        return explain_run_spectrum(ds, run_cfg.replace(**{"spectrum.start_time": cfg.spectrum.start_time}), res)
+    except ValueError as exc:
+        raise UsageError(f"--lines: {exc}") from None
 
 
 def run_compare(args) -> int:
