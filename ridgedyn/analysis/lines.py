@@ -27,8 +27,8 @@ __all__ = ["LineSource", "harmonic_sources", "band_source", "mode_sources", "tex
 #: line ``k v / L`` (the convention of :func:`ridgedyn.analysis.spectra.analyze`'s ridge line).
 KINEMATIC_TOLERANCE = 0.1
 #: Relative half-width for a mode. A held-contact mode is a linearisation about the mean contact set: on
-#: the main job's fingertip section the driven core bounce sits 1.3 % (mu = 0.01) to 3.3 % (mu = 0.4)
-#: above it (the patch's edge breathing and the friction coupling, docs/studies-fingertip.md).
+#: the main job's fingertip section the ramp's free ringing runs within 1.5 % of it, the driven core
+#: bounce 1.3 % (mu = 0.01) to 3.3 % (mu = 0.4) above it (docs/theory/fingertip.md#held-contact-modes).
 MODE_TOLERANCE = 0.05
 #: A line's power is integrated over this many PSD bins on each side of its peak.
 LINE_HALF_WIDTH_BINS = 1.5
