@@ -11,7 +11,8 @@ Prints, on this machine:
 3. tables of the modal online cost per step against the number of contact candidates and against the
    cutoff.
 
-Run: python benchmarks/bench_modal.py [--quick] [--skip-refined] [--refined-window 0.001]
+Run: python benchmarks/bench_modal.py [--quick] [--skip-refined] [--skip-default] [--skip-scaling]
+     [--refined-window 0.001]
 """
 from __future__ import annotations
 
@@ -77,12 +78,23 @@ def main():
     ap.add_argument("--quick", action="store_true", help="shorter windows (smoke test of the script)")
     ap.add_argument("--refined-window", type=float, default=0.001, help="simulated s per timed chunk on the refined mesh")
     ap.add_argument("--skip-refined", action="store_true", help="skip the summit-refined mesh")
+    ap.add_argument("--skip-default", action="store_true", help="skip the default mesh (run the refined one)")
+    ap.add_argument("--skip-scaling", action="store_true", help="skip the scaling tables")
     a = ap.parse_args()
     total = 0.25
     cache = tempfile.mkdtemp(prefix="ridgedyn-modal-cache-")
     os.environ["RIDGEDYN_CACHE_DIR"] = cache
     print(f"# bench_modal on {os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M')}, mode cache {cache}")
 
+    if not a.skip_default:
+        default_mesh(a, total)
+    if not a.skip_refined:
+        refined(a)
+    if not a.skip_scaling:
+        scaling(a)
+
+
+def default_mesh(a, total: float):
     # 1. default mesh ------------------------------------------------------------------------------
     # both loops cost the same per step all along a run, so each is timed on a window (after its
     # compilation, best chunk) and scaled to 0.25 s; compilation and set-up are reported apart
@@ -108,9 +120,9 @@ def main():
           f"{t_all:.1f} s spent measuring both (chunks interleaved, best of each)")
     print(f"  ratio explicit / modal online: {te / tm:.1f}x; with the warm set-up {te / (tm + warm):.1f}x, "
           f"with the cold one {te / (tm + cold):.1f}x")
-    if a.skip_refined:
-        return scaling(a)
 
+
+def refined(a):
     # 2. refined summits ---------------------------------------------------------------------------
     w = a.refined_window if not a.quick else 0.001
     ov = {**DEFAULT, **REFINED, "dynamic.duration": 1.0, "dynamic.chunk_samples": max(1, int(round(w * 20000))),
@@ -130,8 +142,6 @@ def main():
     print(f"  modal: {surm.basis.n_modes} modes, {surm.candidates.size} candidates, dt {surm.dt:.3g} s, "
           f"{pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up (cold) {surm.setup_seconds:.1f} s")
     print(f"  ratio: {te / tm:.1f}x")
-
-    scaling(a)
 
 
 def scaling(a):

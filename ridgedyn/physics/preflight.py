@@ -176,6 +176,13 @@ def check_dynamic(cfg: Config) -> None:
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     if dyn.solver == "modal":
+        if dyn.mass_scaling_dt > 0:
+            raise ConfigError(f"dynamic.mass_scaling_dt must be 0 with dynamic.solver = 'modal' (the modal step has no "
+                              f"stability limit to raise), got {dyn.mass_scaling_dt!r}")
+        Ts = 1.0 / dyn.sample_rate
+        if dyn.modal_dt > Ts * (1 + 1e-12):
+            raise ConfigError(f"dynamic.modal_dt must be in [0, {Ts:.6g}] (at most the output sample period "
+                              f"1/dynamic.sample_rate), got {dyn.modal_dt!r}")
         top = 2 * MODAL_MAX_OVERSAMPLING * dyn.modal_cutoff
         if dyn.sample_rate > top * (1 + 1e-12):
             raise ConfigError(f"dynamic.sample_rate must be in (0, {top:g}] Hz with dynamic.solver = 'modal' (its "

@@ -67,12 +67,14 @@ def run(args) -> int:
         cfg = cfg_thesis if stage in ("mesh", "quasistatic") else cfg_dyn
         check_stages(cfg, [stage], "run", context=f"main job stage '{stage}'; --skip {stage} leaves it out")
     setup = None
-    if "dynamic" in stages:  # the time-step check needs the dynamic stage's assembled mesh
+    if "dynamic" in stages and cfg_dyn.dynamic.solver == "explicit":
+        # the explicit time-step check needs the assembled mesh; the modal solver's checks are all in the
+        # validation pass above, and its set-up (the modes) is the dynamic stage's own work
         from ridgedyn.errors import ConfigError
-        from ridgedyn.solvers.run import build_any_setup
+        from ridgedyn.solvers.explicit.setup import build_setup
 
         try:
-            setup = build_any_setup(cfg_dyn)
+            setup = build_setup(cfg_dyn)
         except ConfigError as exc:
             raise ConfigError(f"{exc} (main job stage 'dynamic'; --skip dynamic leaves it out)") from None
     out = ensure_output_dir(args.output)

@@ -15,6 +15,7 @@ import scipy.sparse as sp
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.physics.contact import FrictionLaw
 from ridgedyn.physics.held_modes import active_reduction
+from ridgedyn.physics.preflight import check_dynamic
 from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.physics.viscoelastic import from_material
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
@@ -142,23 +143,16 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     Raises
     ------
     ConfigError
-        Flat skin with ``contact.nodes = 'tips'``; ``dynamic.modal_dt`` above the sample period;
-        selective mass scaling (an explicit-solver device) requested; an inconsistent ``output.field_rate``;
-        a probe outside the slab; no contact node within ``dynamic.modal_reach``.
+        Whatever :func:`ridgedyn.physics.preflight.check_dynamic` refuses (checked first, before
+        meshing: with the modal solver also a ``dynamic.modal_dt`` above the sample period, selective
+        mass scaling, a sample rate far above the cutoff); a probe outside the slab; no contact node
+        within ``dynamic.modal_reach``.
     """
     require_x64()
     t_start = time.perf_counter()
-    if cfg.geometry.ridge_profile == "flat" and cfg.contact.nodes == "tips":
-        raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no tips), "
-                          "got 'tips'")
+    check_dynamic(cfg)
     dyn = cfg.dynamic
-    if dyn.mass_scaling_dt > 0:
-        raise ConfigError(f"dynamic.mass_scaling_dt must be 0 with dynamic.solver = 'modal' (the modal step has no "
-                          f"stability limit to raise), got {dyn.mass_scaling_dt!r}")
     Ts = 1.0 / dyn.sample_rate
-    if dyn.modal_dt > Ts * (1 + 1e-12):
-        raise ConfigError(f"dynamic.modal_dt must be in [0, {Ts:.6g}] (at most the output sample period "
-                          f"1/dynamic.sample_rate), got {dyn.modal_dt!r}")
     model = model or build_model(cfg)
     fe = model.fe
     geo = model.geometry
