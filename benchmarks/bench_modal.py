@@ -36,6 +36,18 @@ DEFAULT = {"surface.kind": "random", "scan.velocity": 0.02}
 REFINED = {"mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 400e-6}
 
 
+class RunFailed(RuntimeError):
+    """A timed run's state went bad (a blow-up or an unconverged contact solve): the loop then stops
+    stepping, so its time per step would be meaningless."""
+
+
+def healthy(su, st):
+    """Raise :class:`RunFailed` if ``st`` has failed (both solvers freeze a failed state, which then costs nothing)."""
+    bad = int(st.bad_step)
+    if bad >= 0:
+        raise RunFailed(f"{su.cfg.dynamic.solver} run failed at step {bad} (t = {bad * su.dt:.3g} s)")
+
+
 def steady(cfg, model=None):
     """Set-up, chunk runner and a state in steady sliding (compiled, past the load and velocity ramps)."""
     su = build_any_setup(cfg, model)
@@ -44,6 +56,7 @@ def steady(cfg, model=None):
     for _ in range(max(1, int(np.ceil(su.steady_from() / (S * su.sample_period))))):
         st, _ = runner(st)
     jax.block_until_ready(st)
+    healthy(su, st)
     return su, runner, S, st
 
 
@@ -63,6 +76,7 @@ def side_by_side(runs, rounds: int = 5):
     for _ in range(rounds):
         for i, (su, runner, S, _) in enumerate(runs):
             c, states[i] = chunk_seconds(su, runner, S, states[i])
+            healthy(su, states[i])
             best[i] = min(best[i], c)
     return best
 
@@ -132,8 +146,15 @@ def refined(a):
     h = summit_node_spacing(model_r, contact_dofs(model_r, "surface"))
     run_re = steady(cfg_re, model_r)
     cfg_rm = cfg_re.replace(**{"dynamic.solver": "modal"})
-    run_rm = steady(cfg_rm, model_r)
-    pe, pm = side_by_side([run_re, run_rm], rounds=2)
+    try:
+        run_rm = steady(cfg_rm, model_r)
+        pe, pm = side_by_side([run_re, run_rm], rounds=2)
+    except RunFailed as exc:
+        pe = side_by_side([run_re], rounds=2)[0]
+        print(f"refined summits ({model_r.fe.ndof} dofs, summit node spacing {h * 1e6:.2f} um): explicit "
+              f"{pe * 1e6:.0f} us/step at dt {run_re[0].dt:.3g} s -> {pe * 0.25 / run_re[0].dt:.0f} s per 0.25 s; "
+              f"modal: {exc}, no ratio")
+        return
     sur, surm = run_re[0], run_rm[0]
     te, tm = pe * 0.25 / sur.dt, pm * 0.25 / surm.dt
     print(f"refined summits ({model_r.fe.ndof} dofs, summit node spacing {h * 1e6:.2f} um: "

@@ -32,6 +32,8 @@ def test_main_job_writes_every_stage_and_traces_its_spectrum(tmp_path, capsys, m
     assert len(bounce) == 1 and bounce[0]["share"] > 0.1
     assert all(r["explained"] for r in spec["lines"] if r["share"] > 0.01)
     assert spec["band_fraction"] > 0.5          # measured 0.74: the texture's band reaches the Pacinian band
+    pac = json.loads((out / "spectrum" / "pac" / "spectrum.json").read_text())
+    assert pac["sensor"] == "biotac" and pac["fs"] == 2200.0 and "PAC channel (2200 Hz, pac/)" in text
     dyn = json.loads((out / "dynamic" / "summary.json").read_text())
     c = json.loads(dyn["provenance"]["config"])
     assert (c["surface"]["kind"], c["dynamic"]["solver"], c["core"]["model"]) == ("random", "modal", "fluid")

@@ -11,7 +11,8 @@ Stages, each writing into its own sub-folder of ``-o DIR`` as soon as it finishe
    ``random`` unless your configuration names one);
 4. ``spectrum/``: the spectrum of stage 3's fluid pressure (the sensor signal), with the Pacinian
    band marked and each strong line traced to the texture, the ridges or a mode of the skin on its
-   core with the contact held (``lines`` in ``spectrum.json``, printed as the stage ends).
+   core with the contact held (``lines`` in ``spectrum.json``, printed as the stage ends); on a
+   fluid core also ``spectrum/pac/``, the spectrum of the BioTac-like PAC channel of that pressure.
 
 Every stage's configuration is validated (:mod:`ridgedyn.physics.preflight`, and the dynamic
 stage's time step on its assembled mesh) before the first stage runs: bad input exits 2 with
@@ -162,4 +163,9 @@ def _stage_spectrum(ds, cfg, out: Path) -> str:
     head = (f"{name}: peak {r['peak_frequency']:.0f} Hz, {cfg.spectrum.band_low:g}-{cfg.spectrum.band_high:g} Hz "
             f"band fraction {r['band_fraction']:.3f}, spectral centroid {r['spectral_centroid']:.0f} Hz; lowest "
             f"held-contact modes {', '.join(f'{x:.0f}' for x in r['held_contact_modes'][:3])} Hz; its lines:")
-    return "\n    ".join([head, *format_lines(r)])
+    rows = [head, *format_lines(r)]
+    if cfg.core.model == "fluid":   # what a BioTac-like sensor records: the fluid pressure's PAC channel
+        pac = write_spectrum(ds, "pressure", out / "pac", cfg.replace(**{"spectrum.sensor": "biotac"}))
+        rows.append(f"PAC channel ({cfg.spectrum.sensor_rate:g} Hz, pac/): peak {pac['peak_frequency']:.0f} Hz, "
+                    f"{cfg.spectrum.band_low:g}-{cfg.spectrum.band_high:g} Hz band fraction {pac['band_fraction']:.3f}")
+    return "\n    ".join(rows)
