@@ -408,5 +408,6 @@ def test_every_command_argument_fuzz(argv):
     event(f"exit {rc}")
     names = [t for t in argv if t] + [repr(t)[1:-1] for t in argv if t] + [repr(t) for t in argv]
     names += ["argument", "--set", "--param", "--mode", "--preset"]
+    names += [t.split("=", 1)[0] for t in argv if "=" in t and t.split("=", 1)[0]]   # the key of KEY=VALUE
     names += [k for k in KNOWN] + [str(TMP)]
     _contract(rc, out, err, time.perf_counter() - t0, names)
