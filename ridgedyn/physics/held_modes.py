@@ -95,10 +95,10 @@ def held_contact_frequencies(model, cfg, held_dofs: np.ndarray, n: int = 6, seri
     B = np.zeros(ma.size)
     kappa = 0.0
     if fluid:
-        dofs, w = fluid_core.volume_weights(model.fe)
         area = float(model.geometry.width) * model.fe.depth
-        kappa = cfg.core.fluid_bulk_modulus / fluid_core.layer_volume(area, cfg.core.fluid_thickness)
-        B = T.T @ np.bincount(dofs, weights=w, minlength=model.fe.ndof)
+        b, kappa = fluid_core.stiffness_vector(
+            model.fe, cfg.core.fluid_bulk_modulus / fluid_core.layer_volume(area, cfg.core.fluid_thickness))
+        B = T.T @ b
         if force:
             B[core_col] = -area
     held_cols = np.unique(T[np.asarray(held_dofs, np.int64)].nonzero()[1]) if np.size(held_dofs) else np.zeros(0, int)

@@ -199,11 +199,8 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     patch = base_sensor(model, dyn.base_sensor_x * width, dyn.base_sensor_width)
     fr = cfg.output.field_rate
     field_every = 0
-    if fr > 0:
+    if fr > 0:   # check_dynamic has refused a rate that does not divide the sample rate
         field_every = int(round(dyn.sample_rate / fr))
-        if field_every < 1 or abs(field_every * fr - dyn.sample_rate) > 1e-9 * dyn.sample_rate:
-            raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
-                              f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     obs = _observation_rows(model, cd, base_y, patch, probes, T)
     if fluid:   # the last row is the core's displacement: its own DOF in force mode, fixed otherwise
         obs = obs.tolil()
