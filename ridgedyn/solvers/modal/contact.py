@@ -33,6 +33,13 @@ time; the result is accepted only if its Newton step solves the new linear syste
 every step (the answer never depends on the inverse's history, only the cost does). On a fixed
 pattern with Coulomb friction on a piecewise-linear profile the update is exact, so the residual
 drops to round-off in one iteration once the pattern is found.
+
+The Newton step is damped by a backtracking line search on the merit ``|R|^2`` (Armijo, halving at
+most :data:`LINE_SEARCH_HALVINGS` times). A full step that lowers the merit is taken as it is, so
+the line search costs nothing where the plain iteration converges (the trial point's residual is
+the next iteration's). Where the active set changes by hundreds of nodes in one step (refined
+summits pushed out of a random surface at the start) the undamped iteration cycled between
+patterns and stopped at the iteration limit; damped, it converges (``tests/test_modal_line_search.py``).
 """
 from __future__ import annotations
 
@@ -76,6 +83,14 @@ MAX_RANK = 8
 #: were inverted afresh (0.63 Gauss-Jordan inversions a step, 29 against 12-16 s for the same run);
 #: from 1e-4 up none are, with 1.48 against 1.11 iterations a step and the same forces to 8 digits.
 UPDATE_CHECK = 1e-3
+
+
+#: a Jacobian row is refreshed when its slope (friction limit or surface) has changed by more than this, relative
+SLOPE_RTOL = 1e-3
+#: a Newton step that does not lower the residual's square norm by ``ARMIJO`` times its step fraction is halved,
+#: at most this many times (a damped Newton iteration on the merit ``|R|^2``)
+LINE_SEARCH_HALVINGS = 6
+ARMIJO = 1e-4
 
 
 #: the friction limit's slope ``dL/dFn`` enters the Jacobian capped at this (Coulomb's is 1)
@@ -159,7 +174,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     def body(carry):
         z, it, n_lu, (R, active, stick, pos, slope), (Ji, pat, slope0) = carry
         r = jnp.max(jnp.abs(R))
-        close = jnp.abs(slope - slope0) <= 1e-3 * jnp.abs(slope0) + 1e-300
+        close = jnp.abs(slope - slope0) <= SLOPE_RTOL * jnp.abs(slope0) + 1e-300
         ch = jnp.concatenate([(stick != pat[:n]) | ~close[:n], (active != pat[n:2 * n]) | ~close[n:]])   # changed rows
         new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
         new_slope = jnp.where(ch, slope, slope0)
@@ -190,8 +205,23 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
         # an unchanged inverse was checked when it was made: no product with W for the check then
         Ji, dz, new_slope, nf = dense.when(jnp.any(ch), check, (Ji, dz, new_slope, jnp.asarray(0, jnp.int32)))
-        z = z - dz
-        return z, it + 1, n_lu + nf, parts(z), (Ji, new_pat, new_slope)
+        z, p = line_search(z, dz, jnp.sum(R * R))
+        return z, it + 1, n_lu + nf, p, (Ji, new_pat, new_slope)
+
+    def line_search(z, dz, m0):
+        """``z - a dz`` and its parts, with ``a = 1, 1/2, ...`` (at most :data:`LINE_SEARCH_HALVINGS` halvings): the
+        first that lowers ``|R|^2`` by the Armijo fraction, else the last tried."""
+        def cond(c):
+            a, k, p = c
+            m = jnp.sum(p[0] * p[0])
+            return (k < LINE_SEARCH_HALVINGS) & ~(m <= (1.0 - ARMIJO * a) * m0)
+
+        def halve(c):
+            a, k, _ = c
+            return a / 2, k + 1, parts(z - (a / 2) * dz)
+
+        a, _, p = jax.lax.while_loop(cond, halve, (jnp.asarray(1.0), jnp.asarray(0), parts(z - dz)))
+        return z - a * dz, p
 
     def cond(carry):
         z, it, _, p, _ = carry
