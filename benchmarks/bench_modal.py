@@ -12,7 +12,7 @@ Prints, on this machine:
    cutoff.
 
 Run: python benchmarks/bench_modal.py [--quick] [--skip-refined] [--skip-default] [--skip-scaling]
-     [--refined-window 0.001]
+     [--refined-window 0.001] [--cache DIR]
 """
 from __future__ import annotations
 
@@ -94,9 +94,11 @@ def main():
     ap.add_argument("--skip-refined", action="store_true", help="skip the summit-refined mesh")
     ap.add_argument("--skip-default", action="store_true", help="skip the default mesh (run the refined one)")
     ap.add_argument("--skip-scaling", action="store_true", help="skip the scaling tables")
+    ap.add_argument("--cache", default=None, help="an existing mode cache to reuse (default: a new, empty one: every "
+                    "set-up is cold; with this, the reported set-up times are those of whatever the cache holds)")
     a = ap.parse_args()
     total = 0.25
-    cache = tempfile.mkdtemp(prefix="ridgedyn-modal-cache-")
+    cache = a.cache or tempfile.mkdtemp(prefix="ridgedyn-modal-cache-")
     os.environ["RIDGEDYN_CACHE_DIR"] = cache
     print(f"# bench_modal on {os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M')}, mode cache {cache}")
 
@@ -161,7 +163,8 @@ def refined(a):
           f"{50e-6 / h:.1f} nodes per 50 um), extrapolated to 0.25 s from {w:g} s:")
     print(f"  explicit: dt {sur.dt:.3g} s, {pe * 1e6:.0f} us/step -> {te:.0f} s")
     print(f"  modal: {surm.basis.n_modes} modes, {surm.candidates.size} candidates, dt {surm.dt:.3g} s, "
-          f"{pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up (cold) {surm.setup_seconds:.1f} s")
+          f"{pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up {surm.setup_seconds:.1f} s "
+          f"({'warm: modes from the cache' if surm.basis.cached else 'cold'})")
     print(f"  ratio: {te / tm:.1f}x")
 
 
