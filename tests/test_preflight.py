@@ -153,8 +153,17 @@ def test_quasistatic_stage_checks(ov, key):
         preflight(load_config(overrides=ov), ["quasistatic"])
 
 
-def test_probe_depth_zero_is_allowed_as_documented():
-    preflight(load_config(overrides={"dynamic.probe_depth": 0.0, "geometry.n_ridges": 3}), ["dynamic"])
+@pytest.mark.parametrize("solver", ["explicit", "modal"])
+def test_probe_depth_zero_is_allowed_as_documented(solver, tmp_path, monkeypatch):
+    """Depth 0 (probes at the ridge roots) passes the checks, and both solvers' set-ups accept it (the
+    modal set-up once refused it with a message that allowed it)."""
+    from ridgedyn.solvers.run import build_any_setup
+    monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path))
+    cfg = load_config(preset="dynamic", overrides={"dynamic.probe_depth": 0.0, "geometry.n_ridges": 2,
+                                                   "dynamic.solver": solver})
+    preflight(cfg, ["dynamic"])
+    su = build_any_setup(cfg)
+    assert su.n_samples > 0
 
 
 def test_sweep_refuses_a_bad_point_before_any_point_runs(tmp_path):

@@ -190,11 +190,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         fl_rows = np.concatenate([act[np.asarray(layer.dofs)], [core_col] if force else []]).astype(np.int64)
         fl_vals = np.concatenate([np.asarray(layer.w), [-float(layer.area)] if force else []])
         load = load + sp.csr_matrix((fl_vals, (fl_rows, np.full(fl_rows.size, idx.size))), shape=load.shape)
-    probe_y = geo.skin_thickness - dyn.probe_depth
-    if not 0 < probe_y < geo.skin_thickness:
-        raise ConfigError(f"dynamic.probe_depth must be in [0, {geo.skin_thickness:g}) (inside the slab), "
-                          f"got {dyn.probe_depth!r}")
-    probe_y = min(probe_y, geo.skin_thickness * (1 - 1e-9))
+    probe_y = min(geo.skin_thickness - dyn.probe_depth, geo.skin_thickness * (1 - 1e-9))  # checked: inside the slab
     probes = stress_probes(fe, np.vstack([model.tip_x, np.full(model.n_ridges, probe_y)]))
     patch = base_sensor(model, dyn.base_sensor_x * width, dyn.base_sensor_width)
     fr = cfg.output.field_rate
