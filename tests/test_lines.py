@@ -73,3 +73,31 @@ def test_ridge_array_gain_is_the_sum_of_the_crests_phasors():
 def test_a_source_refuses_an_inverted_band():
     with pytest.raises(ValueError, match="low <= high"):
         LineSource("x", "mode", 200.0, 100.0)
+
+
+def test_held_nodes_hold_both_directions_where_the_contact_mostly_sticks():
+    """``held_nodes``: the nodes touching in more than half of the analysed samples, held normal to the
+    surface where they mostly slide and in both directions where they mostly stick; samples before
+    the spectrum's start time do not count."""
+    import xarray as xr
+
+    from ridgedyn.apps.line_report import held_nodes
+    from ridgedyn.physics.contact import SEPARATED, SLIP, STICK
+
+    t = np.arange(10) * 1e-3
+    state = np.full((10, 4), SEPARATED, np.int8)
+    state[:5, 3] = STICK               # touches only before the start time: not held
+    state[5:, 0] = STICK               # touches in every analysed sample
+    state[5:8, 1] = STICK              # 3 of 5 analysed samples: more than half
+    state[5:7, 2] = STICK              # 2 of 5: not held
+
+    def ds(s):
+        return xr.Dataset({"contact_state": (("time", "contact"), s)}, coords={"time": t})
+
+    nodes, hold = held_nodes(ds(state), 5e-3)
+    assert nodes.tolist() == [0, 1] and hold == "both"
+    sliding = np.where(state == STICK, SLIP, state)
+    sliding[5, 0] = STICK              # 1 of 8 touching samples sticks
+    nodes, hold = held_nodes(ds(sliding), 5e-3)
+    assert nodes.tolist() == [0, 1] and hold == "normal"
+    assert held_nodes(ds(state), 1.0)[0].size == 0

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ridgedyn.analysis.lines import explain_peaks, harmonic_sources, mode_sources, texture_sources
+from ridgedyn.physics.contact import SEPARATED, STICK
 
 __all__ = ["held_nodes", "explain_run_spectrum", "format_lines", "TOUCH_SHARE", "N_MODES"]
 
@@ -28,13 +29,13 @@ def held_nodes(ds, start_time: float) -> tuple[np.ndarray, str]:
     st = np.asarray(ds["contact_state"].values)[t - t[0] >= start_time - 1e-12]
     if st.shape[0] == 0:
         return np.zeros(0, np.int64), "normal"
-    nodes = np.nonzero((st > 0).mean(axis=0) > TOUCH_SHARE)[0]
+    nodes = np.nonzero((st != SEPARATED).mean(axis=0) > TOUCH_SHARE)[0]
     touching = st[:, nodes]
-    stick = float((touching == 1).sum()) / max(float((touching > 0).sum()), 1.0)
+    stick = float((touching == STICK).sum()) / max(float((touching != SEPARATED).sum()), 1.0)
     return nodes.astype(np.int64), ("both" if stick > 0.5 else "normal")
 
 
-def explain_run_spectrum(ds, cfg, res: dict, n_peaks: int = 8, n_modes: int = N_MODES) -> dict:
+def explain_run_spectrum(ds, cfg, res: dict, n_peaks: int = 8, n_modes: int = N_MODES, model=None) -> dict:
     """The held-contact modes of a run and the account of its spectrum's strongest peaks.
 
     Parameters
@@ -46,6 +47,10 @@ def explain_run_spectrum(ds, cfg, res: dict, n_peaks: int = 8, n_modes: int = N_
     res : dict
         A spectrum analysis with its PSD (``frequency``, ``psd``, ``peaks``;
         :func:`ridgedyn.analysis.spectra.analyze` with ``return_psd=True``).
+    n_peaks, n_modes : int
+        Peaks to explain; held-contact modes to compute.
+    model : SkinModel, optional
+        The run's assembled model (built from ``cfg`` if not given).
 
     Returns
     -------
@@ -61,7 +66,7 @@ def explain_run_spectrum(ds, cfg, res: dict, n_peaks: int = 8, n_modes: int = N_
     f, P = np.asarray(res["frequency"]), np.asarray(res["psd"])
     fmax = float(f[-1])
     v = cfg.scan.velocity
-    model = build_model(cfg)
+    model = build_model(cfg) if model is None else model
     cd = contact_dofs(model, cfg.contact.nodes)
     nodes, hold = held_nodes(ds, cfg.spectrum.start_time)
     if cd.shape[0] != ds.sizes.get("contact", -1):

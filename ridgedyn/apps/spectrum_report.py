@@ -87,7 +87,7 @@ def write_spectrum_outputs(sig, res: dict, out: Path, cfg: Config, ridge_f: floa
 
 
 def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | None = None,
-                   explain: bool = False) -> dict:
+                   explain: bool = False, model=None) -> dict:
     """Analyse one signal of a run dataset and write the spectrum outputs.
 
     Parameters
@@ -105,6 +105,8 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
         Also say where each strong line comes from (texture, ridges, held-contact modes of the skin
         on its core; :func:`ridgedyn.apps.line_report.explain_run_spectrum`): ``spectrum.json`` then
         has ``lines``, ``held_contact_modes``, ``held_nodes`` and ``hold``.
+    model : SkinModel, optional
+        The run's assembled model (``explain`` needs it; built from ``cfg`` if not given).
 
     Returns
     -------
@@ -121,7 +123,7 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
     if explain:
         from ridgedyn.apps.line_report import explain_run_spectrum
 
-        res.update(explain_run_spectrum(ds, cfg, res))
+        res.update(explain_run_spectrum(ds, cfg, res, model=model))
     return write_spectrum_outputs(sig, res, out, cfg, rf, res.get("held_contact_modes"))
 
 

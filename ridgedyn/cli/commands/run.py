@@ -81,7 +81,7 @@ def run(args) -> int:
     out = ensure_output_dir(args.output)
     n = len(stages)
     t_all = time.perf_counter()
-    ds_dyn = None
+    ds_dyn = model_dyn = None
     for i, stage in enumerate(stages, 1):
         t0 = time.perf_counter()
         sub = ensure_output_dir(out / stage)
@@ -90,7 +90,7 @@ def run(args) -> int:
         elif stage == "quasistatic":
             line = _stage_quasistatic(cfg_thesis, sub)
         elif stage == "dynamic":
-            ds_dyn, line = _stage_dynamic(cfg_dyn, sub, progress=not args.no_progress, setup=setup)
+            ds_dyn, model_dyn, line = _stage_dynamic(cfg_dyn, sub, progress=not args.no_progress, setup=setup)
         else:
             if ds_dyn is None:
                 from ridgedyn.results.io import read_netcdf
@@ -100,7 +100,7 @@ def run(args) -> int:
                     _say(f"[{i}/{n}] spectrum: skipped (no dynamic run in {prev})")
                     continue
                 ds_dyn = read_netcdf(prev)
-            line = _stage_spectrum(ds_dyn, cfg_dyn, sub)
+            line = _stage_spectrum(ds_dyn, cfg_dyn, sub, model_dyn)
         _say(f"[{i}/{n}] {stage} ({time.perf_counter() - t0:.1f} s): {line}")
     _say(f"done in {time.perf_counter() - t_all:.1f} s; results in {out}/ ({', '.join(stages)})")
     return 0
@@ -137,28 +137,30 @@ def _stage_quasistatic(cfg, out: Path) -> str:
 
 
 def _stage_dynamic(cfg, out: Path, progress: bool, setup=None):
+    from ridgedyn.fem.model import build_model
     from ridgedyn.solvers.run import run_dynamic
     from ridgedyn.apps.outputs import write_dynamic_outputs as write_outputs
 
     t0 = time.perf_counter()
     ckpt = out / "dynamic.ckpt.npz"
-    ds = run_dynamic(cfg, setup=setup, progress=progress, checkpoint_path=ckpt)
+    model = setup.model if setup is not None else build_model(cfg)   # kept for the spectrum's held-contact modes
+    ds = run_dynamic(cfg, model=model, setup=setup, progress=progress, checkpoint_path=ckpt)
     s = write_outputs(out, ds, cfg, time.perf_counter() - t0)  # the same files as `ridgedyn dynamic`
     if ckpt.exists():
         ckpt.unlink()
     print("", file=sys.stderr, flush=True)
-    return ds, (f"{cfg.dynamic.duration * 1e3:g} ms over a {cfg.surface.kind} surface at "
+    return ds, model, (f"{cfg.dynamic.duration * 1e3:g} ms over a {cfg.surface.kind} surface at "
                 f"{cfg.scan.velocity * 1e3:g} mm/s ({cfg.geometry.n_ridges} ridges, {cfg.material.model} skin on a "
                 f"{cfg.core.model} core, {cfg.dynamic.solver} solver): {s['steps']} steps, mean normal force "
                 f"{s['mean_normal_force']:.3f} N, stick fraction {s['stick_fraction']:.2f}, energy balance error "
                 f"{s['energy_balance_error']:.1e}")
 
 
-def _stage_spectrum(ds, cfg, out: Path) -> str:
+def _stage_spectrum(ds, cfg, out: Path, model=None) -> str:
     from ridgedyn.apps.line_report import format_lines
     from ridgedyn.apps.spectrum_report import write_spectrum
 
-    r = write_spectrum(ds, "pressure", out, cfg, explain=True)
+    r = write_spectrum(ds, "pressure", out, cfg, explain=True, model=model)
     name = "fluid pressure" if cfg.core.model == "fluid" else "pressure proxy (load / base area)"
     head = (f"{name}: peak {r['peak_frequency']:.0f} Hz, {cfg.spectrum.band_low:g}-{cfg.spectrum.band_high:g} Hz "
             f"band fraction {r['band_fraction']:.3f}, spectral centroid {r['spectral_centroid']:.0f} Hz; lowest "
