@@ -6,8 +6,8 @@ skin rebounds, so the contact set changes by hundreds of nodes from step to step
 20-ridge mesh (73 210 DOFs, 820 candidates), the undamped active-set Newton iteration cycled between
 patterns on steps 2 and 7-9 and stopped at ``dynamic.modal_max_iter`` with a residual of 0.2-0.7 % of
 the load (also with 300 iterations); with the line search on ``|R|^2`` every step converged to 1e-14 N
-in at most 8 iterations. The six-ridge mesh below (refined within 200 um of each summit) reproduces it:
-undamped, the run is refused as a numerical failure at step 16 (t = 0.1 ms).
+in at most 8 iterations. The six-ridge mesh below (refined within 150 um of each summit, modes to 10 kHz)
+reproduces it: undamped, the run is refused as a numerical failure at step 8 (t = 50 us).
 """
 import numpy as np
 import pytest
@@ -18,7 +18,7 @@ from ridgedyn.solvers.modal import contact
 from ridgedyn.solvers.run import run_dynamic
 
 OVERRIDES = {"surface.kind": "random", "scan.velocity": 0.02, "geometry.n_ridges": 6,
-             "mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 200e-6,
+             "mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 150e-6, "dynamic.modal_cutoff": 1e4,
              "dynamic.duration": 6e-4, "loading.ramp_time": 1e-3, "scan.ramp_time": 5e-4, "dynamic.solver": "modal"}
 
 
