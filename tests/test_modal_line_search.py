@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from ridgedyn.config import load_config
-from ridgedyn.physics.contact import SEPARATED
+from ridgedyn.physics.contact import SEPARATED, STICK
 from ridgedyn.solvers.modal import contact
 from ridgedyn.solvers.run import run_dynamic
 
@@ -48,3 +48,23 @@ def test_a_sudden_overlap_of_refined_summits_converges_on_every_step(refined_run
     # after it the position-level contact leaves no node inside beyond round-off
     pen = ds.penetration.values
     assert pen[0] > 1e-7 and float(pen[1:].max()) < 1e-12
+
+
+@pytest.mark.slow
+def test_after_the_start_impact_the_modal_answer_is_the_explicit_one():
+    """The same case against the explicit solver (dt 41.9 ns, about 4 min), modes to 20 kHz, over the
+    last 8 ms of 20. Measured 2026-12-17: mean normal force +0.04 %, friction force +0.05 %, stick
+    fraction -0.001 (132.2 against 130.7 nodes touching). Over a window inside the start impact's ringing
+    the two differ by several per cent either way (-3.4 % at 3-4 ms, +2.0 % at 5-6 ms), since each
+    removes the initial overlap in its first step (6.25 us against 41.9 ns)."""
+    out = {}
+    for solver in ("modal", "explicit"):
+        cfg = load_config(preset="dynamic", overrides={**OVERRIDES, "dynamic.duration": 0.02, "dynamic.modal_cutoff": 2e4,
+                                                       "dynamic.solver": solver})
+        ds = run_dynamic(cfg, progress=False)
+        sel = ds.time.values >= 0.012
+        st = ds.contact_state.values[sel]
+        out[solver] = (ds.normal_force.values[sel].mean(), ds.friction_force.values[sel].mean(),
+                       (st == STICK).sum() / max((st != SEPARATED).sum(), 1))
+    (fm, tm, sm), (fe, te, se) = out["modal"], out["explicit"]
+    assert abs(fm / fe - 1) < 0.01 and abs(tm / te - 1) < 0.01 and abs(sm - se) < 0.05
