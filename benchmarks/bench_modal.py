@@ -12,7 +12,7 @@ Prints, on this machine:
    cutoff.
 
 Run: python benchmarks/bench_modal.py [--quick] [--skip-refined] [--skip-default] [--skip-scaling]
-     [--refined-window 0.001] [--cache DIR]
+     [--refined-window 0.001] [--cache DIR] [--refined-profile T]
 """
 from __future__ import annotations
 
@@ -94,6 +94,9 @@ def main():
     ap.add_argument("--skip-refined", action="store_true", help="skip the summit-refined mesh")
     ap.add_argument("--skip-default", action="store_true", help="skip the default mesh (run the refined one)")
     ap.add_argument("--skip-scaling", action="store_true", help="skip the scaling tables")
+    ap.add_argument("--refined-profile", type=float, default=0.0, metavar="T",
+                    help="also time the modal solver on the refined mesh chunk by chunk up to T s of simulated time "
+                         "(its cost per step follows the contact state: the timed window of the ratio is early)")
     ap.add_argument("--cache", default=None, help="an existing mode cache to reuse (default: a new, empty one: every "
                     "set-up is cold; with this, the reported set-up times are those of whatever the cache holds)")
     a = ap.parse_args()
@@ -106,6 +109,8 @@ def main():
         default_mesh(a, total)
     if not a.skip_refined:
         refined(a)
+    if a.refined_profile > 0:
+        refined_profile(a.refined_profile)
     if not a.skip_scaling:
         scaling(a)
 
@@ -166,6 +171,32 @@ def refined(a):
           f"{pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up {surm.setup_seconds:.1f} s "
           f"({'warm: modes from the cache' if surm.basis.cached else 'cold'})")
     print(f"  ratio: {te / tm:.1f}x")
+
+
+def refined_profile(until: float, chunk: float = 2.5e-3):
+    """The modal solver's cost per step on the refined mesh, chunk by chunk from the start: unlike the
+    explicit step, it follows the contact state (Newton iterations and Woodbury blocks per step)."""
+    from ridgedyn.physics.contact import STICK
+
+    ov = {**DEFAULT, **REFINED, "dynamic.duration": 1.0, "dynamic.chunk_samples": max(1, int(round(chunk * 20000))),
+          "loading.ramp_time": 1e-3, "scan.ramp_time": 5e-4, "dynamic.solver": "modal"}
+    su = build_any_setup(load_config(preset="dynamic", overrides=ov))
+    runner, S = make_runner(su)
+    st = su.system.initial_state()
+    print(f"modal on the refined mesh, chunk by chunk ({S * su.sample_period * 1e3:g} ms each; the first includes "
+          "compilation):")
+    print("  | until (ms) | ms/step | Newton iterations/step (sampled) | nodes touching | sticking |")
+    n = 0
+    while n * S * su.sample_period < until - 1e-12:
+        t = time.perf_counter()
+        st, out = runner(st)
+        jax.block_until_ready(st)
+        healthy(su, st)
+        w = (time.perf_counter() - t) / (S * su.n_sub)
+        n += 1
+        cs = np.asarray(out["contact_state"])
+        print(f"  | {n * S * su.sample_period * 1e3:.1f} | {w * 1e3:.1f} | {np.mean(np.asarray(out['solver_iterations'])):.2f} "
+              f"| {np.mean((cs > 0).sum(axis=1)):.0f} | {np.mean((cs == STICK).sum(axis=1)):.1f} |", flush=True)
 
 
 def scaling(a):
