@@ -9,7 +9,10 @@ Prints, on this machine:
    at 8 nodes per wavelength: explicit on a short window extrapolated to 0.25 s at its measured cost
    per step (a constant-cost loop), against a modal run of the same window, also extrapolated;
 3. tables of the modal online cost per step against the number of contact candidates and against the
-   cutoff.
+   cutoff;
+4. with ``--refined-profile T``, the modal solver's cost per step on the refined mesh chunk by chunk up
+   to ``T`` s: it follows the contact state (about 30 ms a step while nearly every node slides, 90-160 ms
+   once some stick), so the window of item 2 is not the cost of a whole run.
 
 Run: python benchmarks/bench_modal.py [--quick] [--skip-refined] [--skip-default] [--skip-scaling]
      [--refined-window 0.001] [--cache DIR] [--refined-profile T]
