@@ -38,6 +38,17 @@ class StressProbes:
         return (self.W * u[self.dofs][:, None, :]).sum(-1)
 
 
+def apex_probes(model, depth: float) -> StressProbes:
+    """One stress probe under each ridge apex, ``depth`` (m) below the ridge roots.
+
+    ``depth`` in ``[0, skin_thickness)`` (checked by :func:`ridgedyn.physics.preflight.check_dynamic`);
+    at 0 the probe sits just inside the slab, so that it falls in an element of the slab.
+    """
+    h = model.geometry.skin_thickness
+    y = min(h - depth, h * (1 - 1e-9))
+    return stress_probes(model.fe, np.vstack([model.tip_x, np.full(model.n_ridges, y)]))
+
+
 def stress_probes(fe, points: np.ndarray) -> StressProbes:
     """Build :class:`StressProbes` for ``points`` (2, n) in the mesh of ``fe`` (an ``FEModel``).
 

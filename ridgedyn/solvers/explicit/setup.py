@@ -17,7 +17,7 @@ from ridgedyn.solvers.explicit.mass_scaling import MassScaling, scale_to_time_st
 from ridgedyn.solvers.explicit.integrator import (ElementOperator, ExplicitSystem, State)
 from ridgedyn.fem.model import SkinModel, build_model
 from ridgedyn.physics import fluid_core, viscoelastic
-from ridgedyn.physics.sensors import BaseSensor, StressProbes, base_sensor, base_y_dofs, stress_probes
+from ridgedyn.physics.sensors import BaseSensor, StressProbes, apex_probes, base_sensor, base_y_dofs
 from ridgedyn.physics.preflight import check_dynamic, check_mesh, check_time_step
 from ridgedyn.physics.scan import make_load, scan_of
 from ridgedyn.physics.surfaces import make_surface, shortest_wavelength
@@ -280,9 +280,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
         jnp.asarray(cd[:, 0]), jnp.asarray(cd[:, 1]), jnp.asarray(locs[0, cd[:, 0]]), jnp.asarray(locs[1, cd[:, 1]]),
         float(geo.apex_y), make_surface(cfg.surface), scan_of(cfg), make_load(cfg.loading), law,
         float(dyn.blowup_factor), force, visco, layer)
-    probe_y = min(geo.skin_thickness - dyn.probe_depth, geo.skin_thickness * (1 - 1e-9))  # checked: inside the slab
-    pts = np.vstack([model.tip_x, np.full(model.n_ridges, probe_y)])
-    probes = stress_probes(fe, pts)
+    probes = apex_probes(model, dyn.probe_depth)
     sensor = base_sensor(model, dyn.base_sensor_x * width, dyn.base_sensor_width)
     fr = cfg.output.field_rate
     field_every = int(round(dyn.sample_rate / fr)) if fr > 0 else 0  # checked: an integer divisor

@@ -20,7 +20,7 @@ from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.physics.viscoelastic import from_material
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
 from ridgedyn.fem.model import SkinModel, build_model
-from ridgedyn.physics.sensors import BaseSensor, StressProbes, base_sensor, base_y_dofs, stress_probes
+from ridgedyn.physics.sensors import BaseSensor, StressProbes, apex_probes, base_sensor, base_y_dofs
 from ridgedyn.physics.scan import make_load, scan_of
 from ridgedyn.solvers.explicit.setup import fluid_layer, require_x64
 from ridgedyn.physics.surfaces import make_surface
@@ -190,8 +190,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         fl_rows = np.concatenate([act[np.asarray(layer.dofs)], [core_col] if force else []]).astype(np.int64)
         fl_vals = np.concatenate([np.asarray(layer.w), [-float(layer.area)] if force else []])
         load = load + sp.csr_matrix((fl_vals, (fl_rows, np.full(fl_rows.size, idx.size))), shape=load.shape)
-    probe_y = min(geo.skin_thickness - dyn.probe_depth, geo.skin_thickness * (1 - 1e-9))  # checked: inside the slab
-    probes = stress_probes(fe, np.vstack([model.tip_x, np.full(model.n_ridges, probe_y)]))
+    probes = apex_probes(model, dyn.probe_depth)
     patch = base_sensor(model, dyn.base_sensor_x * width, dyn.base_sensor_width)
     fr = cfg.output.field_rate
     field_every = 0
