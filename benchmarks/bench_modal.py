@@ -146,12 +146,17 @@ def default_mesh(a, total: float):
           f"with the cold one {te / (tm + cold):.1f}x")
 
 
+def refined_overrides(window: float) -> dict:
+    """The refined-mesh case, its chunks ``window`` s long (at the default 20 kHz sampling), with short
+    ramps: a short warm-up before the timing."""
+    return {**DEFAULT, **REFINED, "dynamic.duration": 1.0, "dynamic.chunk_samples": max(1, int(round(window * 20000))),
+            "loading.ramp_time": 1e-3, "scan.ramp_time": 5e-4}
+
+
 def refined(a):
     # 2. refined summits ---------------------------------------------------------------------------
     w = a.refined_window if not a.quick else 0.001
-    ov = {**DEFAULT, **REFINED, "dynamic.duration": 1.0, "dynamic.chunk_samples": max(1, int(round(w * 20000))),
-          "loading.ramp_time": 1e-3, "scan.ramp_time": 5e-4}   # short ramps: a short warm-up before the timing
-    cfg_re = load_config(preset="dynamic", overrides=ov)
+    cfg_re = load_config(preset="dynamic", overrides=refined_overrides(w))
     model_r = build_model(cfg_re)
     h = summit_node_spacing(model_r, contact_dofs(model_r, "surface"))
     run_re = steady(cfg_re, model_r)
@@ -181,9 +186,7 @@ def refined_profile(until: float, chunk: float = 2.5e-3):
     explicit step, it follows the contact state (Newton iterations and Woodbury blocks per step)."""
     from ridgedyn.physics.contact import STICK
 
-    ov = {**DEFAULT, **REFINED, "dynamic.duration": 1.0, "dynamic.chunk_samples": max(1, int(round(chunk * 20000))),
-          "loading.ramp_time": 1e-3, "scan.ramp_time": 5e-4, "dynamic.solver": "modal"}
-    su = build_any_setup(load_config(preset="dynamic", overrides=ov))
+    su = build_any_setup(load_config(preset="dynamic", overrides={**refined_overrides(chunk), "dynamic.solver": "modal"}))
     runner, S = make_runner(su)
     st = su.system.initial_state()
     print(f"modal on the refined mesh, chunk by chunk ({S * su.sample_period * 1e3:g} ms each; the first includes "
