@@ -128,7 +128,8 @@ def default_mesh(a, total: float):
     run_e = steady(cfg_e, model)
     cfg_m = cfg_e.replace(**{"dynamic.solver": "modal"})
     run_m = steady(cfg_m, model)
-    pe, pm = side_by_side([run_e, run_m], rounds=2 if a.quick else 5)
+    run_d = steady(cfg_m.replace(**{"dynamic.modal_inverse": "double"}), model)
+    pe, pm, pd = side_by_side([run_e, run_m, run_d], rounds=2 if a.quick else 5)
     t_all = time.perf_counter() - t
     sue, sum_ = run_e[0], run_m[0]
     cold = sum_.setup_seconds
@@ -142,6 +143,8 @@ def default_mesh(a, total: float):
           f"dt {sum_.dt:.3g} s, {pm * 1e6:.0f} us/step -> {tm:.1f} s; set-up cold {cold:.1f} s (modes + residual "
           f"{sum_.basis.setup_seconds:.1f} s), warm {warm:.2f} s (cache hit: {warm_su.basis.cached}); "
           f"{t_all:.1f} s spent measuring both (chunks interleaved, best of each)")
+    print(f"  modal with the inverse in double precision (dynamic.modal_inverse=double): {pd * 1e6:.0f} us/step, "
+          f"{pd / pm:.2f}x the single-precision step")
     print(f"  ratio explicit / modal online: {te / tm:.1f}x; with the warm set-up {te / (tm + warm):.1f}x, "
           f"with the cold one {te / (tm + cold):.1f}x")
 

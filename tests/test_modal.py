@@ -186,6 +186,23 @@ def test_contact_residual_is_reported_and_bounded(stick_slip):
     assert summarize(ds)["max_penetration"] < 1e-9 * float(cfg.loading.indentation)   # measured 5e-11 of it
 
 
+def test_the_single_precision_inverse_gives_the_double_precision_run(stick_slip, small_model):
+    """The default single-precision carried inverse only preconditions the Newton step: the same stick-slip
+    run with ``dynamic.modal_inverse = "double"`` has the same contact states at every sample and the same
+    forces (measured 2.2e-8 / 4.1e-8 of the peak normal / friction force after 1600 steps, the residual
+    tolerance amplified by the dynamics), with fewer iterations (1.13 against 1.91 a step)."""
+    cfg, su, ds = stick_slip
+    assert cfg.dynamic.modal_inverse == "single" and su.system.inverse_dtype == "float32"
+    cfg_d = cfg.replace(**{"dynamic.modal_inverse": "double"})
+    su_d = build_any_setup(cfg_d, small_model)
+    assert su_d.system.inverse_dtype == "float64"
+    dd = run_dynamic(cfg_d, setup=su_d, progress=False)
+    assert np.array_equal(ds["contact_state"].values, dd["contact_state"].values)
+    for v in ("normal_force", "friction_force", "pressure"):
+        assert float(np.abs(ds[v] - dd[v]).max()) < 3e-7 * float(np.abs(dd[v]).max()), v
+    assert float(dd["solver_iterations"].mean()) < float(ds["solver_iterations"].mean())
+
+
 def test_sticking_node_follows_the_surface_to_round_off(stick_slip):
     import equinox as eqx
     import jax

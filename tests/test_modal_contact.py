@@ -77,3 +77,27 @@ def test_an_inexact_carried_inverse_costs_iterations_not_accuracy():
     assert int(lu1) == int(lu2) == 0 and int(it2) > int(it1)
     assert float(resid2) < 1e-13 * float(jnp.sum(fn))
     assert np.abs(np.asarray(fn2 - fn1)).max() < 1e-12 * float(jnp.sum(fn)) and np.abs(np.asarray(ft2 - ft1)).max() < 1e-12 * float(jnp.sum(fn))
+
+
+@pytest.mark.parametrize("n", [5, 20])
+def test_a_single_precision_inverse_gives_the_double_precision_answer(n):
+    """``dynamic.modal_inverse = "single"`` carries the inverse in float32: it stays float32 through the block
+    updates and fresh inversions, and the forces are those of the float64 inverse to the tolerance (the
+    residual is evaluated in double precision), at the price of iterations."""
+    W, u_free, X0, Y0 = _problem(n)
+    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
+    height = lambda xi: 2e-3 * xi                          # noqa: E731
+    args = (W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, jnp.full(n, 0.5), jnp.zeros(n), jnp.zeros(n))
+    out = {}
+    for prec in ("double", "single"):
+        dtype = jnp.dtype(contact.INVERSE_DTYPES[prec])
+        ft, fn, _, _, state, resid, iters, n_lu, (Ji, _, _) = contact.solve(
+            *args, contact.initial_factor(W, dtype), 1e-13, 50)
+        assert Ji.dtype == dtype and ft.dtype == fn.dtype == jnp.float64
+        assert float(resid) < 1e-13 * float(jnp.sum(fn))
+        out[prec] = (np.asarray(ft), np.asarray(fn), np.asarray(state), int(iters))
+    (ft64, fn64, s64, it64), (ft32, fn32, s32, it32) = out["double"], out["single"]
+    scale = fn64.sum()
+    assert np.array_equal(s64, s32) and (s64 != SEPARATED).sum() >= n // 3
+    assert np.abs(fn32 - fn64).max() < 2e-13 * scale and np.abs(ft32 - ft64).max() < 2e-13 * scale
+    assert it32 >= it64

@@ -316,6 +316,10 @@ class DynamicConfig(_Section):
     modal_tol: float = _p(1e-10, "-", "modal solver: contact residual tolerance, relative to the total normal force",
                           lo=0, lo_open=True, hi=1e-2)
     modal_max_iter: int = _p(30, "-", "modal solver: Newton iterations per step at most", lo=1, hi=1000)
+    modal_inverse: str = _p("single", "-", "modal solver: precision of the contact Jacobian's carried inverse, which only "
+                            "preconditions the Newton step (residual, convergence test and answer stay in double; single "
+                            "halves its memory traffic: 15-40 % less time a step at 30-860 candidates)",
+                            choices=("single", "double"))
     modal_cache: bool = _p(True, "-", "modal solver: cache modes and residual flexibility on disk ($RIDGEDYN_CACHE_DIR "
                            "or ~/.cache/ridgedyn)")
 

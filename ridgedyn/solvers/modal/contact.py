@@ -32,7 +32,10 @@ time; the result is accepted only if its Newton step solves the new linear syste
 2n, :mod:`ridgedyn.solvers.modal.dense`, which says why not LAPACK). The Newton iteration is exact on
 every step (the answer never depends on the inverse's history, only the cost does). On a fixed
 pattern with Coulomb friction on a piecewise-linear profile the update is exact, so the residual
-drops to round-off in one iteration once the pattern is found.
+drops to round-off in one iteration once the pattern is found. The inverse may be carried in single
+precision (:data:`INVERSE_DTYPES`, the default): it is then a preconditioner accurate to about
+``cond(J) eps32``, a fixed pattern takes one or two iterations, and the forces are those of the
+double-precision inverse to the tolerance.
 
 The Newton step is damped by a backtracking line search on the merit ``|R|^2`` (Armijo, halving at
 most :data:`LINE_SEARCH_HALVINGS` times). A full step that lowers the merit is taken as it is, so
@@ -68,10 +71,13 @@ def jacobian_rows(W, rt, rn, idx, stick, active, slope, zslope):
                      jnp.where(active[i, None], Wn, e_n))
 
 
-def initial_factor(W):
-    """Inverse Jacobian, pattern and slopes of the all-separated Jacobian (the identity) for a start state."""
+def initial_factor(W, dtype=jnp.float64):
+    """Inverse Jacobian, pattern and slopes of the all-separated Jacobian (the identity) for a start state.
+
+    ``dtype`` is the precision of the carried inverse (see :func:`inverse_dtype`); the solve follows it.
+    """
     n = W.shape[0] // 2
-    return jnp.eye(2 * n), jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
+    return jnp.eye(2 * n, dtype=dtype), jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
 
 
 #: changed Jacobian rows are folded into the carried inverse this many at a time (Woodbury)
@@ -95,6 +101,20 @@ ARMIJO = 1e-4
 
 #: the friction limit's slope ``dL/dFn`` enters the Jacobian capped at this (Coulomb's is 1)
 SLOPE_CAP = 1.0
+
+
+#: ``dynamic.modal_inverse`` -> the carried inverse's dtype. The inverse only preconditions the Newton step:
+#: the residual, the line search and the convergence test are evaluated in double precision with ``W``, and a
+#: Woodbury update is accepted only if its step solves the new linear system to :data:`UPDATE_CHECK`, so the
+#: forces converge to the same tolerance in either precision. Single precision halves the memory traffic of
+#: the ``(2n, 2n)`` inverse; it costs about 0.3-1 more iterations a step (the step is no longer exact on a
+#: fixed pattern) and is still faster at every size measured (docs/theory/modal.md).
+INVERSE_DTYPES = {"single": "float32", "double": "float64"}
+
+
+def newton_step(Ji, R):
+    """``J^-1 R`` in the carried inverse's precision, returned in the residual's."""
+    return (Ji @ R.astype(Ji.dtype)).astype(R.dtype)
 
 
 def _load_slope(law: FrictionLaw, fn):
@@ -185,17 +205,18 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
             Ji, todo = c
             idx = jnp.nonzero(todo, size=MAX_RANK, fill_value=0)[0]
             use = jnp.arange(MAX_RANK) < jnp.sum(todo)
-            D = jnp.where(use[:, None], rows(idx, new_pat, slope) - rows(idx, pat, slope0), 0.0)
+            D = jnp.where(use[:, None], rows(idx, new_pat, slope) - rows(idx, pat, slope0), 0.0).astype(Ji.dtype)
             V = D @ Ji
-            Ji = Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(MAX_RANK) + V[:, idx], V)
+            Ji = Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(MAX_RANK, dtype=Ji.dtype) + V[:, idx], V)
             return Ji, todo & ~jnp.zeros(2 * n, bool).at[idx].max(use)
 
         Ji, _ = jax.lax.while_loop(lambda c: jnp.any(c[1]), woodbury, (Ji, ch))
-        dz = Ji @ R
+        dz = newton_step(Ji, R)
 
         def invert(c):
-            Ji = dense.inverse(rows(jnp.arange(2 * n), new_pat, slope))
-            return Ji, Ji @ R, slope, jnp.asarray(1, jnp.int32)
+            # inverted in double and rounded: a single-precision Gauss-Jordan would lose cond(J) eps32
+            Ji = dense.inverse(rows(jnp.arange(2 * n), new_pat, slope)).astype(c[0].dtype)
+            return Ji, newton_step(Ji, R), slope, jnp.asarray(1, jnp.int32)
 
         def check(c):
             # the updates are accepted if their Newton step solves the new system accurately; else (an

@@ -25,6 +25,7 @@ from ridgedyn.physics.scan import make_load, scan_of
 from ridgedyn.solvers.explicit.setup import fluid_layer, require_x64
 from ridgedyn.physics.surfaces import make_surface
 
+from ridgedyn.solvers.modal import contact
 from ridgedyn.solvers.modal.basis import ModalBasis, build_basis, default_cache_dir
 from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
@@ -240,7 +241,8 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         jnp.asarray(X0), jnp.asarray(Y0), float(geo.apex_y), float(dt), make_surface(cfg.surface), scan_of(cfg),
         make_load(cfg.loading), law, float(dyn.blowup_factor), coupling, force, float(dyn.modal_tol),
         int(dyn.modal_max_iter), n_sub, jnp.asarray(np.where(held_x, 0.0, 1.0)) if held_x.any() else None,
-        float(cfg.loading.normal_force if force else cfg.loading.indentation / max(float(np.max(np.diag(W)[n:])), 1e-300)))
+        float(cfg.loading.normal_force if force else cfg.loading.indentation / max(float(np.max(np.diag(W)[n:])), 1e-300)),
+        contact.INVERSE_DTYPES[dyn.modal_inverse])
     fq = jnp.asarray(basis.field_q) if basis.field_q is not None else None
     ff = jnp.asarray(basis.field_f) if basis.field_f is not None else None
     sampler = ModalSampler(jnp.asarray(basis.obs_q), jnp.asarray(basis.obs_f), jnp.asarray(width * fe.depth),

@@ -146,6 +146,7 @@ class ModalSystem(eqx.Module):
     grip : (n,) float or None, a factor on each candidate's friction coefficient: 0 for a node whose
         x-DOF a side wall holds (the end nodes of a smooth skin on the fluid core, which cannot slide:
         the wall, not the skin, takes their tangential load), 1 elsewhere; None: 1 everywhere.
+    inverse_dtype : str (static), the precision of the carried contact inverse (:data:`contact.INVERSE_DTYPES`).
     force_scale : float (static), the run's force scale (N) against which an unconverged contact residual
         is judged when the contact forces are still smaller (the first touch): the prescribed load in
         force control, the force that presses one node by the indentation otherwise.
@@ -179,6 +180,7 @@ class ModalSystem(eqx.Module):
     reach_every: int = eqx.field(static=True, default=1)
     grip: jnp.ndarray | None = None
     force_scale: float = eqx.field(static=True, default=0.0)
+    inverse_dtype: str = eqx.field(static=True, default="float64")
 
     @property
     def n_cand(self) -> int:
@@ -222,7 +224,7 @@ class ModalSystem(eqx.Module):
         Gk = self.creep.g[:, None] * Gf[None, :]
         z = jnp.zeros(nc)
         zero = jnp.zeros(())   # strongly typed, as the step's outputs: one compilation per chunk shape
-        jinv, pat, slope = contact.initial_factor(self.W)
+        jinv, pat, slope = contact.initial_factor(self.W, jnp.dtype(self.inverse_dtype))
         uL = self.phi_L @ q + Gf
         s = ModalState(jnp.asarray(0, jnp.int64), q, v, hm.reshape(m, nv), fL, jnp.zeros_like(fL), k, Gk, Gf,
                        jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_Lt @ fL, z, z,
