@@ -1,0 +1,85 @@
+"""Cost of the modal contact solve's dense algebra against the carried inverse's size and precision.
+
+The modal solver's contact Jacobian inverse (``2n x 2n`` for ``n`` candidates) is carried from step to
+step and updated by Woodbury blocks of :data:`ridgedyn.solvers.modal.contact.MAX_RANK` rows
+(``ridgedyn/solvers/modal/contact.py``). On large contact sets these blocks set the step's cost. This
+script times, each inside one compiled ``lax.fori_loop`` so that dispatch does not count:
+
+* one Woodbury block (the product ``D J^-1`` of the changed rows, the small solve, the rank-``r``
+  rewrite of the inverse), the same operations as the solver's;
+* one Newton step ``J^-1 R``;
+
+for several inverse sizes in double and single precision (``dynamic.modal_inverse``). Sizes: 1640
+(the summit-refined mesh's 820 candidates), 1200, 600 (about the touching nodes' normal rows plus the
+sticking nodes' tangential rows there, the size of a contact system over the touching nodes only),
+and 300.
+
+Run: python benchmarks/bench_contact_inverse.py [--sizes 1640 600] [--reps 40] [--write-docs]
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import ridgedyn
+from ridgedyn.solvers.modal import contact, dense
+
+ridgedyn.enable_x64()
+
+
+def _best(f, rounds: int = 3) -> float:
+    best = np.inf
+    for _ in range(rounds):
+        t = time.perf_counter()
+        jax.block_until_ready(f())
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+def time_block_and_step(m: int, dtype, reps: int) -> tuple[float, float]:
+    """Seconds for one Woodbury block and for one ``J^-1 R`` with an ``(m, m)`` inverse of ``dtype``."""
+    rng = np.random.default_rng(0)
+    r = contact.MAX_RANK
+    Ji = jnp.asarray(np.eye(m) + 1e-3 * rng.standard_normal((m, m)), dtype)
+    R = jnp.asarray(rng.standard_normal(m))
+
+    def block(k, Ji):
+        idx = (jnp.arange(r) * 37 + k * 11) % m
+        D = jnp.full((r, m), 1e-3, Ji.dtype).at[:, 0].set(k.astype(Ji.dtype) * 1e-3)
+        V = D @ Ji
+        return Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(r, dtype=Ji.dtype) + V[:, idx], V)
+
+    blocks = jax.jit(lambda Ji: jax.lax.fori_loop(0, reps, block, Ji))
+    steps = jax.jit(lambda Ji, R: jax.lax.fori_loop(0, reps, lambda k, x: 0.5 * contact.newton_step(Ji, x) + R, R))
+    jax.block_until_ready(blocks(Ji))
+    jax.block_until_ready(steps(Ji, R))
+    return _best(lambda: blocks(Ji)) / reps, _best(lambda: steps(Ji, R)) / reps
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1640, 1200, 600, 300], help="inverse sizes 2n")
+    ap.add_argument("--reps", type=int, default=40, help="blocks / steps per timed loop")
+    a = ap.parse_args()
+    print(f"Woodbury block of {contact.MAX_RANK} rows and Newton step J^-1 R against the carried inverse "
+          f"(best of 3 loops of {a.reps}):")
+    print("| size 2n | precision | inverse (MB) | Woodbury block (ms) | J^-1 R (ms) | block: double / single |")
+    print("|---|---|---|---|---|---|")
+    for m in a.sizes:
+        t = {}
+        for prec in ("double", "single"):
+            dtype = jnp.dtype(contact.INVERSE_DTYPES[prec])
+            t[prec] = time_block_and_step(m, dtype, a.reps)
+            ratio = f"{t['double'][0] / t['single'][0]:.2f}" if prec == "single" else ""
+            print(f"| {m} | {prec} | {m * m * dtype.itemsize / 1e6:.1f} | {t[prec][0] * 1e3:.2f} | "
+                  f"{t[prec][1] * 1e3:.3f} | {ratio} |", flush=True)
+
+
+if __name__ == "__main__":
+    import _report
+
+    _report.run(main, "bench_contact_inverse", "Modal contact solve: the carried inverse's cost")
