@@ -74,7 +74,7 @@ def jacobian_rows(W, rt, rn, idx, stick, active, slope, zslope):
 def initial_factor(W, dtype=jnp.float64):
     """Inverse Jacobian, pattern and slopes of the all-separated Jacobian (the identity) for a start state.
 
-    ``dtype`` is the precision of the carried inverse (see :func:`inverse_dtype`); the solve follows it.
+    ``dtype`` is the precision of the carried inverse (:data:`INVERSE_DTYPES`); the solve follows it.
     """
     n = W.shape[0] // 2
     return jnp.eye(2 * n, dtype=dtype), jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
@@ -107,7 +107,7 @@ SLOPE_CAP = 1.0
 #: the residual, the line search and the convergence test are evaluated in double precision with ``W``, and a
 #: Woodbury update is accepted only if its step solves the new linear system to :data:`UPDATE_CHECK`, so the
 #: forces converge to the same tolerance in either precision. Single precision halves the memory traffic of
-#: the ``(2n, 2n)`` inverse; it costs about 0.3-1 more iterations a step (the step is no longer exact on a
+#: the ``(2n, 2n)`` inverse; it costs about 0.2-1 more iterations a step (the step is no longer exact on a
 #: fixed pattern) and is still faster at every size measured (docs/theory/modal.md).
 INVERSE_DTYPES = {"single": "float32", "double": "float64"}
 
