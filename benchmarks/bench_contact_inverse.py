@@ -5,8 +5,8 @@ step and updated by Woodbury blocks of :data:`ridgedyn.solvers.modal.contact.MAX
 (``ridgedyn/solvers/modal/contact.py``). On large contact sets these blocks set the step's cost. This
 script times, each inside one compiled ``lax.fori_loop`` so that dispatch does not count:
 
-* one Woodbury block (the product ``D J^-1`` of the changed rows, the small solve, the rank-``r``
-  rewrite of the inverse), the same operations as the solver's;
+* one Woodbury block, :func:`ridgedyn.solvers.modal.contact.fold_rows` (the product ``D J^-1`` of the
+  changed rows, the small solve, the rank-``r`` rewrite of the inverse), as the solver calls it;
 * one Newton step ``J^-1 R``;
 
 for several inverse sizes in double and single precision (``dynamic.modal_inverse``). Sizes: 1640
@@ -26,7 +26,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import ridgedyn
-from ridgedyn.solvers.modal import contact, dense
+from ridgedyn.solvers.modal import contact
 
 ridgedyn.enable_x64()
 
@@ -49,9 +49,8 @@ def time_block_and_step(m: int, dtype, reps: int) -> tuple[float, float]:
 
     def block(k, Ji):
         idx = (jnp.arange(r) * 37 + k * 11) % m
-        D = jnp.full((r, m), 1e-3, Ji.dtype).at[:, 0].set(k.astype(Ji.dtype) * 1e-3)
-        V = D @ Ji
-        return Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(r, dtype=Ji.dtype) + V[:, idx], V)
+        D = jnp.full((r, m), 1e-3).at[:, 0].set(k * 1e-3)
+        return contact.fold_rows(Ji, D, idx)
 
     blocks = jax.jit(lambda Ji: jax.lax.fori_loop(0, reps, block, Ji))
     steps = jax.jit(lambda Ji, R: jax.lax.fori_loop(0, reps, lambda k, x: 0.5 * contact.newton_step(Ji, x) + R, R))

@@ -27,6 +27,24 @@ def test_when_runs_the_branch_only_if_asked():
     assert np.allclose(z[0], [0, 1, 2]) and int(z[1]) == 2
 
 
+@pytest.mark.parametrize("prec,tol", [("double", 1e-13), ("single", 1e-5)])   # measured 6.2e-15, 1.7e-6
+def test_fold_rows_is_the_inverse_of_the_changed_matrix(prec, tol):
+    """One Woodbury block: the inverse of ``J0`` with rows ``idx`` changed by ``D`` (a zero row is a padded
+    slot), in the carried inverse's precision."""
+    rng = np.random.default_rng(3)
+    m, r = 24, contact.MAX_RANK
+    J0 = np.eye(m) + 0.2 * rng.standard_normal((m, m))
+    idx = np.array([1, 4, 5, 9, 13, 17, 20, 0])
+    D = 0.3 * rng.standard_normal((r, m))
+    D[-1] = 0.0                                             # padding: row 0 does not change
+    dtype = jnp.dtype(contact.INVERSE_DTYPES[prec])
+    Ji = contact.fold_rows(jnp.asarray(np.linalg.inv(J0), dtype), jnp.asarray(D), jnp.asarray(idx))
+    J1 = J0.copy()
+    J1[idx[:-1]] += D[:-1]
+    assert Ji.dtype == dtype
+    assert np.abs(np.asarray(Ji, float) @ J1 - np.eye(m)).max() < tol
+
+
 def _problem(n, seed=1):
     rng = np.random.default_rng(seed)
     L = rng.standard_normal((2 * n, 2 * n)) / np.sqrt(2 * n)

@@ -112,6 +112,18 @@ SLOPE_CAP = 1.0
 INVERSE_DTYPES = {"single": "float32", "double": "float64"}
 
 
+def fold_rows(Ji, D, idx):
+    """The inverse after rows ``idx`` (r,) of the Jacobian change by ``D`` (r, 2n) (Woodbury), in ``Ji``'s precision.
+
+    ``J1 = J0 + E D`` with ``E`` the columns ``idx`` of the identity:
+    ``J1^-1 = J0^-1 - J0^-1 E (I + D J0^-1 E)^-1 D J0^-1``; ``Ji`` (2n, 2n) is ``J0^-1``. A zero row of ``D``
+    leaves the inverse as it is (a padded block).
+    """
+    D = D.astype(Ji.dtype)
+    V = D @ Ji
+    return Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
+
+
 def newton_step(Ji, R):
     """``J^-1 R`` in the carried inverse's precision, returned in the residual's."""
     return (Ji @ R.astype(Ji.dtype)).astype(R.dtype)
@@ -200,15 +212,12 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         new_slope = jnp.where(ch, slope, slope0)
 
         def woodbury(c):
-            """Bring up to MAX_RANK of the rows still to change (``todo``) of the inverse to the new pattern:
-            ``J1 = J0 + E_C D``, ``J1^-1 = J0^-1 - J0^-1 E_C (I + D J0^-1 E_C)^-1 D J0^-1``."""
+            """Bring up to MAX_RANK of the rows still to change (``todo``) of the inverse to the new pattern."""
             Ji, todo = c
             idx = jnp.nonzero(todo, size=MAX_RANK, fill_value=0)[0]
             use = jnp.arange(MAX_RANK) < jnp.sum(todo)
-            D = jnp.where(use[:, None], rows(idx, new_pat, slope) - rows(idx, pat, slope0), 0.0).astype(Ji.dtype)
-            V = D @ Ji
-            Ji = Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(MAX_RANK, dtype=Ji.dtype) + V[:, idx], V)
-            return Ji, todo & ~jnp.zeros(2 * n, bool).at[idx].max(use)
+            D = jnp.where(use[:, None], rows(idx, new_pat, slope) - rows(idx, pat, slope0), 0.0)
+            return fold_rows(Ji, D, idx), todo & ~jnp.zeros(2 * n, bool).at[idx].max(use)
 
         Ji, _ = jax.lax.while_loop(lambda c: jnp.any(c[1]), woodbury, (Ji, ch))
         dz = newton_step(Ji, R)
