@@ -19,7 +19,7 @@ Run: python benchmarks/bench_contact_inverse.py [--sizes 1640 600] [--reps 40] [
 from __future__ import annotations
 
 import argparse
-import time
+import timeit
 
 import jax
 import jax.numpy as jnp
@@ -32,12 +32,8 @@ ridgedyn.enable_x64()
 
 
 def _best(f, rounds: int = 3) -> float:
-    best = np.inf
-    for _ in range(rounds):
-        t = time.perf_counter()
-        jax.block_until_ready(f())
-        best = min(best, time.perf_counter() - t)
-    return best
+    """Best wall seconds of ``rounds`` calls of ``f``, each waited for (JAX dispatches asynchronously)."""
+    return min(timeit.repeat(lambda: jax.block_until_ready(f()), number=1, repeat=rounds))
 
 
 def time_block_and_step(m: int, dtype, reps: int) -> tuple[float, float]:
