@@ -5,6 +5,7 @@ Prints, on this machine:
 1. the default mesh (``dynamic`` preset, 20 ridges, random surface), 0.25 s of sliding at 20 mm/s:
    explicit against modal online time (each loop timed per step after compilation and scaled to
    0.25 s), the modal set-up reported apart for a cold and for a warm mode cache, and their ratio;
+   the cold eigen-solve by spectrum slicing against one Lanczos window holding every mode;
 2. a mesh whose summits are refined (three passes) so that the contact nodes resolve a 50 um texture
    at 8 nodes per wavelength: explicit on a short window extrapolated to 0.25 s at its measured cost
    per step (a constant-cost loop), against a modal run of the same window, also extrapolated;
@@ -147,6 +148,29 @@ def default_mesh(a, total: float):
           f"{pd / pm:.2f}x the single-precision step")
     print(f"  ratio explicit / modal online: {te / tm:.1f}x; with the warm set-up {te / (tm + warm):.1f}x, "
           f"with the cold one {te / (tm + cold):.1f}x")
+    if not a.quick:
+        one_window(model, cfg_m, sum_.basis.n_modes)
+
+
+def one_window(model, cfg, n_modes: int):
+    """The cold eigen-solve by spectrum slicing (the default windows) against one shift-invert Lanczos
+    window holding every mode, timed back to back on the same stiffness."""
+    import scipy.sparse as sp
+
+    from ridgedyn.physics.held_modes import active_reduction
+    from ridgedyn.solvers.modal.basis import modes_below
+
+    T, ma, _ = active_reduction(model, False, cfg.loading.core_mass)
+    Ka = sp.csr_matrix(T.T @ model.fe.K @ T)
+    times = {}
+    for label, k in (("slicing (windows of 100)", 100), ("one window", int(1.2 * n_modes) + 8)):
+        t = time.perf_counter()
+        w, _ = modes_below(Ka, ma, cfg.dynamic.modal_cutoff, slice_modes=k)
+        times[label] = time.perf_counter() - t
+        assert w.size == n_modes, (label, w.size, n_modes)
+    s, o = times.values()
+    print(f"  eigen-solve of the {n_modes} modes, cold: spectrum slicing {s:.1f} s, one Lanczos window {o:.1f} s "
+          f"({o / s:.1f}x)")
 
 
 def refined_overrides(window: float) -> dict:

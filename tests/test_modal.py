@@ -86,6 +86,47 @@ def test_modes_are_the_lumped_mass_modes_and_residual_completes_the_static_flexi
     assert np.linalg.eigvalsh(b.G).min() > -1e-10 * np.abs(b.G).max()  # the truncated modes' flexibility is PSD
 
 
+@pytest.mark.parametrize("force", [False, True], ids=["clamped", "force-mode"])
+def test_spectrum_slices_find_every_mode_below_the_cutoff_once(small_model, force):
+    """Windows of 8 modes (20 or more slices, each its own shifted LU) against one dense generalised
+    eigen-solve: the same frequencies, none missed or repeated, mass-orthonormal across the cuts, and a
+    rigid core's mode exactly zero in force mode (where the first window is shifted)."""
+    import scipy.linalg as sla
+    from ridgedyn.solvers.modal.basis import modes_below
+
+    fe = small_model.fe
+    T, ma, _ = reduction(small_model, force, 1e-3)
+    Ka = sp.csr_matrix(T.T @ fe.K @ T)
+    rng = np.random.default_rng(3)
+    bvec = np.zeros(Ka.shape[0])
+    bvec[rng.choice(bvec.size, 40, replace=False)] = 1.0
+    # a low-rank stiffness (as a fluid core's) with the base clamped; none on the floating core's rigid mode
+    lowrank = [] if force else [(0.05 * fe.K.diagonal().max(), bvec)]
+    cutoff = 20000.0
+    shift = (1e-3 * 2 * np.pi * cutoff) ** 2 if force else 0.0
+    w, Phi = modes_below(Ka, ma, cutoff, shift, lowrank, slice_modes=8)
+    Kd = Ka.toarray() + sum(k * np.outer(b, b) for k, b in lowrank)
+    ref = np.sqrt(np.clip(sla.eigh(Kd, np.diag(ma), eigvals_only=True, subset_by_index=[0, w.size + 1]), 0, None))
+    assert w.size > 20 * 8                                               # many windows, not one
+    assert ref[w.size - 1] <= 2 * np.pi * cutoff < ref[w.size]
+    np.testing.assert_allclose(w[int(force):], ref[int(force):w.size], rtol=1e-9)
+    if force:
+        assert w[0] == 0.0 and ref[0] < 1e-6 * w[1]
+    np.testing.assert_allclose(Phi.T @ (ma[:, None] * Phi), np.eye(w.size), atol=1e-10)
+
+
+def test_a_mode_that_fails_its_residual_check_raises(small_model, monkeypatch):
+    """The eigen-solve's result is checked, not trusted: a residual bound below what it reaches raises."""
+    import ridgedyn.solvers.modal.basis as basis
+
+    fe = small_model.fe
+    T, ma, _ = reduction(small_model, False, 1e-3)
+    Ka = sp.csr_matrix(T.T @ fe.K @ T)
+    monkeypatch.setattr(basis, "EIG_RESIDUAL_MAX", 1e-30)
+    with pytest.raises(RuntimeError, match="relative residual"):
+        basis.modes_below(Ka, ma, 4000.0)
+
+
 def test_low_rank_stiffness_enters_modes_and_residual(small_model):
     """A rank-1 stiffness kappa b b^T (a lumped fluid core) through Sherman-Morrison = the assembled sum."""
     fe = small_model.fe

@@ -3,10 +3,11 @@
 The bulk is linear, ``M u'' + C u' + K u = B f``, on the *active* DOFs ``u = T a``
 (``T`` keeps the free DOFs; in force mode one extra column ties every base y-DOF
 into the rigid core). Modes solve ``(K + sum_j kappa_j b_j b_j^T) phi = w^2 M phi``
-(an optional low-rank stiffness, e.g. a lumped fluid core) by shift-invert Lanczos
-(:func:`scipy.sparse.linalg.eigsh`, one sparse LU of the shifted stiffness, the
-low-rank part by Sherman-Morrison), mass-normalised ``phi^T M phi = 1``, every
-mode with ``w / 2 pi <= cutoff``.
+(an optional low-rank stiffness, e.g. a lumped fluid core) by spectrum slicing: shift-invert
+Lanczos (:func:`scipy.sparse.linalg.eigsh`) in windows of about a hundred modes, each about its
+own shift (one sparse LU of the shifted stiffness, the low-rank part by Sherman-Morrison), until
+every mode with ``w / 2 pi <= cutoff`` is found; mass-normalised ``phi^T M phi = 1``, each
+mode's residual checked.
 
 The truncated modes still carry the static, local compliance under a contact
 load. For the loads ``L`` (the columns of ``B_L``: unit vectors of the contact candidates' DOFs and
@@ -103,11 +104,15 @@ def _hash_arrays(*items) -> str:
 
 
 class _ShiftedSolve:
-    """``x = (K + sum_j kappa_j b_j b_j^T + s M)^-1 y`` from one sparse LU (Sherman-Morrison-Woodbury for the low rank)."""
+    """``x = (K + sum_j kappa_j b_j b_j^T + s M)^-1 y`` from one sparse LU (Sherman-Morrison-Woodbury for the low rank).
 
-    def __init__(self, K: sp.spmatrix, m: np.ndarray, s: float, lowrank: list):
+    ``pivot`` is SuperLU's diagonal pivot threshold: 0 (always the diagonal) suits a positive definite
+    ``K + s M``; an interior shift (``s < 0``, an indefinite matrix) takes threshold pivoting.
+    """
+
+    def __init__(self, K: sp.spmatrix, m: np.ndarray, s: float, lowrank: list, pivot: float = 0.0):
         A = sp.csc_matrix(K + s * sp.diags(m))
-        self._lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+        self._lu = spla.splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=pivot,
                              options=dict(SymmetricMode=True))
         if lowrank:
             self.B = np.column_stack([b for _, b in lowrank])
@@ -128,45 +133,106 @@ def _matvec_K(K, lowrank):
     def mv(x):
         y = K @ x
         for kap, b in lowrank:
-            y = y + kap * b * (b @ x)
+            y = y + kap * np.outer(b, b @ x).reshape(y.shape)
         return y
     return mv
 
 
+#: largest residual ``|K phi - w^2 M phi| / ((w^2 + 1e-6 w_c^2) |M phi|)`` and largest mass-coupling
+#: ``|phi_i^T M phi_j|`` of neighbours across a spectrum slice's cut that a basis may have (on the
+#: default mesh, 814 modes in 10 windows: 2.6e-12 and 1.5e-12 over the whole basis)
+EIG_RESIDUAL_MAX = 1e-8
+CUT_COUPLING_MAX = 1e-8
+
+
 def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 0.0, lowrank: list | None = None,
-                solve: _ShiftedSolve | None = None, k0: int = 48, max_modes: int = 4000):
+                solve: _ShiftedSolve | None = None, slice_modes: int = 100, max_modes: int = 4000):
     """Every mode with frequency <= ``cutoff_hz``: ``(omega (m,), Phi (n, m))``, mass-normalised.
 
-    Shift-invert Lanczos about ``-shift`` (``solve`` factorises ``K + shift M``); the number asked
-    for grows (x1.6) until the highest one found lies above the cutoff.
+    Spectrum slicing by shift-invert Lanczos: each window asks :func:`scipy.sparse.linalg.eigsh` for the
+    ``slice_modes`` eigenvalues ``w^2`` nearest a shift ``sigma`` (one sparse LU of ``K - sigma M``; the
+    first window about ``-shift``, from ``solve`` when given). The ``k`` nearest eigenvalues contain every
+    one strictly within ``r = max |w^2 - sigma|`` of it, so a window accounts for the spectrum up to
+    ``sigma + r``; its modes are kept up to a cut placed in the widest relative gap of its upper half (so
+    that no nearly repeated pair is split between two windows), and the next window is centred, from the
+    density just seen, so that it reaches below that cut (re-centred if it does not). A Lanczos solve costs
+    about ``n k^2``, so windows of ``k`` modes cost ``m / k`` times less than one solve for all ``m``.
+
+    Every kept mode's residual is checked (``EIG_RESIDUAL_MAX``), and the mass coupling of the neighbours
+    across each cut (``CUT_COUPLING_MAX``): a failure raises ``RuntimeError`` rather than return a wrong basis.
     """
     lowrank = lowrank or []
     n = K.shape[0]
-    solve = solve or _ShiftedSolve(K, m, shift, lowrank)
-    A = spla.LinearOperator((n, n), matvec=_matvec_K(K, lowrank), dtype=float) if lowrank else sp.csr_matrix(K)
-    OPinv = spla.LinearOperator((n, n), matvec=solve, dtype=float)
+    mv = _matvec_K(K, lowrank)
+    A = spla.LinearOperator((n, n), matvec=mv, matmat=mv, dtype=float) if lowrank else sp.csr_matrix(K)
     Mop = sp.diags(m)
     wc2 = (2 * np.pi * cutoff_hz) ** 2
-    k = min(k0, n - 2)
-    while True:
-        w2, v = spla.eigsh(A, k=k, M=Mop, sigma=-shift, which="LM", OPinv=OPinv, tol=1e-10)
+    kmax = n - 2
+    k = min(slice_modes, kmax)
+    sigma, lower = -shift, -np.inf
+    solve = solve or _ShiftedSolve(K, m, shift, lowrank)
+    vals, vecs = [], []
+    for _ in range(10 * max_modes // max(k, 1) + 10):
+        op = spla.LinearOperator((n, n), matvec=solve, dtype=float)
+        w2, v = spla.eigsh(A, k=k, M=Mop, sigma=sigma, which="LM", OPinv=op, tol=1e-10)
         order = np.argsort(w2)
         w2, v = w2[order], v[:, order]
-        if w2[-1] > wc2 or k >= min(max_modes, n - 2):
+        r = np.abs(w2 - sigma).max()
+        if np.isfinite(lower) and sigma - r > lower:  # the window does not reach down to the last cut
+            sigma = lower + 0.5 * (sigma - lower)
+            solve = _ShiftedSolve(K, m, -sigma, lowrank, pivot=0.1)
+            continue
+        done = sigma + r > wc2 or k >= kmax
+        if done:
+            cut = wc2 * (1 + 1e-12) if sigma + r > wc2 else np.inf
+        else:
+            j = np.flatnonzero(w2[:-1] >= sigma + 0.6 * r)  # pairs in the window's top fifth
+            if j.size:
+                gaps = (w2[j + 1] - w2[j]) / np.maximum(np.abs(w2[j + 1]), 1e-30)
+                jj = j[np.argmax(gaps)]
+                cut = 0.5 * (w2[jj] + w2[jj + 1])
+            else:                                      # a lopsided window: all it accounts for
+                cut = sigma + r * (1 - 1e-9)
+        take = (w2 >= lower) & (w2 < cut)
+        vals.append(w2[take])
+        vecs.append(v[:, take])
+        if sum(x.size for x in vals) > max_modes:
+            raise RuntimeError(f"more than {max_modes} modes below {cutoff_hz:g} Hz: lower dynamic.modal_cutoff "
+                               "or coarsen the mesh")
+        if done:
             break
-        # a plane body's mode count grows as f^2 (Weyl): aim 15 % past the cutoff, but at most 2.5x per
-        # solve (the low modes are not yet asymptotic and a first estimate overshoots by ~2x: on the
-        # default mesh 48 -> 1810 asked for 814 found, and a Lanczos solve costs ~k^2)
-        top = max(w2[-1], 1e-30)
-        k = min(max(int(1.15 * k * wc2 / top) + 8, int(1.3 * k)), int(2.5 * k), n - 2, max_modes)
-    keep = w2 <= wc2
-    w2, v = w2[keep], v[:, keep]
+        lo = max(sigma - r, w2.min())                  # the part of the window the spectrum fills
+        half = 0.5 * (sigma + r - lo)
+        lower = cut
+        sigma = lower + 0.85 * half
+        solve = _ShiftedSolve(K, m, -sigma, lowrank, pivot=0.1)
+    else:  # pragma: no cover - the windows always advance
+        raise RuntimeError("spectrum slicing did not reach the cutoff")
+    w2 = np.concatenate(vals)
+    v = np.concatenate(vecs, axis=1)
     # rigid modes come out at ~1e-10 of the spectrum: exactly zero
     w2 = np.where(np.abs(w2) < 1e-9 * max(wc2, 1.0), 0.0, w2)
     if np.any(w2 < 0):
         raise RuntimeError("negative eigenvalue: the stiffness is not positive semi-definite")  # pragma: no cover
     v = v / np.sqrt(np.einsum("ik,i,ik->k", v, m, v))
+    _check_modes(mv, m, w2, v, wc2, vals)
     return np.sqrt(w2), v
+
+
+def _check_modes(mv, m, w2, v, wc2, vals):
+    """Raise if a mode's residual, or the mass coupling of two modes either side of a window's cut, is too large."""
+    res = mv(v) - (m[:, None] * v) * w2
+    rel = np.linalg.norm(res, axis=0) / ((w2 + 1e-6 * wc2) * np.linalg.norm(m[:, None] * v, axis=0))
+    if rel.max() > EIG_RESIDUAL_MAX:
+        raise RuntimeError(f"modal basis: a mode's relative residual is {rel.max():.1e} (at most "
+                           f"{EIG_RESIDUAL_MAX:g}); the eigen-solve did not converge")
+    ends = np.cumsum([x.size for x in vals])[:-1]
+    for e in ends:
+        a, b = v[:, max(e - 6, 0):e], v[:, e:e + 6]
+        c = np.abs(a.T @ (m[:, None] * b)).max() if a.size and b.size else 0.0
+        if c > CUT_COUPLING_MAX:
+            raise RuntimeError(f"modal basis: modes either side of a spectrum slice are not mass-orthogonal "
+                               f"({c:.1e}, at most {CUT_COUPLING_MAX:g})")
 
 
 def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray, obs: sp.spmatrix,
