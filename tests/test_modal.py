@@ -116,14 +116,14 @@ def test_spectrum_slices_find_every_mode_below_the_cutoff_once(small_model, forc
 
 
 def test_a_mode_that_fails_its_residual_check_raises(small_model, monkeypatch):
-    """The eigen-solve's result is checked, not trusted: a residual bound below what it reaches raises."""
+    """The eigen-solve's result is checked, not trusted: a backward-error bound below what it reaches raises."""
     import ridgedyn.solvers.modal.basis as basis
 
     fe = small_model.fe
     T, ma, _ = reduction(small_model, False, 1e-3)
     Ka = sp.csr_matrix(T.T @ fe.K @ T)
-    monkeypatch.setattr(basis, "EIG_RESIDUAL_MAX", 1e-30)
-    with pytest.raises(RuntimeError, match="relative residual"):
+    monkeypatch.setattr(basis, "EIG_BACKWARD_MAX", 1e-30)
+    with pytest.raises(RuntimeError, match="backward error"):
         basis.modes_below(Ka, ma, 4000.0)
 
 

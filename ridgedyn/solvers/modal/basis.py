@@ -138,10 +138,12 @@ def _matvec_K(K, lowrank):
     return mv
 
 
-#: largest residual ``|K phi - w^2 M phi| / ((w^2 + 1e-6 w_c^2) |M phi|)`` and largest mass-coupling
-#: ``|phi_i^T M phi_j|`` of neighbours across a spectrum slice's cut that a basis may have (on the
-#: default mesh, 814 modes in 10 windows: 2.6e-12 and 1.5e-12 over the whole basis)
-EIG_RESIDUAL_MAX = 1e-8
+#: largest normwise backward error ``|K phi - w^2 M phi| / ((|K| + w^2 |M|) |phi|)`` of a kept mode (infinity
+#: norms of the matrices), the Lanczos tolerance; and largest mass coupling ``|phi_i^T M phi_j|`` of the
+#: neighbours across a spectrum slice's cut. Measured: 8.9e-14 and 1.1e-11 on the default mesh (814 modes in
+#: 10 windows), 4.5e-15 on the fingertip section's (its finely graded contact band makes ``K``
+#: ill-conditioned: the residual relative to ``w^2 |M phi|`` alone reaches 8e-8 there).
+EIG_BACKWARD_MAX = 1e-10
 CUT_COUPLING_MAX = 1e-8
 
 
@@ -158,7 +160,7 @@ def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 
     density just seen, so that it reaches below that cut (re-centred if it does not). A Lanczos solve costs
     about ``n k^2``, so windows of ``k`` modes cost ``m / k`` times less than one solve for all ``m``.
 
-    Every kept mode's residual is checked (``EIG_RESIDUAL_MAX``), and the mass coupling of the neighbours
+    Every kept mode's backward error is checked (``EIG_BACKWARD_MAX``), and the mass coupling of the neighbours
     across each cut (``CUT_COUPLING_MAX``): a failure raises ``RuntimeError`` rather than return a wrong basis.
     """
     lowrank = lowrank or []
@@ -215,17 +217,19 @@ def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 
     if np.any(w2 < 0):
         raise RuntimeError("negative eigenvalue: the stiffness is not positive semi-definite")  # pragma: no cover
     v = v / np.sqrt(np.einsum("ik,i,ik->k", v, m, v))
-    _check_modes(mv, m, w2, v, wc2, vals)
+    knorm = abs(sp.csr_matrix(K)).sum(axis=1).max() + sum(k * np.abs(b).max() * np.abs(b).sum() for k, b in lowrank)
+    _check_modes(mv, m, w2, v, knorm, vals)
     return np.sqrt(w2), v
 
 
-def _check_modes(mv, m, w2, v, wc2, vals):
-    """Raise if a mode's residual, or the mass coupling of two modes either side of a window's cut, is too large."""
+def _check_modes(mv, m, w2, v, knorm, vals):
+    """Raise if a mode's backward error, or the mass coupling of two modes either side of a window's cut, is
+    too large; ``knorm`` is the stiffness's infinity norm (N/m)."""
     res = mv(v) - (m[:, None] * v) * w2
-    rel = np.linalg.norm(res, axis=0) / ((w2 + 1e-6 * wc2) * np.linalg.norm(m[:, None] * v, axis=0))
-    if rel.max() > EIG_RESIDUAL_MAX:
-        raise RuntimeError(f"modal basis: a mode's relative residual is {rel.max():.1e} (at most "
-                           f"{EIG_RESIDUAL_MAX:g}); the eigen-solve did not converge")
+    eta = np.linalg.norm(res, axis=0) / ((knorm + w2 * m.max()) * np.linalg.norm(v, axis=0))
+    if eta.max() > EIG_BACKWARD_MAX:
+        raise RuntimeError(f"modal basis: a mode's backward error is {eta.max():.1e} (at most "
+                           f"{EIG_BACKWARD_MAX:g}); the eigen-solve did not converge")
     ends = np.cumsum([x.size for x in vals])[:-1]
     for e in ends:
         a, b = v[:, max(e - 6, 0):e], v[:, e:e + 6]

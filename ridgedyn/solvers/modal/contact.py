@@ -99,6 +99,10 @@ LINE_SEARCH_HALVINGS = 6
 ARMIJO = 1e-4
 
 
+#: start each step with :func:`solve`'s predictor (a Newton step on the previous step's contact pattern)
+PREDICTOR = True
+
+
 #: the friction limit's slope ``dL/dFn`` enters the Jacobian capped at this (Coulomb's is 1)
 SLOPE_CAP = 1.0
 
@@ -253,13 +257,53 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         a, _, p = jax.lax.while_loop(cond, halve, (jnp.asarray(1.0), jnp.asarray(0), parts(z - dz)))
         return z - a * dz, p
 
+    def predict(z0, factor):
+        """One Newton step on the carried pattern's own branch of ``R`` (the previous step's contact states and
+        slip directions kept), with the carried inverse: no row changes, so no Woodbury block. Taken when it
+        lowers ``|R|^2`` (else the iteration starts from ``z0``); counted as an iteration."""
+        Ji, pat, _ = factor
+        stick_c, active_c, pos_c = pat[:n], pat[n:2 * n], pat[2 * n:]
+        ft, fn = z0[:n], z0[n:]
+        u = u_free + W @ jnp.concatenate([ft, -fn])
+        x, y = X0 + u[:n], Y0 + u[n:]
+        gap = level - height(x - shift) - y
+        d = x - x_prev - dshift
+        tau = mu * law.load_term(jnp.maximum(fn, 0.0))
+        Rt = jnp.where(stick_c, rt * d, jnp.where(active_c, ft - jnp.where(pos_c, tau, -tau), ft))
+        Rb = jnp.concatenate([Rt, jnp.where(active_c, rn * gap, fn)])
+        p0 = parts(z0)
+        m0 = jnp.sum(p0[0] * p0[0])
+        done = jnp.max(jnp.abs(p0[0])) <= tol * jnp.maximum(jnp.sum(jnp.abs(fn)), 1e-30)
+        z1 = z0 - newton_step(Ji, Rb)
+        p1 = parts(z1)
+        take = ~done & (jnp.sum(p1[0] * p1[0]) < m0)
+        pick = lambda a, b: jax.tree_util.tree_map(lambda u, v: jnp.where(take, u, v), a, b)  # noqa: E731
+        return pick(z1, z0), pick(p1, p0), jnp.where(take, 1, 0).astype(jnp.asarray(0).dtype)
+
+    def unconverged(carry):
+        z, _, _, p, _ = carry
+        return jnp.max(jnp.abs(p[0])) > tol * jnp.maximum(jnp.sum(jnp.abs(z[n:])), 1e-30)
+
     def cond(carry):
-        z, it, _, p, _ = carry
-        return (it < max_iter) & (jnp.max(jnp.abs(p[0])) > tol * jnp.maximum(jnp.sum(jnp.abs(z[n:])), 1e-30))
+        return (carry[1] < max_iter) & unconverged(carry)
 
     z0 = jnp.concatenate([ft0, fn0])
-    z, iters, n_lu, (R, active, stick, _, _), factor = jax.lax.while_loop(
-        cond, body, (z0, jnp.asarray(0), jnp.asarray(0, jnp.int32), parts(z0), factor))
+    zero = jnp.asarray(0, jnp.int32)
+    if PREDICTOR:
+        z1, p1, it1 = predict(z0, factor)
+        out = jax.lax.while_loop(cond, body, (z1, it1, zero, p1, factor))
+
+        def retry(out):
+            # the iteration cycled from the predicted start (seen once in 2400 steps of a sub-linear law at a
+            # patch's edge): start again from the previous step's forces, keeping the carried inverse
+            _, it, nl, _, fac = out
+            z, it2, nl2, p, fac = jax.lax.while_loop(cond, body, (z0, jnp.asarray(0, it.dtype), nl, parts(z0), fac))
+            return z, it + it2, nl2, p, fac
+
+        out = dense.when((it1 > 0) & unconverged(out), retry, out)
+    else:
+        out = jax.lax.while_loop(cond, body, (z0, jnp.asarray(0), zero, parts(z0), factor))
+    z, iters, n_lu, (R, active, stick, _, _), factor = out
     resid = jnp.max(jnp.abs(R))
     state = jnp.where(active, jnp.where(stick, STICK, SLIP), SEPARATED).astype(jnp.int32)
     fn = jnp.where(active, z[n:], 0.0)
