@@ -9,7 +9,7 @@ from ridgedyn.solvers.run import (NumericalBlowUp, build_setup, element_operator
 from ridgedyn.fem.assembly import natural_frequencies
 from ridgedyn.fem.model import build_model
 
-SMALL = {"geometry.n_ridges": 4}
+SMALL = {"geometry.n_ridges": 4, "dynamic.solver": "explicit"}  # this file verifies the explicit solver
 
 
 def _cfg(**kw):

@@ -34,15 +34,26 @@ def test_cli_writes_dataset_summary_and_figures(tmp_path):
 
 
 def test_cli_refuses_unstable_dt(tmp_path, capsys):
-    rc = main(["dynamic", *SMALL, "--set", "dynamic.dt=1e-3", "-o", str(tmp_path)])
+    rc = main(["dynamic", *SMALL, "--set", "dynamic.solver=explicit", "--set", "dynamic.dt=1e-3", "-o", str(tmp_path)])
     err = capsys.readouterr().err
     assert rc == 2 and "dynamic.dt" in err and len(err.strip().splitlines()) == 1
 
 
+def test_cli_refuses_the_explicit_step_with_the_modal_solver(tmp_path, capsys):
+    """The modal solver (the default) has its own step: an explicit ``dynamic.dt`` is refused, not ignored."""
+    rc = main(["dynamic", *SMALL, "--set", "dynamic.dt=1e-6", "-o", str(tmp_path)])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and err.startswith("config error: dynamic.dt must be 0 with dynamic.solver = 'modal'")
+    assert "dynamic.modal_dt" in err and len(err.splitlines()) == 1
+    rc = main(["dynamic", *SMALL, "--set", "dynamic.driver=diffrax", "-o", str(tmp_path)])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and err.startswith("config error: dynamic.driver must be 'scan' with dynamic.solver = 'modal'")
+
+
 def test_cli_warnings_are_one_line_without_source_paths(tmp_path, capsys):
     # an under-sampled grating warns while the set-up is built; the too-large dt then stops the run at once
-    rc = main(["dynamic", *SMALL, "--set", "surface.kind=sine", "--set", "surface.wavelength=1e-4",
-               "--set", "dynamic.dt=1e-3", "-o", str(tmp_path)])
+    rc = main(["dynamic", *SMALL, "--set", "dynamic.solver=explicit", "--set", "surface.kind=sine",
+               "--set", "surface.wavelength=1e-4", "--set", "dynamic.dt=1e-3", "-o", str(tmp_path)])
     lines = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(lines) == 2
     assert lines[0].startswith("warning: the surface's shortest wavelength") and ".py" not in lines[0]

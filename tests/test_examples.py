@@ -6,7 +6,10 @@ the numbers are right (the verification tests and tests/test_verification.py do 
 "something changed": find out why before re-pinning (``python tests/test_examples.py`` prints fresh values).
 
 Quasi-static examples run in full; dynamic examples run their first 10 ms (the same configuration
-with ``dynamic.duration = 0.01``, on the ``dynamic`` preset the ``ridgedyn dynamic`` command uses).
+with ``dynamic.duration = 0.01``, on the ``dynamic`` preset the ``ridgedyn dynamic`` command uses) on
+the explicit solver, the reference: the modal solver (the default) stops its contact iteration at a
+tolerance, so its summaries are reproducible to that tolerance, not to rounding (its agreement with
+the explicit solver is verified in tests/test_modal*.py).
 Pinned on x86-64, float64 (2026-12-13; dynamic ones re-pinned when the ``dynamic`` preset became
 flat-topped ridges in surface contact).
 
@@ -59,7 +62,7 @@ def _quasistatic(name):
 def _dynamic(name):
     from ridgedyn.solvers.run import run_dynamic, summarize
 
-    cfg = load_config(EXAMPLES / name, overrides={"dynamic.duration": 0.01}, preset="dynamic")
+    cfg = load_config(EXAMPLES / name, overrides={"dynamic.duration": 0.01, "dynamic.solver": "explicit"}, preset="dynamic")
     s = summarize(run_dynamic(cfg, progress=False))
     return {k: s[k] for k in DYNAMIC[name]}
 

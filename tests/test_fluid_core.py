@@ -12,7 +12,8 @@ from ridgedyn.solvers.run import build_setup, run_dynamic, summarize
 
 
 def _cfg(**kw):
-    return load_config(preset="dynamic", overrides={"geometry.n_ridges": 2, "core.model": "fluid", **kw})
+    return load_config(preset="dynamic", overrides={"geometry.n_ridges": 2, "core.model": "fluid", "dynamic.solver": "explicit",
+                                                    **kw})
 
 
 @pytest.fixture(scope="module")

@@ -390,13 +390,14 @@ def test_every_command_argument_fuzz(argv):
     import ridgedyn.fem.model
     import ridgedyn.files
     import ridgedyn.solvers.explicit.setup
+    import ridgedyn.solvers.modal.setup
 
     t0 = time.perf_counter()
     with pytest.MonkeyPatch.context() as mp:
         # where the work of each command begins (after all of its validation)
         for mod in (ridgedyn.files, ridgedyn.cli.commands.mesh, ridgedyn.apps.sweep):
             mp.setattr(mod, "ensure_output_dir", _would_run)
-        for mod in (ridgedyn.fem.model, ridgedyn.solvers.explicit.setup):
+        for mod in (ridgedyn.fem.model, ridgedyn.solvers.explicit.setup, ridgedyn.solvers.modal.setup):
             mp.setattr(mod, "build_model", _would_run)
         mp.setattr(ridgedyn.apps.reproduce, "reproduce_thesis", _would_run)
         try:

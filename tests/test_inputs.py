@@ -166,6 +166,7 @@ def _captured_dynamic_configs(monkeypatch, tmp_path, argv_dynamic, argv_sweep):
         raise Stop
 
     monkeypatch.setattr(run_mod, "build_setup", fake_build_setup)
+    monkeypatch.setattr(run_mod, "build_any_setup", fake_build_setup)
     monkeypatch.setattr(sweep_mod, "run_sweep", fake_run_sweep)
     for argv in (argv_dynamic, argv_sweep):
         with pytest.raises(Stop):
@@ -229,7 +230,7 @@ def test_blown_up_sweep_point_is_failed_and_retried(monkeypatch, tmp_path, batch
         return su.with_system(dt=1.05 * 2.0 / su.omega_max) if cfg.friction.mu_static == 0.3 else su
 
     monkeypatch.setattr(run_mod, "build_setup", unstable_for_mu_03)
-    base = load_config(preset="dynamic", overrides={"geometry.n_ridges": 3, "dynamic.duration": 2e-3,
+    base = load_config(preset="dynamic", overrides={"geometry.n_ridges": 3, "dynamic.duration": 2e-3, "dynamic.solver": "explicit",
                                                      "dynamic.damping_ratio": 0.0, "friction.mu_kinetic": 0.1})
     kw = dict(batch=True) if batch else dict(workers=1)
     res = run_sweep(base, ["friction.mu_static=0.2,0.3"], "dynamic", tmp_path, progress=False, **kw)

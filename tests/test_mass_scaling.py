@@ -8,7 +8,7 @@ from ridgedyn.fem.assembly import max_angular_frequency, natural_frequencies
 from ridgedyn.solvers.explicit.mass_scaling import assemble_lumped, element_frequencies, element_lumped_masses, scale_to_time_step
 from ridgedyn.fem.model import build_model
 
-SMALL = {"geometry.n_ridges": 4}
+SMALL = {"geometry.n_ridges": 4, "dynamic.solver": "explicit"}  # mass scaling raises the explicit step
 
 
 @pytest.fixture(scope="module")
@@ -104,7 +104,8 @@ def test_dynamic_setup_applies_and_reports_it(thesis_model):
 def test_cli_refuses_a_target_that_would_make_the_skin_another_body(tmp_path, capsys):
     from ridgedyn.cli import main
 
-    rc = main(["dynamic", "--preset", "thesis", "--set", "geometry.n_ridges=4", "--set", "dynamic.mass_scaling_dt=3e-6",
+    rc = main(["dynamic", "--preset", "thesis", "--set", "geometry.n_ridges=4", "--set", "dynamic.solver=explicit",
+               "--set", "dynamic.mass_scaling_dt=3e-6",
                "--set", "dynamic.duration=1e-3", "--no-progress", "-o", str(tmp_path / "o")])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1
@@ -117,7 +118,8 @@ def test_cli_run_with_mass_scaling_reports_it(tmp_path, capsys):
     from ridgedyn.cli import main
 
     out = tmp_path / "o"
-    rc = main(["dynamic", "--preset", "thesis", "--set", "geometry.n_ridges=4", "--set", "dynamic.mass_scaling_dt=0.8e-6",
+    rc = main(["dynamic", "--preset", "thesis", "--set", "geometry.n_ridges=4", "--set", "dynamic.solver=explicit",
+               "--set", "dynamic.mass_scaling_dt=0.8e-6",
                "--set", "dynamic.duration=2e-3", "--set", "output.figures=false", "--no-progress", "-o", str(out)])
     err = capsys.readouterr().err
     assert rc == 0 and "selective mass scaling: 128 elements" in err

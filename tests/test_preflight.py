@@ -107,12 +107,18 @@ def test_main_job_spectrum_band_above_nyquist_refused_first(tmp_path):
 
 
 def test_absurd_sample_rate_refused_naming_both_steps(tmp_path):
-    rc, out, err, wall = _run(["dynamic", "--set", "geometry.n_ridges=3", "--set", "dynamic.sample_rate=1e9",
-                               "-o", str(tmp_path / "o"), "--no-progress"])
+    rc, out, err, wall = _run(["dynamic", "--set", "geometry.n_ridges=3", "--set", "dynamic.solver=explicit",
+                               "--set", "dynamic.sample_rate=1e9", "-o", str(tmp_path / "o"), "--no-progress"])
     line = err.strip().splitlines()[-1]
     assert rc == 2 and "dynamic.sample_rate" in line and "dt = 1e-09 s" in line and "stable step" in line
     assert wall < 10.0
     assert not (tmp_path / "o").exists()  # refused before the output folder is made
+    # the modal solver (the default) bounds it by its cutoff instead
+    rc, out, err, wall = _run(["dynamic", "--set", "geometry.n_ridges=3", "--set", "dynamic.sample_rate=1e9",
+                               "-o", str(tmp_path / "o"), "--no-progress"])
+    line = err.strip().splitlines()[-1]
+    assert rc == 2 and line.startswith("config error: dynamic.sample_rate must be in (0, 400000] Hz")
+    assert "dynamic.modal_cutoff" in line and wall < 10.0 and not (tmp_path / "o").exists()
 
 
 def test_time_step_rule_boundary():

@@ -28,7 +28,8 @@ VELOCITY, WAVELENGTH = 0.04, INCH / 64
 LINE = VELOCITY / WAVELENGTH
 COHERENT = {"surface.kind": "sine", "surface.amplitude": 1e-6, "surface.wavelength": WAVELENGTH,
             "scan.velocity": VELOCITY, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2,
-            "loading.ramp_time": 3e-3, "scan.ramp_time": 2e-3, "dynamic.duration": 0.045}
+            "loading.ramp_time": 3e-3, "scan.ramp_time": 2e-3, "dynamic.duration": 0.045,
+            "dynamic.solver": "explicit"}  # the explicit solver's dt and mesh studies (the modal one's: test_modal*.py)
 
 
 def _band(ds, lo=60.0, hi=500.0):
@@ -194,7 +195,7 @@ def test_selective_mass_scaling_in_the_time_stepping(target, shift, tol):
     from ridgedyn.fem.model import build_model
 
     cfg = load_config(preset="thesis", overrides={"geometry.n_ridges": 4, "dynamic.damping_ratio": 0.0,
-                                                  "dynamic.mass_scaling_dt": target, "dynamic.sample_rate": 40000.0,
+                                                  "dynamic.solver": "explicit", "dynamic.mass_scaling_dt": target, "dynamic.sample_rate": 40000.0,
                                                   "dynamic.chunk_samples": 2000, "dynamic.duration": 1e-3})
     model = build_model(cfg)
     fe, free = model.fe, model.free

@@ -13,7 +13,7 @@ from ridgedyn.physics.viscoelastic import (PAWLUK_HOWE_TAU, PronySeries, calibra
                                            operator)
 from ridgedyn.solvers.run import build_setup, run_dynamic, summarize
 
-SMALL = {"geometry.n_ridges": 2, "material.model": "prony"}
+SMALL = {"geometry.n_ridges": 2, "material.model": "prony", "dynamic.solver": "explicit"}  # the modal one: test_modal*.py
 
 
 def _cfg(**kw):
@@ -175,7 +175,7 @@ def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case):
     fluid-core terms existed (reference written by that version; bit-identical on the machine that wrote it,
     compared to 1e-12 so that another BLAS/XLA build still passes)."""
     ref = np.load(GOLDEN)
-    ds = run_dynamic(load_config(preset="dynamic", overrides=CASES[case]), progress=False)
+    ds = run_dynamic(load_config(preset="dynamic", overrides={**CASES[case], "dynamic.solver": "explicit"}), progress=False)
     renamed = {"base_patch_pressure": "base_sensor_pressure"}
     for key in ref.files:
         name, var = key.split("/")

@@ -303,9 +303,9 @@ class DynamicConfig(_Section):
     base_sensor_width: float = _p(1e-3, "m", "width of the base sensor's patch; deprecated alias: dynamic.sensor_width",
                                   lo=0, lo_open=True, hi=1)
     blowup_factor: float = _p(100.0, "-", "stop when kinetic energy exceeds this times the energy put in", lo=1, hi=1e12)
-    solver: str = _p("explicit", "-", "dynamic solver: explicit (central difference on the full mesh, the reference) or "
-                     "modal (modes below modal_cutoff + residual flexibility, exact modal step, contact solved on the "
-                     "contact DOFs; see docs/theory/modal.md)", choices=("explicit", "modal"))
+    solver: str = _p("modal", "-", "dynamic solver: modal (modes below modal_cutoff + residual flexibility, exact modal "
+                     "step, contact solved on the contact DOFs; see docs/theory/modal.md) or explicit (central difference "
+                     "on the full mesh, the reference)", choices=("explicit", "modal"))
     modal_cutoff: float = _p(20000.0, "Hz", "modal solver: keep every mode up to this frequency (the rest enters as "
                              "residual static flexibility; 20 kHz from the cutoff-convergence study)", lo=0, lo_open=True,
                              hi=1e7)

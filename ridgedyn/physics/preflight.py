@@ -176,6 +176,12 @@ def check_dynamic(cfg: Config) -> None:
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     if dyn.solver == "modal":
+        if dyn.driver != "scan":
+            raise ConfigError(f"dynamic.driver must be 'scan' with dynamic.solver = 'modal' (the diffrax driver steps the "
+                              f"explicit solver), got {dyn.driver!r}")
+        if dyn.dt > 0:
+            raise ConfigError(f"dynamic.dt must be 0 with dynamic.solver = 'modal' (it is the explicit solver's step; "
+                              f"the modal step is dynamic.modal_dt), got {dyn.dt!r}")
         if dyn.mass_scaling_dt > 0:
             raise ConfigError(f"dynamic.mass_scaling_dt must be 0 with dynamic.solver = 'modal' (the modal step has no "
                               f"stability limit to raise), got {dyn.mass_scaling_dt!r}")

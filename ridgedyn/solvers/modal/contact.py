@@ -37,6 +37,14 @@ precision (:data:`INVERSE_DTYPES`, the default): it is then a preconditioner acc
 ``cond(J) eps32``, a fixed pattern takes one or two iterations, and the forces are those of the
 double-precision inverse to the tolerance.
 
+Each step starts with a predictor (:data:`PREDICTOR`): one Newton step on the carried pattern's own
+branch of ``R`` (every node keeps the previous step's state and slip direction), with the carried
+inverse as it is. At the step's start the previous forces meet the new free motion, and the pattern
+they give misclassifies nodes near the friction limit (a sticking node looks slipping until its force
+has caught up); folding those rows in and out again was three quarters of the Woodbury blocks on a
+summit-refined mesh. The predicted forces are taken when they lower ``|R|^2``; the iteration then
+goes on from them, and starts again from the previous forces if it fails to converge from there.
+
 The Newton step is damped by a backtracking line search on the merit ``|R|^2`` (Armijo, halving at
 most :data:`LINE_SEARCH_HALVINGS` times). A full step that lowers the merit is taken as it is, so
 the line search costs nothing where the plain iteration converges (the trial point's residual is
