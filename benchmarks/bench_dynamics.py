@@ -50,7 +50,8 @@ def ours(setup, runner, S, st):
 
 
 def step_speed(preset: str, repeat: int, samples: int):
-    cfg = load_config(preset=preset, overrides={"dynamic.duration": 1.0, "dynamic.chunk_samples": samples,
+    cfg = load_config(preset=preset, overrides={"dynamic.solver": "explicit", "dynamic.duration": 1.0,
+                                                  "dynamic.chunk_samples": samples,
                                                   "friction.mu_static": 0.4})
     model = build_model(cfg)
     res = {}
@@ -90,7 +91,7 @@ def step_speed(preset: str, repeat: int, samples: int):
 
 def long_run():
     sliding = 0.25
-    cfg0 = load_config(preset="dynamic")
+    cfg0 = load_config(preset="dynamic", overrides={"dynamic.solver": "explicit"})
     duration = cfg0.loading.ramp_time + cfg0.scan.ramp_time + sliding
     cfg = cfg0.replace(**{"dynamic.duration": duration})
     t = time.perf_counter()
@@ -105,7 +106,7 @@ def long_run():
 
 
 def batch_speedup(n: int = 4, duration: float = 0.01):
-    base = {"dynamic.duration": duration}
+    base = {"dynamic.solver": "explicit", "dynamic.duration": duration}
     mus = np.linspace(0.25, 0.5, n)
     cfgs = [load_config(preset="dynamic", overrides={**base, "friction.mu_static": float(m)}) for m in mus]
     model = build_model(cfgs[0])
@@ -123,7 +124,8 @@ def batch_speedup(n: int = 4, duration: float = 0.01):
 
 def mass_scaling_speedup(target: float = 0.8e-6, duration: float = 0.01):
     """Thesis mesh (refined tips), same run with and without selective mass scaling to ``target``."""
-    cfg = load_config(preset="thesis", overrides={"dynamic.duration": duration, "friction.mu_static": 0.4})
+    cfg = load_config(preset="thesis", overrides={"dynamic.solver": "explicit", "dynamic.duration": duration,
+                                                  "friction.mu_static": 0.4})
     model = build_model(cfg)
     res = {}
     for name, c in (("plain", cfg), ("scaled", cfg.replace(**{"dynamic.mass_scaling_dt": target}))):

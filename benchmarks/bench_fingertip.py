@@ -33,7 +33,7 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=0.01)
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
-    base = {"surface.kind": "sine", "surface.wavelength": 0.4e-3, "dynamic.duration": args.duration,
+    base = {"dynamic.solver": "explicit", "surface.kind": "sine", "surface.wavelength": 0.4e-3, "dynamic.duration": args.duration,
             "loading.ramp_time": 2e-3, "scan.ramp_time": 1e-3}
     ap_repeats = args.repeats
     cfgs = {name: load_config(preset="dynamic", overrides={**base, **over}) for name, over in VARIANTS.items()}

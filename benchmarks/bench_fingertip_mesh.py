@@ -23,7 +23,8 @@ def step_time(preset: str, n_ridges: int, samples: tuple[int, int]) -> dict:
 
     res = []
     for n in samples:
-        cfg = load_config(preset=preset, overrides={"geometry.n_ridges": n_ridges, "dynamic.chunk_samples": 2})
+        cfg = load_config(preset=preset, overrides={"geometry.n_ridges": n_ridges, "dynamic.chunk_samples": 2,
+                                                    "dynamic.solver": "explicit"})
         cfg = cfg.replace(**{"dynamic.duration": n / cfg.dynamic.sample_rate})
         s = build_setup(cfg)
         t0 = time.perf_counter()
@@ -45,6 +46,7 @@ def main(argv=None) -> int:
 
     rows = [step_time(name, a.n_ridges, tuple(a.samples)) for name in ("dynamic", "fingertip")]
     rayleigh = build_setup(load_config(preset="fingertip", overrides={"geometry.n_ridges": a.n_ridges,
+                                                                      "dynamic.solver": "explicit",
                                                                       "dynamic.damping_ratio": 0.05}))
     for r in rows:
         print(f"{r['preset']:10s} DOFs {r['ndof']:7d}  contact nodes {r['contact_nodes']:5d}  dt_stable {r['dt_stable']:.3e} s  "

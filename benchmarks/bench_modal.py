@@ -36,7 +36,7 @@ from ridgedyn.solvers.run import build_any_setup, make_runner
 
 ridgedyn.enable_x64()  # both dynamic solvers need 64-bit JAX
 
-DEFAULT = {"surface.kind": "random", "scan.velocity": 0.02}
+DEFAULT = {"surface.kind": "random", "scan.velocity": 0.02, "dynamic.solver": "explicit"}
 REFINED = {"mesh.tip_refinement": 3, "mesh.tip_refinement_radius": 400e-6}
 
 

@@ -81,6 +81,7 @@ def main():
             print("[2] skipped: ridgedyn.solvers.run not available")
         else:
             dyn = load_config(preset="dynamic", overrides={"geometry.n_ridges": 3, "dynamic.duration": 2e-3,
+                                                            "dynamic.solver": "explicit",
                                                             "friction.mu_kinetic": 0.05, "output.figures": False})
             p = [f"friction.mu_static=0.1:0.5:{a.dynamic}"]
             print(f"[2] {a.dynamic} dynamic points (3 ridges, 2 ms each)")

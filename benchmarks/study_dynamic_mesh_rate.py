@@ -45,7 +45,7 @@ def main():
     ap.add_argument("--duration", type=float, default=0.085)
     ap.add_argument("--levels", type=int, default=3)
     a = ap.parse_args()
-    cfg = load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": a.ridges,
+    cfg = load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": a.ridges, "dynamic.solver": "explicit",
                                                    "dynamic.duration": a.duration})
     rows = []
     for lvl in range(a.levels):

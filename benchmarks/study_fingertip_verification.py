@@ -20,7 +20,7 @@ from ridgedyn.physics.damping import modal_damping_ratio, rayleigh_coefficients 
 from ridgedyn.physics.viscoelastic import from_material  # noqa: E402
 from ridgedyn.solvers.run import build_setup, run_dynamic, summarize  # noqa: E402
 
-SLIDE = {"geometry.n_ridges": 4, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.01,
+SLIDE = {"geometry.n_ridges": 4, "dynamic.solver": "explicit", "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.01,
          "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3}
 
 
@@ -42,7 +42,7 @@ def sensitivity() -> None:
     for lo, hi in ((0.02, 1.0), (0.01, 3.0), (0.05, 0.5)):
         s = calibrate_magnitudes(t_load=tuple(np.logspace(np.log10(lo), np.log10(hi), 7)))
         print(f"fit over {lo:g}-{hi:g} s: g = {np.round(s.g, 3)}, g_inf = {s.g_inf:.3f}")
-    cfg = load_config(preset="dynamic", overrides={"core.model": "fluid"})
+    cfg = load_config(preset="dynamic", overrides={"core.model": "fluid", "dynamic.solver": "explicit"})
     su = build_setup(cfg)
     fl = su.system.fluid
     w_fluid = float(np.sqrt(fl.kappa * fl.bmb))
@@ -69,7 +69,7 @@ def balances() -> None:
 
 
 def fluid() -> None:
-    cfg = load_config(preset="dynamic", overrides={"geometry.n_ridges": 2, "core.model": "fluid"})
+    cfg = load_config(preset="dynamic", overrides={"geometry.n_ridges": 2, "core.model": "fluid", "dynamic.solver": "explicit"})
     model = build_model(cfg)
     for bulk in (1e3, 2.2e9):
         c = cfg.replace(**{"core.fluid_bulk_modulus": bulk, "dynamic.damping_ratio": 0.0, "dynamic.sample_rate": 40000.0,

@@ -3,7 +3,9 @@
 Every study builds configurations from a preset (``--preset``, default
 :data:`STUDY_PRESET`: the sharp-apex ``dynamic_sharp`` the study numbers of docs/studies.md
 were measured with; ``--preset dynamic`` runs the mesh-converged flat-topped ridges) plus its own
-overrides, runs :func:`ridgedyn.solvers.run.run_dynamic` (results cached as
+overrides, on the explicit solver those numbers were measured with (``--set dynamic.solver=modal`` for
+the modal one; the fingertip studies name the modal solver), runs
+:func:`ridgedyn.solvers.run.run_dynamic` (results cached as
 netCDF under ``CACHE/<config hash>-<version>-<source hash>.nc``, keyed on the package version
 and every package source file, so a study can be re-analysed or resumed without re-simulating
 and never reuses a run of other code), analyses signals with
@@ -61,7 +63,7 @@ def make_config(overrides: dict, extra: list[str] | None = None, tiny: bool = Fa
     ``spectrum.start_time`` is set to the end of the ramps plus :data:`SETTLE`,
     so the spectra see steady sliding only.
     """
-    ov = dict(overrides)
+    ov = {"dynamic.solver": "explicit", **overrides}  # the solver docs/studies.md was measured with
     if tiny:
         ov.setdefault("geometry.n_ridges", 3)
         ov["loading.ramp_time"] = 1e-3
