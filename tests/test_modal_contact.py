@@ -119,3 +119,30 @@ def test_a_single_precision_inverse_gives_the_double_precision_answer(n):
     assert np.array_equal(s64, s32) and (s64 != SEPARATED).sum() >= n // 3
     assert np.abs(fn32 - fn64).max() < 2e-13 * scale and np.abs(ft32 - ft64).max() < 2e-13 * scale
     assert it32 >= it64
+
+
+def test_the_predictor_gives_the_plain_iterations_answer_and_solves_a_kept_pattern_in_one_step(monkeypatch):
+    """A step that keeps every node's state (after a converged step, the free motion scaled by 1 % and the
+    surface moved by 10 nm): the predictor, a Newton step on the carried pattern's branch of ``R`` with the
+    carried inverse, solves it in that one step (the branch is linear for Coulomb on a linear profile, the
+    inverse exact in double precision). The plain iteration, whose first pattern is the one the previous
+    forces give under the new motion, misclassifies nodes and takes two. Both give the same forces."""
+    n = 20
+    W, u_free, X0, Y0 = _problem(n)
+    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
+    height = lambda xi: 2e-3 * xi                          # noqa: E731
+    mu = jnp.full(n, 0.5)
+    ft, fn, _, _, state, _, _, _, factor = contact.solve(W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, mu,
+                                                         jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    assert (np.asarray(state) == STICK).sum() >= 5 and (np.asarray(state) != SEPARATED).sum() >= n // 3
+    out = {}
+    for on in (True, False):
+        monkeypatch.setattr(contact, "PREDICTOR", on)
+        r = contact.solve(W, u_free * 1.01, X0, Y0, X0, 0.0, 0.0, 1e-8, height, law, mu, ft, fn, factor, 1e-13, 50)
+        assert float(r[5]) < 1e-13 * float(jnp.sum(r[1]))
+        assert np.array_equal(np.asarray(r[4]), np.asarray(state))
+        out[on] = r
+    (ft1, fn1, *_, it1, _, _), (ft0, fn0, *_, it0, _, _) = out[True], out[False]
+    assert int(it1) == 1 < int(it0)
+    scale = float(jnp.sum(fn1))
+    assert np.abs(np.asarray(fn1 - fn0)).max() < 1e-13 * scale and np.abs(np.asarray(ft1 - ft0)).max() < 1e-13 * scale

@@ -155,7 +155,7 @@ def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 
     ``slice_modes`` eigenvalues ``w^2`` nearest a shift ``sigma`` (one sparse LU of ``K - sigma M``; the
     first window about ``-shift``, from ``solve`` when given). The ``k`` nearest eigenvalues contain every
     one strictly within ``r = max |w^2 - sigma|`` of it, so a window accounts for the spectrum up to
-    ``sigma + r``; its modes are kept up to a cut placed in the widest relative gap of its upper half (so
+    ``sigma + r``; its modes are kept up to a cut placed in the widest relative gap of its top fifth (so
     that no nearly repeated pair is split between two windows), and the next window is centred, from the
     density just seen, so that it reaches below that cut (re-centred if it does not). A Lanczos solve costs
     about ``n k^2``, so windows of ``k`` modes cost ``m / k`` times less than one solve for all ``m``.

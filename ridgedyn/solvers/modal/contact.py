@@ -188,13 +188,16 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     dW = jnp.where(dW > 0, dW, 1.0)   # a held DOF (zero row of W) gets a unit scale: its friction limit is 0
     rt, rn = 1.0 / dW[:n], 1.0 / dW[n:]
 
-    def parts(z):
-        ft, fn = z[:n], z[n:]
-        u = u_free + W @ jnp.concatenate([ft, -fn])
+    def kinematics(z):
+        """Gap (n,) and slip ``d`` (n,) (m) at the forces ``z``, and the surface slope (n,) under each node."""
+        u = u_free + W @ jnp.concatenate([z[:n], -z[n:]])
         x, y = X0 + u[:n], Y0 + u[n:]
-        z, zs = jax.jvp(height, (x - shift,), (jnp.ones(n),))   # height and slope (elementwise profile)
-        gap = level - z - y
-        d = x - x_prev - dshift
+        h, zs = jax.jvp(height, (x - shift,), (jnp.ones(n),))   # height and slope (elementwise profile)
+        return level - h - y, x - x_prev - dshift, zs
+
+    def parts(z, kin=None):
+        ft, fn = z[:n], z[n:]
+        gap, d, zs = kinematics(z) if kin is None else kin
         an = fn - rn * gap
         active = an > 0
         tau = jnp.where(active, mu * law.load_term(jnp.maximum(fn, 0.0)), 0.0)
@@ -272,14 +275,12 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         Ji, pat, _ = factor
         stick_c, active_c, pos_c = pat[:n], pat[n:2 * n], pat[2 * n:]
         ft, fn = z0[:n], z0[n:]
-        u = u_free + W @ jnp.concatenate([ft, -fn])
-        x, y = X0 + u[:n], Y0 + u[n:]
-        gap = level - height(x - shift) - y
-        d = x - x_prev - dshift
+        kin = kinematics(z0)
+        gap, d, _ = kin
         tau = mu * law.load_term(jnp.maximum(fn, 0.0))
         Rt = jnp.where(stick_c, rt * d, jnp.where(active_c, ft - jnp.where(pos_c, tau, -tau), ft))
         Rb = jnp.concatenate([Rt, jnp.where(active_c, rn * gap, fn)])
-        p0 = parts(z0)
+        p0 = parts(z0, kin)
         m0 = jnp.sum(p0[0] * p0[0])
         done = jnp.max(jnp.abs(p0[0])) <= tol * jnp.maximum(jnp.sum(jnp.abs(fn)), 1e-30)
         z1 = z0 - newton_step(Ji, Rb)
