@@ -13,10 +13,11 @@ Prints, on this machine:
    cutoff;
 4. with ``--refined-profile T``, the modal solver's cost per step on the refined mesh chunk by chunk up
    to ``T`` s: it follows the contact state (about 30 ms a step while nearly every node slides, 90-160 ms
-   once some stick), so the window of item 2 is not the cost of a whole run.
+   once some stick), so the window of item 2 is not the cost of a whole run;
+5. with ``--fingertip-profile T``, the same profile on the ``fingertip`` preset.
 
 Run: python benchmarks/bench_modal.py [--quick] [--skip-refined] [--skip-default] [--skip-scaling]
-     [--refined-window 0.001] [--cache DIR] [--refined-profile T]
+     [--refined-window 0.001] [--cache DIR] [--refined-profile T] [--fingertip-profile T]
 """
 from __future__ import annotations
 
@@ -101,6 +102,8 @@ def main():
     ap.add_argument("--refined-profile", type=float, default=0.0, metavar="T",
                     help="also time the modal solver on the refined mesh chunk by chunk up to T s of simulated time "
                          "(its cost per step follows the contact state: the timed window of the ratio is early)")
+    ap.add_argument("--fingertip-profile", type=float, default=0.0, metavar="T",
+                    help="also time the modal solver on the fingertip preset chunk by chunk up to T s of simulated time")
     ap.add_argument("--cache", default=None, help="an existing mode cache to reuse (default: a new, empty one: every "
                     "set-up is cold; with this, the reported set-up times are those of whatever the cache holds)")
     a = ap.parse_args()
@@ -115,6 +118,8 @@ def main():
         refined(a)
     if a.refined_profile > 0:
         refined_profile(a.refined_profile)
+    if a.fingertip_profile > 0:
+        fingertip_profile(a.fingertip_profile)
     if not a.skip_scaling:
         scaling(a)
 
@@ -211,14 +216,32 @@ def refined(a):
 def refined_profile(until: float, chunk: float = 2.5e-3):
     """The modal solver's cost per step on the refined mesh, chunk by chunk from the start: unlike the
     explicit step, it follows the contact state (Newton iterations and Woodbury blocks per step)."""
+    cfg = load_config(preset="dynamic", overrides={**refined_overrides(chunk), "dynamic.solver": "modal"})
+    profile(cfg, until, "the refined mesh")
+
+
+def fingertip_profile(until: float, chunk: float = 2.5e-3):
+    """The same chunk-by-chunk profile on the ``fingertip`` preset (Prony skin, fluid core, force control,
+    rounded crests on a 6.25 um contact band), its own ramps and defaults otherwise."""
+    cfg = load_config(preset="fingertip", overrides={"dynamic.solver": "modal", "dynamic.duration": 1.0,
+                                                     "dynamic.chunk_samples": max(1, int(round(chunk * 20000)))})
+    profile(cfg, until, "the fingertip preset")
+
+
+def profile(cfg, until: float, label: str):
+    """Print the modal step's wall time, Newton iterations and contact counts chunk by chunk up to ``until`` s."""
     from ridgedyn.physics.contact import STICK
 
-    su = build_any_setup(load_config(preset="dynamic", overrides={**refined_overrides(chunk), "dynamic.solver": "modal"}))
+    t = time.perf_counter()
+    su = build_any_setup(cfg)
+    print(f"{label}: {su.basis.n_modes} modes, {su.candidates.size} candidates, set-up {time.perf_counter() - t:.1f} s "
+          f"({'modes from the cache' if su.basis.cached else 'cold'})")
     runner, S = make_runner(su)
     st = su.system.initial_state()
-    print(f"modal on the refined mesh, chunk by chunk ({S * su.sample_period * 1e3:g} ms each; the first includes "
+    print(f"modal on {label}, chunk by chunk ({S * su.sample_period * 1e3:g} ms each; the first includes "
           "compilation):")
-    print("  | until (ms) | ms/step | Newton iterations/step (sampled) | nodes touching | sticking |")
+    print("  | until (ms) | ms/step | Newton iterations/step (sampled) | fresh inversions (sampled steps) | nodes touching "
+          "| sticking |")
     n = 0
     while n * S * su.sample_period < until - 1e-12:
         t = time.perf_counter()
@@ -228,7 +251,8 @@ def refined_profile(until: float, chunk: float = 2.5e-3):
         w = (time.perf_counter() - t) / (S * su.n_sub)
         n += 1
         cs = np.asarray(out["contact_state"])
-        print(f"  | {n * S * su.sample_period * 1e3:.1f} | {w * 1e3:.1f} | {np.mean(np.asarray(out['solver_iterations'])):.2f} "
+        its, inv = np.asarray(out["solver_iterations"]), np.asarray(out["solver_factorizations"])
+        print(f"  | {n * S * su.sample_period * 1e3:.1f} | {w * 1e3:.1f} | {np.mean(its):.2f} | {int(np.sum(inv))} "
               f"| {np.mean((cs > 0).sum(axis=1)):.0f} | {np.mean((cs == STICK).sum(axis=1)):.1f} |", flush=True)
 
 

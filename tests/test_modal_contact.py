@@ -146,3 +146,29 @@ def test_the_predictor_gives_the_plain_iterations_answer_and_solves_a_kept_patte
     assert int(it1) == 1 < int(it0)
     scale = float(jnp.sum(fn1))
     assert np.abs(np.asarray(fn1 - fn0)).max() < 1e-13 * scale and np.abs(np.asarray(ft1 - ft0)).max() < 1e-13 * scale
+
+
+def test_an_inverse_that_fails_the_update_check_is_refined_not_inverted_again(monkeypatch):
+    """A carried inverse 1 % off (ten times the Woodbury acceptance forcing term) with rows to fold in: with
+    iterative refinement the Newton steps pass the check with the same inverse and no fresh inversion is
+    made; without it the Jacobian is inverted afresh. Both give the same forces to the tolerance."""
+    n = 20
+    W, u_free, X0, Y0 = _problem(n)
+    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
+    height = lambda xi: 2e-3 * xi                          # noqa: E731
+    mu = jnp.full(n, 0.5)
+    args = (W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, mu)
+    ft, fn, *_, (Ji, pat, slope) = contact.solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    monkeypatch.setattr(contact, "PREDICTOR", False)   # which would step on the carried pattern, changing no rows
+    out = {}
+    for steps in (0, 2):
+        monkeypatch.setattr(contact, "REFINE_STEPS", steps)
+        # from no force, so that the pattern's rows are folded out and in again through the inaccurate inverse
+        r = contact.solve(*args, jnp.zeros(n), jnp.zeros(n), (Ji * 1.01, pat, slope), 1e-13, 50)
+        assert float(r[5]) < 1e-13 * float(jnp.sum(r[1]))
+        out[steps] = r
+    (ft0, fn0, *_, it0, lu0, _), (ft2, fn2, *_, it2, lu2, _) = out[0], out[2]
+    assert int(lu0) >= 1 and int(lu2) == 0
+    scale = float(jnp.sum(fn))
+    assert np.abs(np.asarray(fn2 - fn0)).max() < 1e-12 * scale and np.abs(np.asarray(ft2 - ft0)).max() < 1e-12 * scale
+    assert np.abs(np.asarray(fn2 - fn)).max() < 1e-12 * scale

@@ -28,8 +28,10 @@ from iteration to iteration *and from step to step*, so that an iteration costs 
 a (2n, 2n) matrix (``J^-1 R`` and ``W f``). When rows change (pattern, or a slope by more than
 1e-3 relative) the inverse is updated in place by the Woodbury formula, :data:`MAX_RANK` rows at a
 time; the result is accepted only if its Newton step solves the new linear system to
-:data:`UPDATE_CHECK` (relative: an inexact Newton step), and otherwise the Jacobian is inverted afresh (Gauss-Jordan of size
-2n, :mod:`ridgedyn.solvers.modal.dense`, which says why not LAPACK). The Newton iteration is exact on
+:data:`UPDATE_CHECK` (relative: an inexact Newton step), if need be after :data:`REFINE_STEPS` steps of
+iterative refinement with the same inverse, and otherwise the Jacobian is inverted afresh (Gauss-Jordan of size
+2n, :mod:`ridgedyn.solvers.modal.dense`, which says why not LAPACK). A refined inverse is carried on as it
+is; later iterations whose rows do not change use it unrefined, which can cost iterations, never accuracy. The Newton iteration is exact on
 every step (the answer never depends on the inverse's history, only the cost does). On a fixed
 pattern with Coulomb friction on a piecewise-linear profile the update is exact, so the residual
 drops to round-off in one iteration once the pattern is found. The inverse may be carried in single
@@ -97,6 +99,12 @@ MAX_RANK = 8
 #: were inverted afresh (0.63 Gauss-Jordan inversions a step, 29 against 12-16 s for the same run);
 #: from 1e-4 up none are, with 1.48 against 1.11 iterations a step and the same forces to 8 digits.
 UPDATE_CHECK = 1e-3
+#: a Newton step that fails :data:`UPDATE_CHECK` is first refined with the same inverse, at most this many times
+#: (``dz += J_inv (R - J dz)``: one product with ``W`` and one with the inverse each), before the Jacobian is
+#: inverted afresh. A carried inverse that is a contraction's worth accurate (``|I - J J_inv| < 1``) then
+#: still gives an accurate step; a fresh Gauss-Jordan inversion of the fingertip's 1720 unknowns costs
+#: seconds. 0 turns the refinement off.
+REFINE_STEPS = 2
 
 
 #: a Jacobian row is refreshed when its slope (friction limit or surface) has changed by more than this, relative
@@ -243,10 +251,20 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
             return Ji, newton_step(Ji, R), slope, jnp.asarray(1, jnp.int32)
 
         def check(c):
-            # the updates are accepted if their Newton step solves the new system accurately; else (an
-            # ill-conditioned update) the Jacobian is inverted afresh
-            err = jnp.max(jnp.abs(apply(c[1], stick, active, slope) - R))
-            return dense.when(~(err <= UPDATE_CHECK * r), invert, c)
+            # the updates are accepted if their Newton step solves the new system accurately, after at most
+            # REFINE_STEPS steps of iterative refinement with the same inverse; else (an ill-conditioned
+            # update) the Jacobian is inverted afresh
+            def refine(q):
+                k, dz, e = q
+                dz = dz - newton_step(c[0], e)
+                return k + 1, dz, apply(dz, stick, active, slope) - R
+
+            def inexact(q):
+                return ~(jnp.max(jnp.abs(q[2])) <= UPDATE_CHECK * r)
+
+            q = (jnp.asarray(0), c[1], apply(c[1], stick, active, slope) - R)
+            _, dz, e = jax.lax.while_loop(lambda q: (q[0] < REFINE_STEPS) & inexact(q), refine, q)
+            return dense.when(inexact((0, dz, e)), invert, (c[0], dz, c[2], c[3]))
 
         # an unchanged inverse was checked when it was made: no product with W for the check then
         Ji, dz, new_slope, nf = dense.when(jnp.any(ch), check, (Ji, dz, new_slope, jnp.asarray(0, jnp.int32)))
