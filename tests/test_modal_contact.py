@@ -55,6 +55,17 @@ def _problem(n, seed=1):
     return jnp.asarray(W), jnp.asarray(u_free), jnp.asarray(X0), jnp.asarray(Y0)
 
 
+def _converged(n):
+    """``solve``'s leading arguments for :func:`_problem` ``(n)`` on a sloped plane (Coulomb, mu 0.5 / 0.3),
+    and the forces and carried factor of its converged solve from the all-separated start."""
+    W, u_free, X0, Y0 = _problem(n)
+    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
+    height = lambda xi: 2e-3 * xi                          # noqa: E731
+    args = (W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, jnp.full(n, 0.5))
+    ft, fn, *_, factor = contact.solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    return args, ft, fn, factor
+
+
 @pytest.mark.parametrize("n", [5, 20])
 def test_carried_inverse_is_the_final_jacobians_inverse_after_block_updates(n):
     """From the all-separated start, more rows change than one Woodbury block holds (n = 20: 2n = 40
@@ -83,12 +94,7 @@ def test_an_inexact_carried_inverse_costs_iterations_not_accuracy():
     Newton iteration, whose residual is exact, converges to the same forces with more iterations and no
     fresh inversion."""
     n = 20
-    W, u_free, X0, Y0 = _problem(n)
-    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
-    height = lambda xi: 2e-3 * xi                          # noqa: E731
-    mu = jnp.full(n, 0.5)
-    args = (W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, mu)
-    ft, fn, *_, (Ji, pat, slope) = contact.solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    args, ft, fn, (Ji, pat, slope) = _converged(n)
     start = (ft * (1 + 1e-3), fn * (1 - 1e-3))              # the same pattern: no row changes, no check
     ft1, fn1, _, _, _, resid1, it1, lu1, _ = contact.solve(*args, *start, (Ji, pat, slope), 1e-13, 50)
     ft2, fn2, _, _, _, resid2, it2, lu2, _ = contact.solve(*args, *start, (Ji * (1 + 5e-4), pat, slope), 1e-13, 50)
@@ -153,12 +159,7 @@ def test_an_inverse_that_fails_the_update_check_is_refined_not_inverted_again(mo
     iterative refinement the Newton steps pass the check with the same inverse and no fresh inversion is
     made; without it the Jacobian is inverted afresh. Both give the same forces to the tolerance."""
     n = 20
-    W, u_free, X0, Y0 = _problem(n)
-    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
-    height = lambda xi: 2e-3 * xi                          # noqa: E731
-    mu = jnp.full(n, 0.5)
-    args = (W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, mu)
-    ft, fn, *_, (Ji, pat, slope) = contact.solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    args, ft, fn, (Ji, pat, slope) = _converged(n)
     monkeypatch.setattr(contact, "PREDICTOR", False)   # which would step on the carried pattern, changing no rows
     out = {}
     for steps in (0, 2):
