@@ -112,7 +112,7 @@ def test_spectrum_slices_find_every_mode_below_the_cutoff_once(small_model, forc
     np.testing.assert_allclose(w[int(force):], ref[int(force):w.size], rtol=1e-9)
     if force:
         # the dense solve's rigid mode is zero to its round-off, eps times the spectral radius
-        radius = np.abs(Kd).sum(axis=1).max() / ma.min()                 # Gershgorin bound on max eigenvalue
+        radius = np.linalg.norm(Kd, np.inf) / ma.min()                   # Gershgorin bound on max eigenvalue
         assert w[0] == 0.0 and ref[0] ** 2 < np.finfo(float).eps * radius   # measured 0.012
     np.testing.assert_allclose(Phi.T @ (ma[:, None] * Phi), np.eye(w.size), atol=1e-10)
 

@@ -57,13 +57,14 @@ def _problem(n, seed=1):
 
 def _converged(n):
     """``solve``'s leading arguments for :func:`_problem` ``(n)`` on a sloped plane (Coulomb, mu 0.5 / 0.3),
-    and the forces and carried factor of its converged solve from the all-separated start."""
+    and the forces, contact states and carried factor of its converged solve from the all-separated start."""
     W, u_free, X0, Y0 = _problem(n)
     law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
     height = lambda xi: 2e-3 * xi                          # noqa: E731
     args = (W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, jnp.full(n, 0.5))
-    ft, fn, *_, factor = contact.solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
-    return args, ft, fn, factor
+    ft, fn, _, _, state, *_, factor = contact.solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W),
+                                                    1e-13, 50)
+    return args, ft, fn, state, factor
 
 
 @pytest.mark.parametrize("n", [5, 20])
@@ -94,7 +95,7 @@ def test_an_inexact_carried_inverse_costs_iterations_not_accuracy():
     Newton iteration, whose residual is exact, converges to the same forces with more iterations and no
     fresh inversion."""
     n = 20
-    args, ft, fn, (Ji, pat, slope) = _converged(n)
+    args, ft, fn, _, (Ji, pat, slope) = _converged(n)
     start = (ft * (1 + 1e-3), fn * (1 - 1e-3))              # the same pattern: no row changes, no check
     ft1, fn1, _, _, _, resid1, it1, lu1, _ = contact.solve(*args, *start, (Ji, pat, slope), 1e-13, 50)
     ft2, fn2, _, _, _, resid2, it2, lu2, _ = contact.solve(*args, *start, (Ji * (1 + 5e-4), pat, slope), 1e-13, 50)
@@ -134,17 +135,14 @@ def test_the_predictor_gives_the_plain_iterations_answer_and_solves_a_kept_patte
     inverse exact in double precision). The plain iteration, whose first pattern is the one the previous
     forces give under the new motion, misclassifies nodes and takes two. Both give the same forces."""
     n = 20
-    W, u_free, X0, Y0 = _problem(n)
-    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
-    height = lambda xi: 2e-3 * xi                          # noqa: E731
-    mu = jnp.full(n, 0.5)
-    ft, fn, _, _, state, _, _, _, factor = contact.solve(W, u_free, X0, Y0, X0, 0.0, 0.0, 0.0, height, law, mu,
-                                                         jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    args, ft, fn, state, factor = _converged(n)
+    # the next step: free motion 1.01 times the last, the surface moved by dshift = 10 nm
+    step = (args[0], args[1] * 1.01, *args[2:7], 1e-8, *args[8:])
     assert (np.asarray(state) == STICK).sum() >= 5 and (np.asarray(state) != SEPARATED).sum() >= n // 3
     out = {}
     for on in (True, False):
         monkeypatch.setattr(contact, "PREDICTOR", on)
-        r = contact.solve(W, u_free * 1.01, X0, Y0, X0, 0.0, 0.0, 1e-8, height, law, mu, ft, fn, factor, 1e-13, 50)
+        r = contact.solve(*step, ft, fn, factor, 1e-13, 50)
         assert float(r[5]) < 1e-13 * float(jnp.sum(r[1]))
         assert np.array_equal(np.asarray(r[4]), np.asarray(state))
         out[on] = r
@@ -159,7 +157,7 @@ def test_an_inverse_that_fails_the_update_check_is_refined_not_inverted_again(mo
     iterative refinement the Newton steps pass the check with the same inverse and no fresh inversion is
     made; without it the Jacobian is inverted afresh. Both give the same forces to the tolerance."""
     n = 20
-    args, ft, fn, (Ji, pat, slope) = _converged(n)
+    args, ft, fn, _, (Ji, pat, slope) = _converged(n)
     monkeypatch.setattr(contact, "PREDICTOR", False)   # which would step on the carried pattern, changing no rows
     out = {}
     for steps in (0, 2):

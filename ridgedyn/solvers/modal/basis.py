@@ -217,7 +217,7 @@ def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 
     if np.any(w2 < 0):
         raise RuntimeError("negative eigenvalue: the stiffness is not positive semi-definite")  # pragma: no cover
     v = v / np.sqrt(np.einsum("ik,i,ik->k", v, m, v))
-    knorm = abs(sp.csr_matrix(K)).sum(axis=1).max() + sum(k * np.abs(b).max() * np.abs(b).sum() for k, b in lowrank)
+    knorm = spla.norm(sp.csr_matrix(K), np.inf) + sum(k * np.abs(b).max() * np.abs(b).sum() for k, b in lowrank)
     _check_modes(mv, m, w2, v, knorm, vals)
     return np.sqrt(w2), v
 

@@ -263,8 +263,8 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
                 return ~(jnp.max(jnp.abs(q[2])) <= UPDATE_CHECK * r)
 
             q = (jnp.asarray(0), c[1], apply(c[1], stick, active, slope) - R)
-            _, dz, e = jax.lax.while_loop(lambda q: (q[0] < REFINE_STEPS) & inexact(q), refine, q)
-            return dense.when(inexact((0, dz, e)), invert, (c[0], dz, c[2], c[3]))
+            q = jax.lax.while_loop(lambda q: (q[0] < REFINE_STEPS) & inexact(q), refine, q)
+            return dense.when(inexact(q), invert, (c[0], q[1], c[2], c[3]))
 
         # an unchanged inverse was checked when it was made: no product with W for the check then
         Ji, dz, new_slope, nf = dense.when(jnp.any(ch), check, (Ji, dz, new_slope, jnp.asarray(0, jnp.int32)))
@@ -300,16 +300,20 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         Rb = jnp.concatenate([Rt, jnp.where(active_c, rn * gap, fn)])
         p0 = parts(z0, kin)
         m0 = jnp.sum(p0[0] * p0[0])
-        done = jnp.max(jnp.abs(p0[0])) <= tol * jnp.maximum(jnp.sum(jnp.abs(fn)), 1e-30)
+        done = ~above_tol(p0[0], fn)
         z1 = z0 - newton_step(Ji, Rb)
         p1 = parts(z1)
         take = ~done & (jnp.sum(p1[0] * p1[0]) < m0)
         pick = lambda a, b: jax.tree_util.tree_map(lambda u, v: jnp.where(take, u, v), a, b)  # noqa: E731
         return pick(z1, z0), pick(p1, p0), jnp.where(take, 1, 0).astype(jnp.asarray(0).dtype)
 
+    def above_tol(R, fn):
+        """The stopping test's negation: ``max |R| > tol * sum |Fn|``."""
+        return jnp.max(jnp.abs(R)) > tol * jnp.maximum(jnp.sum(jnp.abs(fn)), 1e-30)
+
     def unconverged(carry):
         z, _, _, p, _ = carry
-        return jnp.max(jnp.abs(p[0])) > tol * jnp.maximum(jnp.sum(jnp.abs(z[n:])), 1e-30)
+        return above_tol(p[0], z[n:])
 
     def cond(carry):
         return (carry[1] < max_iter) & unconverged(carry)
