@@ -27,7 +27,7 @@ def test_when_runs_the_branch_only_if_asked():
     assert np.allclose(z[0], [0, 1, 2]) and int(z[1]) == 2
 
 
-@pytest.mark.parametrize("prec,tol", [("double", 1e-13), ("single", 1e-5)])   # measured 6.2e-15, 1.7e-6
+@pytest.mark.parametrize("prec,tol", [("double", 1e-13), ("single", 1e-5)])   # measured 1.2e-14, 1.7e-6
 def test_fold_rows_is_the_inverse_of_the_changed_matrix(prec, tol):
     """One Woodbury block: the inverse of ``J0`` with rows ``idx`` changed by ``D`` (a zero row is a padded
     slot), in the carried inverse's precision."""
@@ -171,3 +171,28 @@ def test_an_inverse_that_fails_the_update_check_is_refined_not_inverted_again(mo
     scale = float(jnp.sum(fn))
     assert np.abs(np.asarray(fn2 - fn0)).max() < 1e-12 * scale and np.abs(np.asarray(ft2 - ft0)).max() < 1e-12 * scale
     assert np.abs(np.asarray(fn2 - fn)).max() < 1e-12 * scale
+
+
+def test_a_surface_slope_change_within_the_tolerance_keeps_the_carried_rows(monkeypatch):
+    """The surface slope enters a touching node's normal Jacobian row. A change below ``SURFACE_SLOPE_ATOL``
+    (absolute) leaves the carried slope, hence the row and the inverse, as it was, and the iteration (exact in
+    its residual) still converges to the fresh solve's forces; a larger change refreshes it. Here the slope
+    moves from 2e-3 by 0.4 and 3 times a tolerance of 1e-3 (a relative test would refresh both)."""
+    n = 20
+    monkeypatch.setattr(contact, "SURFACE_SLOPE_ATOL", 1e-3)
+    args, ft, fn, state, factor = _converged(n)             # the plane of slope 2e-3
+    W, xc = args[0], 0.5e-3
+    for dslope, kept in ((4e-4, True), (3e-3, False)):
+        k = 2e-3 + dslope
+        height = lambda xi, k=k: 2e-3 * xc + k * (xi - xc)    # noqa: E731  (tilted about the band's middle)
+        step = (*args[:8], height, *args[9:])
+        r = contact.solve(*step, ft, fn, factor, 1e-13, 50)
+        fresh = contact.solve(*step, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+        scale = float(jnp.sum(fresh[1]))
+        assert float(r[5]) < 1e-13 * float(jnp.sum(r[1]))
+        assert np.abs(np.asarray(r[1] - fresh[1])).max() < 1e-12 * scale
+        assert np.abs(np.asarray(r[0] - fresh[0])).max() < 1e-12 * scale
+        both = (np.asarray(state) != SEPARATED) & (np.asarray(r[4]) != SEPARATED)
+        assert both.sum() >= n // 4
+        carried = np.asarray(r[8][2])[n:][both]
+        np.testing.assert_array_equal(carried, 2e-3 if kept else k)

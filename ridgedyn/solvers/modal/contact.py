@@ -107,8 +107,16 @@ UPDATE_CHECK = 1e-3
 REFINE_STEPS = 2
 
 
-#: a Jacobian row is refreshed when its slope (friction limit or surface) has changed by more than this, relative
+#: a Jacobian row is refreshed when its friction-limit slope has changed by more than this, relative
 SLOPE_RTOL = 1e-3
+#: ... and when its surface slope ``z'`` has changed by more than this, absolute. The slope enters a touching node's
+#: normal row as ``z' W[i]`` beside ``W[n + i]``, so a stale one is a Jacobian error of about ``|dz'|`` relative: the
+#: Newton step (whose residual is exact) then contracts the error by about that factor instead of solving the
+#: linear system exactly, like the single-precision inverse. A relative test refreshed every row near a crest or
+#: a valley of the texture (``z'`` through zero) at each crossing of a profile sample; on the fingertip preset at
+#: 31.25-35 ms the absolute one took 34.4 against 40.8 ms a step (medians of 9 chunks, interleaved), with the same
+#: Newton iterations (4.84-5.4 a step) and forces equal to 3e-10 N.
+SURFACE_SLOPE_ATOL = 1e-2
 #: a Newton step that does not lower the residual's square norm by ``ARMIJO`` times its step fraction is halved,
 #: at most this many times (a damped Newton iteration on the merit ``|R|^2``)
 LINE_SEARCH_HALVINGS = 6
@@ -138,10 +146,16 @@ def fold_rows(Ji, D, idx):
     ``J1 = J0 + E D`` with ``E`` the columns ``idx`` of the identity:
     ``J1^-1 = J0^-1 - J0^-1 E (I + D J0^-1 E)^-1 D J0^-1``; ``Ji`` (2n, 2n) is ``J0^-1``. A zero row of ``D``
     leaves the inverse as it is (a padded block).
+
+    The rank-``r`` correction is summed as ``r`` outer products in one element-wise pass over ``Ji`` rather than
+    as a ``(2n, r) @ (r, 2n)`` product: XLA's CPU matrix product is slow for so thin an inner dimension (rank 8,
+    2n = 1720, single precision: 1.45 against 5.35 ms a fold, ``benchmarks/bench_contact_inverse.py``).
     """
     D = D.astype(Ji.dtype)
     V = D @ Ji
-    return Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
+    X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
+    C = Ji[:, idx]
+    return Ji - sum(C[:, k, None] * X[k][None, :] for k in range(idx.shape[0]))
 
 
 def newton_step(Ji, R):
@@ -196,16 +210,22 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     dW = jnp.where(dW > 0, dW, 1.0)   # a held DOF (zero row of W) gets a unit scale: its friction limit is 0
     rt, rn = 1.0 / dW[:n], 1.0 / dW[n:]
 
-    def kinematics(z):
-        """Gap (n,) and slip ``d`` (n,) (m) at the forces ``z``, and the surface slope (n,) under each node."""
-        u = u_free + W @ jnp.concatenate([z[:n], -z[n:]])
+    sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
+
+    def displacement(z):
+        """The nodes' displacements (2n,) (m) under the forces ``z`` = (Ft, Fn) (N)."""
+        return u_free + W @ (sg * z)
+
+    def kinematics(u):
+        """Gap (n,) and slip ``d`` (n,) (m) at the displacements ``u``, and the surface slope (n,) under each node."""
         x, y = X0 + u[:n], Y0 + u[n:]
         h, zs = jax.jvp(height, (x - shift,), (jnp.ones(n),))   # height and slope (elementwise profile)
         return level - h - y, x - x_prev - dshift, zs
 
-    def parts(z, kin=None):
+    def parts(z, u, kin=None):
+        """Residual, pattern, slip sign and slopes at the forces ``z`` and their displacements ``u``, and ``u``."""
         ft, fn = z[:n], z[n:]
-        gap, d, zs = kinematics(z) if kin is None else kin
+        gap, d, zs = kinematics(u) if kin is None else kin
         an = fn - rn * gap
         active = an > 0
         tau = jnp.where(active, mu * law.load_term(jnp.maximum(fn, 0.0)), 0.0)
@@ -213,13 +233,11 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         stick = active & (tau > 0) & (jnp.abs(at) <= tau)   # no friction: no sticking row (it may be a zero row)
         R = jnp.concatenate([ft - jnp.clip(at, -tau, tau), fn - jnp.maximum(an, 0.0)])
         slope = jnp.where(active & ~stick, jnp.sign(at) * mu * _load_slope(law, fn), 0.0)
-        return R, active, stick, at > 0, jnp.concatenate([slope, jnp.where(active, zs, 0.0)])
+        return R, active, stick, at > 0, jnp.concatenate([slope, jnp.where(active, zs, 0.0)]), u
 
-    sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
-
-    def apply(v, stick, active, slope):
-        """``J v`` of the pattern ``(stick, active)`` and slopes ``slope`` (2n,) without forming ``J``."""
-        w = W @ (sg * v)
+    def apply(v, w, stick, active, slope):
+        """``J v`` of the pattern ``(stick, active)`` and slopes ``slope`` (2n,) without forming ``J``, from
+        ``w = W (sg v)``: the product that also moves the displacements by the step ``v``."""
         return jnp.concatenate([jnp.where(stick, rt * w[:n], v[:n] - slope[:n] * v[n:]),
                                 jnp.where(active, -rn * (w[n:] + slope[n:] * w[:n]), v[n:])])
 
@@ -227,9 +245,10 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         return jacobian_rows(W, rt, rn, idx, pattern[:n], pattern[n:2 * n], slopes[:n], slopes[n:])
 
     def body(carry):
-        z, it, n_lu, (R, active, stick, pos, slope), (Ji, pat, slope0) = carry
+        z, it, n_lu, (R, active, stick, pos, slope, u), (Ji, pat, slope0) = carry
         r = jnp.max(jnp.abs(R))
-        close = jnp.abs(slope - slope0) <= SLOPE_RTOL * jnp.abs(slope0) + 1e-300
+        close = jnp.abs(slope - slope0) <= jnp.concatenate([SLOPE_RTOL * jnp.abs(slope0[:n]) + 1e-300,
+                                                             jnp.full(n, SURFACE_SLOPE_ATOL)])
         ch = jnp.concatenate([(stick != pat[:n]) | ~close[:n], (active != pat[n:2 * n]) | ~close[n:]])   # changed rows
         new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
         new_slope = jnp.where(ch, slope, slope0)
@@ -244,36 +263,42 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
         Ji, _ = jax.lax.while_loop(lambda c: jnp.any(c[1]), woodbury, (Ji, ch))
         dz = newton_step(Ji, R)
+        # the one product with W of the iteration: it checks an updated inverse's step and moves the displacements
+        wdz = W @ (sg * dz)
 
         def invert(c):
             # inverted in double and rounded: a single-precision Gauss-Jordan would lose cond(J) eps32
             Ji = dense.inverse(rows(jnp.arange(2 * n), new_pat, slope)).astype(c[0].dtype)
-            return Ji, newton_step(Ji, R), slope, jnp.asarray(1, jnp.int32)
+            dz = newton_step(Ji, R)
+            return Ji, dz, W @ (sg * dz), slope, jnp.asarray(1, jnp.int32)
 
         def check(c):
             # the updates are accepted if their Newton step solves the new system accurately, after at most
             # REFINE_STEPS steps of iterative refinement with the same inverse; else (an ill-conditioned
             # update) the Jacobian is inverted afresh
             def refine(q):
-                k, dz, e = q
+                k, dz, _, e = q
                 dz = dz - newton_step(c[0], e)
-                return k + 1, dz, apply(dz, stick, active, slope) - R
+                wdz = W @ (sg * dz)
+                return k + 1, dz, wdz, apply(dz, wdz, stick, active, slope) - R
 
             def inexact(q):
-                return ~(jnp.max(jnp.abs(q[2])) <= UPDATE_CHECK * r)
+                return ~(jnp.max(jnp.abs(q[3])) <= UPDATE_CHECK * r)
 
-            q = (jnp.asarray(0), c[1], apply(c[1], stick, active, slope) - R)
+            q = (jnp.asarray(0), c[1], c[2], apply(c[1], c[2], stick, active, slope) - R)
             q = jax.lax.while_loop(lambda q: (q[0] < REFINE_STEPS) & inexact(q), refine, q)
-            return dense.when(inexact(q), invert, (c[0], q[1], c[2], c[3]))
+            return dense.when(inexact(q), invert, (c[0], q[1], q[2], c[3], c[4]))
 
-        # an unchanged inverse was checked when it was made: no product with W for the check then
-        Ji, dz, new_slope, nf = dense.when(jnp.any(ch), check, (Ji, dz, new_slope, jnp.asarray(0, jnp.int32)))
-        z, p = line_search(z, dz, jnp.sum(R * R))
+        # an unchanged inverse was checked when it was made: no check then
+        Ji, dz, wdz, new_slope, nf = dense.when(jnp.any(ch), check,
+                                                (Ji, dz, wdz, new_slope, jnp.asarray(0, jnp.int32)))
+        z, p = line_search(z, u, dz, wdz, jnp.sum(R * R))
         return z, it + 1, n_lu + nf, p, (Ji, new_pat, new_slope)
 
-    def line_search(z, dz, m0):
+    def line_search(z, u, dz, wdz, m0):
         """``z - a dz`` and its parts, with ``a = 1, 1/2, ...`` (at most :data:`LINE_SEARCH_HALVINGS` halvings): the
-        first that lowers ``|R|^2`` by the Armijo fraction, else the last tried."""
+        first that lowers ``|R|^2`` by the Armijo fraction, else the last tried. The displacements are affine in
+        the forces, ``u - a wdz`` with ``wdz = W (sg dz)``, so a trial costs no product with ``W``."""
         def cond(c):
             a, k, p = c
             m = jnp.sum(p[0] * p[0])
@@ -281,28 +306,29 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
         def halve(c):
             a, k, _ = c
-            return a / 2, k + 1, parts(z - (a / 2) * dz)
+            return a / 2, k + 1, parts(z - (a / 2) * dz, u - (a / 2) * wdz)
 
-        a, _, p = jax.lax.while_loop(cond, halve, (jnp.asarray(1.0), jnp.asarray(0), parts(z - dz)))
+        a, _, p = jax.lax.while_loop(cond, halve, (jnp.asarray(1.0), jnp.asarray(0), parts(z - dz, u - wdz)))
         return z - a * dz, p
 
-    def predict(z0, factor):
+    def predict(z0, u0, factor):
         """One Newton step on the carried pattern's own branch of ``R`` (the previous step's contact states and
         slip directions kept), with the carried inverse: no row changes, so no Woodbury block. Taken when it
         lowers ``|R|^2`` (else the iteration starts from ``z0``); counted as an iteration."""
         Ji, pat, _ = factor
         stick_c, active_c, pos_c = pat[:n], pat[n:2 * n], pat[2 * n:]
         ft, fn = z0[:n], z0[n:]
-        kin = kinematics(z0)
+        kin = kinematics(u0)
         gap, d, _ = kin
         tau = mu * law.load_term(jnp.maximum(fn, 0.0))
         Rt = jnp.where(stick_c, rt * d, jnp.where(active_c, ft - jnp.where(pos_c, tau, -tau), ft))
         Rb = jnp.concatenate([Rt, jnp.where(active_c, rn * gap, fn)])
-        p0 = parts(z0, kin)
+        p0 = parts(z0, u0, kin)
         m0 = jnp.sum(p0[0] * p0[0])
         done = ~above_tol(p0[0], fn)
-        z1 = z0 - newton_step(Ji, Rb)
-        p1 = parts(z1)
+        dz = newton_step(Ji, Rb)
+        z1 = z0 - dz
+        p1 = parts(z1, u0 - W @ (sg * dz))
         take = ~done & (jnp.sum(p1[0] * p1[0]) < m0)
         pick = lambda a, b: jax.tree_util.tree_map(lambda u, v: jnp.where(take, u, v), a, b)  # noqa: E731
         return pick(z1, z0), pick(p1, p0), jnp.where(take, 1, 0).astype(jnp.asarray(0).dtype)
@@ -319,25 +345,26 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         return (carry[1] < max_iter) & unconverged(carry)
 
     z0 = jnp.concatenate([ft0, fn0])
+    u0 = displacement(z0)
     zero = jnp.asarray(0, jnp.int32)
     if PREDICTOR:
-        z1, p1, it1 = predict(z0, factor)
+        z1, p1, it1 = predict(z0, u0, factor)
         out = jax.lax.while_loop(cond, body, (z1, it1, zero, p1, factor))
 
         def retry(out):
             # the iteration cycled from the predicted start (seen once in 2400 steps of a sub-linear law at a
             # patch's edge): start again from the previous step's forces, keeping the carried inverse
             _, it, nl, _, fac = out
-            z, it2, nl2, p, fac = jax.lax.while_loop(cond, body, (z0, jnp.asarray(0, it.dtype), nl, parts(z0), fac))
+            z, it2, nl2, p, fac = jax.lax.while_loop(cond, body, (z0, jnp.asarray(0, it.dtype), nl, parts(z0, u0), fac))
             return z, it + it2, nl2, p, fac
 
         out = dense.when((it1 > 0) & unconverged(out), retry, out)
     else:
-        out = jax.lax.while_loop(cond, body, (z0, jnp.asarray(0), zero, parts(z0), factor))
-    z, iters, n_lu, (R, active, stick, _, _), factor = out
+        out = jax.lax.while_loop(cond, body, (z0, jnp.asarray(0), zero, parts(z0, u0), factor))
+    z, iters, n_lu, (R, active, stick, *_), factor = out
     resid = jnp.max(jnp.abs(R))
     state = jnp.where(active, jnp.where(stick, STICK, SLIP), SEPARATED).astype(jnp.int32)
     fn = jnp.where(active, z[n:], 0.0)
     ft = jnp.where(active, z[:n], 0.0)
-    u = u_free + W @ jnp.concatenate([ft, -fn])
+    u = u_free + W @ jnp.concatenate([ft, -fn])   # afresh: the forces masked to the touching nodes
     return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, factor
