@@ -13,9 +13,9 @@ script times, each inside one compiled ``lax.fori_loop`` so that dispatch does n
 * one Newton step ``J^-1 R``;
 
 for several inverse sizes in double and single precision (``dynamic.modal_inverse``). Sizes: 1720
-(the ``fingertip`` preset's 860 candidates), 1640 (the summit-refined mesh's 820), 1200, 600 (about the touching nodes' normal rows plus the
-sticking nodes' tangential rows there, the size of a contact system over the touching nodes only),
-and 300.
+(the ``fingertip`` preset's 860 candidates), 1640 (the summit-refined mesh's 820), 1200, 600 (about
+the touching nodes' normal rows plus the sticking nodes' tangential rows there, the size of a contact
+system over the touching nodes only), and 300.
 
 Run: python benchmarks/bench_contact_inverse.py [--sizes 1720 600] [--reps 40] [--write-docs]
 """

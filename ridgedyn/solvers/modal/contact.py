@@ -25,8 +25,9 @@ also carries the surface slope ``z'`` at its abscissa, since its gap moves with 
 displacement), the others identity rows, and the friction limit of a slipping node enters through
 its slope ``d tau / d Fn`` (``mu`` for Coulomb). The explicit inverse ``J^-1`` (2n, 2n) is carried
 from iteration to iteration *and from step to step*, so that an iteration costs two products with
-a (2n, 2n) matrix (``J^-1 R`` and ``W f``). When rows change (pattern, or a slope by more than
-1e-3 relative) the inverse is updated in place by the Woodbury formula, :data:`MAX_RANK` rows at a
+a (2n, 2n) matrix (``J^-1 R`` and ``W dz``, the latter shared by the update check and the line search). When
+rows change (pattern, a friction-limit slope by more than :data:`SLOPE_RTOL` relative, or a surface slope by more
+than :data:`SURFACE_SLOPE_ATOL`) the inverse is updated in place by the Woodbury formula, :data:`MAX_RANK` rows at a
 time; the result is accepted only if its Newton step solves the new linear system to
 :data:`UPDATE_CHECK` (relative: an inexact Newton step), if need be after :data:`REFINE_STEPS` steps of
 iterative refinement with the same inverse, and otherwise the Jacobian is inverted afresh (Gauss-Jordan of size
