@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import ridgedyn
-from ridgedyn.solvers.modal import contact, dense
+from ridgedyn.solvers.modal import contact
 
 ridgedyn.enable_x64()
 
@@ -41,9 +41,8 @@ def _best(f, rounds: int = 3) -> float:
 
 def fold_rows_matmul(Ji, D, idx):
     """:func:`ridgedyn.solvers.modal.contact.fold_rows` with its correction as one matrix product (the reference)."""
-    D = D.astype(Ji.dtype)
-    V = D @ Ji
-    return Ji - Ji[:, idx] @ dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
+    C, X = contact.woodbury_terms(Ji, D, idx)
+    return Ji - C @ X
 
 
 def time_block_and_step(m: int, dtype, reps: int) -> tuple[float, float, float]:

@@ -152,11 +152,16 @@ def fold_rows(Ji, D, idx):
     as a ``(2n, r) @ (r, 2n)`` product: XLA's CPU matrix product is slow for so thin an inner dimension (rank 8,
     2n = 1720, single precision: 1.45 against 5.35 ms a fold, ``benchmarks/bench_contact_inverse.py``).
     """
+    C, X = woodbury_terms(Ji, D, idx)
+    return Ji - sum(C[:, k, None] * X[k][None, :] for k in range(idx.shape[0]))
+
+
+def woodbury_terms(Ji, D, idx):
+    """The factors ``C`` (2n, r) and ``X`` (r, 2n) of :func:`fold_rows`' correction ``Ji - C X``:
+    ``C = J0^-1 E``, ``X = (I + D J0^-1 E)^-1 D J0^-1``, in ``Ji``'s precision."""
     D = D.astype(Ji.dtype)
     V = D @ Ji
-    X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
-    C = Ji[:, idx]
-    return Ji - sum(C[:, k, None] * X[k][None, :] for k in range(idx.shape[0]))
+    return Ji[:, idx], dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
 
 
 def newton_step(Ji, R):
@@ -213,9 +218,13 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
     sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
 
+    def response(v):
+        """``W (sg v)``: the displacement change (2n,) (m) under the force change ``v`` = (dFt, dFn) (N)."""
+        return W @ (sg * v)
+
     def displacement(z):
         """The nodes' displacements (2n,) (m) under the forces ``z`` = (Ft, Fn) (N)."""
-        return u_free + W @ (sg * z)
+        return u_free + response(z)
 
     def kinematics(u):
         """Gap (n,) and slip ``d`` (n,) (m) at the displacements ``u``, and the surface slope (n,) under each node."""
@@ -265,13 +274,13 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         Ji, _ = jax.lax.while_loop(lambda c: jnp.any(c[1]), woodbury, (Ji, ch))
         dz = newton_step(Ji, R)
         # the one product with W of the iteration: it checks an updated inverse's step and moves the displacements
-        wdz = W @ (sg * dz)
+        wdz = response(dz)
 
         def invert(c):
             # inverted in double and rounded: a single-precision Gauss-Jordan would lose cond(J) eps32
             Ji = dense.inverse(rows(jnp.arange(2 * n), new_pat, slope)).astype(c[0].dtype)
             dz = newton_step(Ji, R)
-            return Ji, dz, W @ (sg * dz), slope, jnp.asarray(1, jnp.int32)
+            return Ji, dz, response(dz), slope, jnp.asarray(1, jnp.int32)
 
         def check(c):
             # the updates are accepted if their Newton step solves the new system accurately, after at most
@@ -280,7 +289,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
             def refine(q):
                 k, dz, _, e = q
                 dz = dz - newton_step(c[0], e)
-                wdz = W @ (sg * dz)
+                wdz = response(dz)
                 return k + 1, dz, wdz, apply(dz, wdz, stick, active, slope) - R
 
             def inexact(q):
@@ -329,7 +338,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         done = ~above_tol(p0[0], fn)
         dz = newton_step(Ji, Rb)
         z1 = z0 - dz
-        p1 = parts(z1, u0 - W @ (sg * dz))
+        p1 = parts(z1, u0 - response(dz))
         take = ~done & (jnp.sum(p1[0] * p1[0]) < m0)
         pick = lambda a, b: jax.tree_util.tree_map(lambda u, v: jnp.where(take, u, v), a, b)  # noqa: E731
         return pick(z1, z0), pick(p1, p0), jnp.where(take, 1, 0).astype(jnp.asarray(0).dtype)
@@ -367,5 +376,5 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     state = jnp.where(active, jnp.where(stick, STICK, SLIP), SEPARATED).astype(jnp.int32)
     fn = jnp.where(active, z[n:], 0.0)
     ft = jnp.where(active, z[:n], 0.0)
-    u = u_free + W @ jnp.concatenate([ft, -fn])   # afresh: the forces masked to the touching nodes
+    u = displacement(jnp.concatenate([ft, fn]))   # afresh: the forces masked to the touching nodes
     return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, factor
