@@ -234,7 +234,8 @@ def profile(cfg, until: float, label: str):
 
     t = time.perf_counter()
     su = build_any_setup(cfg)
-    print(f"{label}: {su.basis.n_modes} modes, {su.candidates.size} candidates, set-up {time.perf_counter() - t:.1f} s "
+    held = f" ({su.system.slots} contact slots)" if su.system.slotted else ""
+    print(f"{label}: {su.basis.n_modes} modes, {su.candidates.size} candidates{held}, set-up {time.perf_counter() - t:.1f} s "
           f"({'modes from the cache' if su.basis.cached else 'cold'})")
     runner, S = make_runner(su)
     st = su.system.initial_state()

@@ -51,6 +51,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "material.poissons_ratio": 0.4,
         "material.depth": 10e-3,              # contact length across the finger (unverified, ~1 cm)
         "core.model": "fluid",
+        "dynamic.modal_contact_slots": 0.6,   # 300-400 of the 860 candidates touch at once (docs/theory/modal.md)
         "loading.mode": "force",
         "loading.normal_force": 0.75,
         "scan.velocity": 0.05,

@@ -320,6 +320,9 @@ class DynamicConfig(_Section):
                             "preconditions the Newton step (residual, convergence test and answer stay in double; single "
                             "halves its memory traffic: 15-40 % less time a step at 30-860 candidates)",
                             choices=("single", "double"))
+    modal_contact_slots: float = _p(1.0, "-", "modal solver: the candidates the contact solve holds at once, as a fraction "
+                                    "of them (its cost goes as the square); more nodes touching at once than it holds "
+                                    "stops the run (1 = every candidate)", lo=0, lo_open=True, hi=1)
     modal_cache: bool = _p(True, "-", "modal solver: cache modes and residual flexibility on disk ($RIDGEDYN_CACHE_DIR "
                            "or ~/.cache/ridgedyn)")
 

@@ -340,7 +340,9 @@ def blowup_message(setup: DynamicSetup, bad_step: int) -> str:
                 f"kinetic energy became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in, "
                 f"or a contact node outside dynamic.modal_reach = {setup.config.dynamic.modal_reach:g} m touched the "
                 f"surface (raise dynamic.modal_reach, or 0 for every contact node), or the contact solve did not "
-                f"converge within dynamic.modal_max_iter = {setup.config.dynamic.modal_max_iter} iterations. "
+                f"converge within dynamic.modal_max_iter = {setup.config.dynamic.modal_max_iter} iterations, or more "
+                f"candidates touched at once than dynamic.modal_contact_slots = "
+                f"{setup.config.dynamic.modal_contact_slots:g} of them holds (raise it, up to 1). "
                 f"Results up to t = "
                 f"{max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
     return (f"numerical blow-up detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s): the kinetic energy "

@@ -153,7 +153,13 @@ def fold_rows(Ji, D, idx):
     2n = 1720, single precision: 1.45 against 5.35 ms a fold, ``benchmarks/bench_contact_inverse.py``).
     """
     C, X = woodbury_terms(Ji, D, idx)
-    return Ji - sum(C[:, k, None] * X[k][None, :] for k in range(idx.shape[0]))
+    return subtract_outer(Ji, C, X)
+
+
+def subtract_outer(A, C, X):
+    """``A - C X`` for a thin ``C`` (m, r), ``X`` (r, m), as ``r`` outer products in one element-wise pass over ``A``
+    (see :func:`fold_rows` for why not a matrix product)."""
+    return A - sum(C[:, k, None] * X[k][None, :] for k in range(C.shape[1]))
 
 
 def woodbury_terms(Ji, D, idx):

@@ -242,7 +242,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         make_load(cfg.loading), law, float(dyn.blowup_factor), coupling, force, float(dyn.modal_tol),
         int(dyn.modal_max_iter), n_sub, jnp.asarray(np.where(held_x, 0.0, 1.0)) if held_x.any() else None,
         float(cfg.loading.normal_force if force else cfg.loading.indentation / max(float(np.max(np.diag(W)[n:])), 1e-300)),
-        contact.INVERSE_DTYPES[dyn.modal_inverse])
+        contact.INVERSE_DTYPES[dyn.modal_inverse], int(np.ceil(dyn.modal_contact_slots * n)))
     fq = jnp.asarray(basis.field_q) if basis.field_q is not None else None
     ff = jnp.asarray(basis.field_f) if basis.field_f is not None else None
     sampler = ModalSampler(jnp.asarray(basis.obs_q), jnp.asarray(basis.obs_f), jnp.asarray(width * fe.depth),

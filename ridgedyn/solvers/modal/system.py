@@ -28,7 +28,7 @@ from ridgedyn.physics.contact import SLIP, FrictionLaw
 from ridgedyn.physics.scan import LoadProtocol, ScanProtocol
 from ridgedyn.physics.surfaces import Surface
 
-from ridgedyn.solvers.modal import contact, dense
+from ridgedyn.solvers.modal import contact, dense, slots
 from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 
@@ -49,7 +49,10 @@ class ModalState(eqx.Module):
     fn, ft, cstate, slip : (nc,) contact forces (N), states, slip rates (m/s) of every contact node.
     resid : float, the contact solve's residual max |R| (N); ``iters`` its Newton iterations plus 1000 x
         the LU factorisations among them.
-    jinv, pattern, slope : the contact Jacobian's inverse, and the contact pattern and slopes it belongs to.
+    jinv, pattern, slope : the contact Jacobian's inverse, and the contact pattern and slopes it belongs to
+        (over the slots, :mod:`ridgedyn.solvers.modal.slots`, when the solve has fewer slots than candidates).
+    slot : (M,) int, the candidate each slot holds (``n`` for an empty one), and ``wslot`` (2M, 2M) the step operator
+        between the slots' unknowns; ``(0,)`` and ``(0, 0)`` when every candidate is solved.
     w_damp, w_visc, w_fric, w_ext, w_contact : accumulated works (J): Rayleigh and viscous losses,
         friction, external and body work; ``e0`` initial energy; ``arms0`` the Maxwell arms' initial
         stored energy (the work on the arms is their stored energy less ``arms0`` plus ``w_visc``); ``bad_step``.
@@ -76,6 +79,8 @@ class ModalState(eqx.Module):
     jinv: jnp.ndarray
     pattern: jnp.ndarray
     slope: jnp.ndarray
+    slot: jnp.ndarray
+    wslot: jnp.ndarray
     w_damp: jnp.ndarray
     w_visc: jnp.ndarray
     w_fric: jnp.ndarray
@@ -147,6 +152,8 @@ class ModalSystem(eqx.Module):
         x-DOF a side wall holds (the end nodes of a smooth skin on the fluid core, which cannot slide:
         the wall, not the skin, takes their tangential load), 1 elsewhere; None: 1 everywhere.
     inverse_dtype : str (static), the precision of the carried contact inverse (:data:`contact.INVERSE_DTYPES`).
+    slots : int (static), the candidates the contact solve holds at once (:mod:`ridgedyn.solvers.modal.slots`);
+        0 (or ``n_cand``) solves every candidate.
     force_scale : float (static), the run's force scale (N) against which an unconverged contact residual
         is judged when the contact forces are still smaller (the first touch): the prescribed load in
         force control, the force that presses one node by the indentation otherwise.
@@ -181,6 +188,12 @@ class ModalSystem(eqx.Module):
     grip: jnp.ndarray | None = None
     force_scale: float = eqx.field(static=True, default=0.0)
     inverse_dtype: str = eqx.field(static=True, default="float64")
+    slots: int = eqx.field(static=True, default=0)
+
+    @property
+    def slotted(self) -> bool:
+        """Whether the contact solve runs on fewer slots than candidates."""
+        return 0 < self.slots < self.n_cand
 
     @property
     def n_cand(self) -> int:
@@ -224,11 +237,15 @@ class ModalSystem(eqx.Module):
         Gk = self.creep.g[:, None] * Gf[None, :]
         z = jnp.zeros(nc)
         zero = jnp.zeros(())   # strongly typed, as the step's outputs: one compilation per chunk shape
-        jinv, pat, slope = contact.initial_factor(self.W, jnp.dtype(self.inverse_dtype))
+        dtype = jnp.dtype(self.inverse_dtype)
+        if self.slotted:
+            jinv, pat, slope, slot, wslot = slots.initial_factor(self.n_cand, self.slots, dtype)
+        else:
+            (jinv, pat, slope), slot, wslot = contact.initial_factor(self.W, dtype), jnp.zeros(0, jnp.int32), jnp.zeros((0, 0))
         uL = self.phi_L @ q + Gf
         s = ModalState(jnp.asarray(0, jnp.int64), q, v, hm.reshape(m, nv), fL, jnp.zeros_like(fL), k, Gk, Gf,
                        jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_Lt @ fL, z, z,
-                       jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), jinv, pat, slope,
+                       jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), jinv, pat, slope, slot, wslot,
                        zero, zero, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))
         _, _, arms = self.energy_parts(s)
         return eqx.tree_at(lambda a: (a.e0, a.arms0), s, (self.energy(s)[2], arms))
@@ -269,9 +286,15 @@ class ModalSystem(eqx.Module):
         # warm start: the forces extrapolated linearly from the last two steps (the answer does not depend on it)
         ft_w = st.fL[:n] + dt * st.dfL[:n]
         fn_w = jnp.maximum(-(st.fL[n:2 * n] + dt * st.dfL[n:2 * n]), 0.0)
-        ft, fn, ux, uy, cst, resid, iters, n_lu, (jinv, pat, slope) = contact.solve(
+        if self.slotted:
+            solve, factor = slots.solve, (st.jinv, st.pattern, st.slope, st.slot, st.wslot)
+        else:
+            solve, factor = contact.solve, (st.jinv, st.pattern, st.slope)
+        ft, fn, ux, uy, cst, resid, iters, n_lu, factor = solve(
             self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
-            ft_w, fn_w, (st.jinv, st.pattern, st.slope), self.tol, self.max_iter)
+            ft_w, fn_w, factor, self.tol, self.max_iter)
+        jinv, pat, slope = factor[:3]
+        slot, wslot = factor[3:] if self.slotted else (st.slot, st.wslot)
         fc = jnp.concatenate([ft, -fn])
         p1 = (-self.fluid.c * (free_L[-1] + self.fluid.Wc @ fc))[None] if self.fluid is not None else jnp.zeros(0)
         fL1 = jnp.concatenate([fc, fcore, p1])
@@ -300,7 +323,7 @@ class ModalSystem(eqx.Module):
         full = lambda a, dtype=None: jnp.zeros(nc, a.dtype if dtype is None else dtype).at[self.cand].set(a)  # noqa: E731
         new = ModalState(st.n + 1, q1, v1, hm1, fL1, (fL1 - st.fL) / dt, k1, Gk1, Gf1, (fE1 - fE0) / dt,
                          jnp.concatenate([ux, uy]), g1, full(fn), full(ft), full(cst), full(slip_rate),
-                         resid, (iters + 1000 * n_lu).astype(jnp.int32), jinv, pat, slope, st.w_damp + damp,
+                         resid, (iters + 1000 * n_lu).astype(jnp.int32), jinv, pat, slope, slot, wslot, st.w_damp + damp,
                          st.w_visc + visc, w_fric, w_ext, st.w_contact + w_body, st.e0, st.arms0, st.bad_step)
         # contact nodes outside the candidate set must stay clear of the surface (checked every
         # `reach_every` steps: on the fingertip the check reads a 16 MB matrix, 1 ms a step)

@@ -1,0 +1,155 @@
+"""The contact solve over the touching candidates only: a fixed number of slots (``dynamic.modal_contact_slots``).
+
+The active-set Jacobian of :mod:`ridgedyn.solvers.modal.contact` has identity rows for every separated node.
+Order the candidates as those held in ``M`` slots, ``P``, and the others, ``O``, every one of which is separated
+with zero force; then
+
+    J = [[J_PP, J_PO], [0, I]],      R_O = 0,      so      dz_O = 0,   dz_P = J_PP^-1 R_P,
+
+and the Newton iteration on ``P`` alone, with the step operator ``W_PP`` (2M, 2M), is the iteration on every
+candidate. A step is a few passes of: solve the contact problem on the slots (:func:`contact.solve`, its carried
+inverse now ``(2M, 2M)``); compute every candidate's displacement from the slots' forces (one product with the
+slots' rows of ``W``); admit the nodes of ``O`` that penetrate into free slots, and solve again. A slot is free
+when it is empty or its node is separated, with zero force, in the carried inverse's pattern too (its rows are
+identity rows there), so that giving it to a new node changes only the slot's two *columns* of ``J_PP``: a
+rank-two Woodbury update of the carried inverse per node (:func:`fold_cols`). A node keeps its slot while it
+touches and after, until the slot is needed: contact patches that breathe do not churn the slots.
+
+An empty slot holds a dummy node: zero rows and columns of ``W_PP``, far below the surface, no friction, so its
+rows are identity rows and its forces stay zero. On a large contact band most candidates never touch at once
+(the fingertip preset: 300-375 of 860 in the first 50 ms), and every dense product and Woodbury pass of the solve
+scales as ``M^2`` instead of ``n^2``. More touching nodes than slots is not a plausible answer: the solve then
+reports an infinite residual, which stops the run with a message naming ``dynamic.modal_contact_slots``.
+"""
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from ridgedyn.physics.contact import SEPARATED, FrictionLaw
+from ridgedyn.solvers.modal import contact, dense
+
+#: passes (solve on the slots, admit the candidates that penetrate) a step at most; a step that still has a
+#: penetrating node outside the slots after them reports an infinite residual, which stops the run
+MAX_PASSES = 8
+
+
+def initial_factor(n: int, M: int, dtype=jnp.float64):
+    """The carried state of empty slots: ``(Jinv (2M, 2M), pattern (3M,), slopes (2M,), slot (M,), W_PP (2M, 2M))``;
+    a slot holding ``n`` is empty."""
+    W = jnp.zeros((2 * M, 2 * M))
+    return (*contact.initial_factor(W, dtype), jnp.full(M, n, jnp.int32), W)
+
+
+def fold_cols(Ji, C, idx):
+    """The inverse after columns ``idx`` (r,) of the matrix change by ``C`` (2M, r) (Woodbury), in ``Ji``'s precision.
+
+    ``J1 = J0 + C E^T`` with ``E`` the columns ``idx`` of the identity:
+    ``J1^-1 = J0^-1 - (J0^-1 C) (I + E^T J0^-1 C)^-1 E^T J0^-1``. A zero column of ``C`` is a padded slot.
+    """
+    Y = Ji @ C.astype(Ji.dtype)
+    X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + Y[idx], Ji[idx])
+    return contact.subtract_outer(Ji, Y, X)
+
+
+def _unknowns(slot, n):
+    """The slots' unknowns (2M,) as candidate unknowns: tangential ``i``, normal ``n + i``; ``2n`` for an empty slot."""
+    return jnp.concatenate([slot, jnp.where(slot < n, slot + n, 2 * n)])
+
+
+def _column_change(W_old, W_new, pat, slope, changed):
+    """``J(W_new) - J(W_old)`` (2M, 2M) of the pattern ``pat`` and slopes ``slope`` (slot order), nonzero only in the
+    columns of the slots ``changed`` (M,) bool, whose own rows are identity rows (their nodes separated)."""
+    M = changed.shape[0]
+    stick, active = pat[:M], pat[M:2 * M]
+    sg = jnp.concatenate([jnp.ones(M), -jnp.ones(M)])
+    cols = jnp.concatenate([changed, changed])
+    dWs = jnp.where(cols[None, :], W_new - W_old, 0.0) * sg[None, :]
+    d = jnp.diag(W_old)
+    d = jnp.where(d > 0, d, 1.0)
+    rt, rn = 1.0 / d[:M], 1.0 / d[M:]
+    Ct = jnp.where(stick[:, None], rt[:, None] * dWs[:M], 0.0)
+    Cn = jnp.where(active[:, None], -rn[:, None] * (dWs[M:] + slope[M:, None] * dWs[:M]), 0.0)
+    return jnp.concatenate([Ct, Cn])
+
+
+def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: FrictionLaw, mu, ft0, fn0,
+          factor, tol: float, max_iter: int):
+    """:func:`ridgedyn.solvers.modal.contact.solve` for every candidate, computed on the slots.
+
+    The arguments and returns are :func:`contact.solve`'s (candidate order, ``n`` candidates), except ``factor``:
+    ``(Jinv (2M, 2M), pattern (3M,), slopes (2M,), slot (M,) int, W_PP (2M, 2M))`` in slot order (start:
+    :func:`initial_factor`); ``W_PP`` is carried so that a step without a new node gathers nothing from ``W``.
+    ``resid`` is the slots' solve's residual, or infinite when a node outside the slots still penetrates at the
+    end (more nodes touching than there are slots, or :data:`MAX_PASSES` spent). ``iters`` and ``n_lu``
+    add up the passes'.
+    """
+    n = X0.shape[0]
+    M = factor[3].shape[0]
+    far = jnp.min(Y0) - 1.0   # an empty slot's height (m): a metre below the skin, never touching
+
+    def gather(slot):
+        # one two-index gather: a row gather followed by a column gather made XLA keep the carried W_PP
+        # column-major and convert it back on every pass (8.5 MB at 516 slots, 1.4 ms)
+        idx = _unknowns(slot, n)
+        ok = idx < 2 * n
+        i = jnp.minimum(idx, 2 * n - 1)
+        return jnp.where(ok[:, None] & ok[None, :], W[i[:, None], i[None, :]], 0.0)
+
+    def pass_(c):
+        k, slot, Wpp, (Ji, pat, slope), ftP, fnP, _, _, it, nlu, _ = c
+        idx = _unknowns(slot, n)
+        real = slot < n
+        i = jnp.minimum(slot, n - 1)
+        ftP, fnP, _, _, stP, resP, itP, luP, (Ji, pat, slope) = contact.solve(
+            Wpp, jnp.take(u_free, idx, mode="fill", fill_value=0.0), X0[i], jnp.where(real, Y0[i], far), x_prev[i],
+            level, shift, dshift, height, law, jnp.where(real, mu[i], 0.0), ftP, fnP, (Ji, pat, slope), tol, max_iter)
+        # every candidate's displacement: one product with W of the slots' forces (Ft, -Fn)
+        u = u_free + W @ jnp.zeros(2 * n).at[idx].set(jnp.concatenate([ftP, -fnP]), mode="drop")
+        gap = level - height(X0 + u[:n] - shift) - (Y0 + u[n:])
+        held = jnp.zeros(n, bool).at[slot].set(True, mode="drop")
+        enter = ~held & (gap < 0)
+        # admit them, the deepest first: into empty slots first, then those of nodes separated in both the solve and
+        # the inverse's pattern. Those that do not fit wait for the next pass (the admitted ones' forces may lift them)
+        free = ~real | (~pat[M:2 * M] & (stP == SEPARATED))
+        n_in, n_free = jnp.sum(enter), jnp.sum(free)
+        order = jnp.argsort(jnp.where(real, jnp.where(free, 1, 2), 0), stable=True)
+        take = jnp.arange(M) < jnp.minimum(n_in, n_free)
+        entering = jnp.argsort(jnp.where(enter, gap, jnp.inf))[:M].astype(slot.dtype)
+        new = slot.at[order].set(jnp.where(take, entering, slot[order]))
+        changed = new != slot
+
+        def admit(a):
+            Wpp, Ji, pat, slope, ftP, fnP = a
+            Wnew = gather(new)
+            C = _column_change(Wpp, Wnew, pat, slope, changed)
+
+            def block(b):
+                Ji, todo = b
+                cidx = jnp.nonzero(todo, size=contact.MAX_RANK, fill_value=0)[0]
+                use = jnp.arange(contact.MAX_RANK) < jnp.sum(todo)
+                return (fold_cols(Ji, jnp.where(use[None, :], C[:, cidx], 0.0), cidx),
+                        todo & ~jnp.zeros(2 * M, bool).at[cidx].max(use))
+
+            Ji, _ = jax.lax.while_loop(lambda b: jnp.any(b[1]), block, (Ji, jnp.concatenate([changed, changed])))
+            return Wnew, Ji, pat, slope, jnp.where(changed, 0.0, ftP), jnp.where(changed, 0.0, fnP)
+
+        Wpp, Ji, pat, slope, ftP2, fnP2 = dense.when(jnp.any(changed), admit, (Wpp, Ji, pat, slope, ftP, fnP))
+        resid = jnp.where(n_in > 0, jnp.inf, resP)   # final only if nothing is left to admit
+        full = lambda a, base: base.at[slot].set(a, mode="drop")  # noqa: E731  (this pass's solution)
+        out = (full(ftP, jnp.zeros(n)), full(fnP, jnp.zeros(n)), u, full(stP, jnp.full(n, SEPARATED, stP.dtype)), resid)
+        return k + 1, new, Wpp, (Ji, pat, slope), ftP2, fnP2, out, jnp.any(enter), it + itP, nlu + luP, n_free == 0
+
+    def more(c):
+        k, pending, full = c[0], c[7], c[10]
+        return (k == 0) | ((k < MAX_PASSES) & pending & ~full)
+
+    Ji, pat, slope, slot, Wpp = factor
+    real = slot < n
+    i = jnp.minimum(slot, n - 1)
+    zero_out = (jnp.zeros(n), jnp.zeros(n), u_free, jnp.full(n, SEPARATED, jnp.int32), jnp.asarray(0.0))
+    c0 = (jnp.asarray(0), slot, Wpp, (Ji, pat, slope), jnp.where(real, ft0[i], 0.0), jnp.where(real, fn0[i], 0.0),
+          zero_out, jnp.asarray(True), jnp.asarray(0), jnp.asarray(0, jnp.int32), jnp.asarray(False))
+    _, slot, Wpp, (Ji, pat, slope), _, _, (ft, fn, u, state, resid), _, iters, n_lu, _ = jax.lax.while_loop(
+        more, pass_, c0)
+    return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, (Ji, pat, slope, slot, Wpp)

@@ -1,0 +1,115 @@
+"""The contact solve on slots (:mod:`ridgedyn.solvers.modal.slots`): the same answer as the solve over every
+candidate, a carried inverse that stays the inverse of the slots' Jacobian through admissions and evictions, and
+a refusal, not an answer, when more nodes touch than there are slots."""
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from ridgedyn.config import load_config
+from ridgedyn.physics.contact import SEPARATED, FrictionLaw
+from ridgedyn.solvers.modal import contact, slots
+from ridgedyn.solvers.run import NumericalBlowUp, build_any_setup, run_dynamic
+from test_modal_contact import _problem
+
+LAW = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
+#: compiled once per shape (the eager loops compile each of their bodies on every call)
+full_solve, slot_solve = eqx.filter_jit(contact.solve), eqx.filter_jit(slots.solve)
+
+
+def _slot_jacobian_error(W, factor, n):
+    """``max |J_inv J - I|`` of the carried inverse and the Jacobian of its pattern over the slots."""
+    Ji, pat, slope, slot, Wpp = factor
+    M = slot.shape[0]
+    idx = slots._unknowns(slot, n)
+    ref = jnp.take(jnp.take(W, idx, axis=0, mode="fill", fill_value=0.0), idx, axis=1, mode="fill", fill_value=0.0)
+    assert float(jnp.max(jnp.abs(Wpp - ref))) == 0.0                 # the carried W_PP is the slots' W
+    d = jnp.diag(Wpp)
+    d = jnp.where(d > 0, d, 1.0)
+    J = contact.jacobian_rows(Wpp, 1 / d[:M], 1 / d[M:], jnp.arange(2 * M), pat[:M], pat[M:2 * M], slope[:M], slope[M:])
+    return float(jnp.max(jnp.abs(Ji @ J - jnp.eye(2 * M))))
+
+
+@pytest.mark.parametrize("n,M,lower", [(40, 36, 0.0), (40, 38, 0.0), (40, 26, 1.2e-6)])
+def test_the_slots_give_the_solve_over_every_candidate(n, M, lower):
+    """From empty slots on a sloped plane, with nodes admitted over two passes ((40, 38): a node lifted by no
+    force in the first pass is pressed down by its neighbours' in the second)."""
+    W, u_free, X0, Y0 = _problem(n)
+    args = (W, u_free, X0, Y0 - lower, X0, 0.0, 0.0, 0.0, lambda xi: 2e-3 * xi, LAW, jnp.full(n, 0.5))
+    a = full_solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    b = slot_solve(*args, jnp.zeros(n), jnp.zeros(n), slots.initial_factor(n, M), 1e-13, 50)
+    scale = float(jnp.max(a[1]))
+    assert M - 5 <= int(jnp.sum(a[4] != SEPARATED)) <= M - 2       # 34, 34, 23 touch: the slots are nearly full
+    for x, y in zip(a[:2], b[:2]):
+        assert float(jnp.max(jnp.abs(x - y))) < 1e-12 * scale          # measured 4e-14 of 2-4 N
+    for x, y in zip(a[2:4], b[2:4]):
+        assert float(jnp.max(jnp.abs(x - y))) < 1e-18                  # m; measured 7e-21
+    assert bool(jnp.all(a[4] == b[4])) and float(b[5]) < 1e-13 * float(jnp.sum(a[1]))
+    assert _slot_jacobian_error(W, b[8], n) < 1e-12                    # measured 1e-15
+
+
+def test_a_moving_contact_evicts_separated_nodes_and_keeps_the_answer():
+    """A bump sliding along 40 nodes in 12 steps (a patch of 7-9 nodes moving by 2-3 nodes a step) on 12 slots:
+    nodes that have left are evicted for the ones arriving; every step's forces are those of the solve over every
+    candidate, warm-started alike, and the carried inverse stays the inverse of the slots' Jacobian."""
+    n, M = 40, 12
+    W, _, X0, Y0 = _problem(n, seed=4)
+    height = lambda xi: 4e-6 * jnp.exp(-(xi / 0.1e-3) ** 2)           # noqa: E731  (m)
+    fa, fb = contact.initial_factor(W), slots.initial_factor(n, M)
+    za = zb = (jnp.zeros(n), jnp.zeros(n))
+    xa = xb = X0
+    held = set()
+    evicted = 0
+    for s in np.linspace(0.2e-3, 0.8e-3, 12):
+        common = (W, jnp.zeros(2 * n), X0, Y0)
+        tail = (3.5e-6, s, 0.05e-3, height, LAW, jnp.full(n, 0.5))
+        a = full_solve(*common, xa, *tail, *za, fa, 1e-13, 50)
+        b = slot_solve(*common, xb, *tail, *zb, fb, 1e-13, 50)
+        fa, fb, za, zb = a[8], b[8], a[:2], b[:2]
+        xa, xb = X0 + a[2], X0 + b[2]
+        scale = float(jnp.max(a[1]))
+        assert 0 < int(jnp.sum(a[4] != SEPARATED)) <= M
+        assert float(jnp.max(jnp.abs(a[0] - b[0]))) < 1e-11 * scale and float(jnp.max(jnp.abs(a[1] - b[1]))) < 1e-11 * scale
+        assert bool(jnp.all(a[4] == b[4]))
+        now = {int(i) for i in np.asarray(fb[3]) if i < n}
+        evicted += len(held - now)
+        held = now
+    assert evicted >= 10                                               # the slots turned over
+    assert _slot_jacobian_error(W, fb, n) < 1e-12
+
+
+def test_more_touching_nodes_than_slots_is_an_infinite_residual():
+    n, M = 40, 20
+    W, u_free, X0, Y0 = _problem(n)
+    args = (W, u_free, X0, Y0 - 1.2e-6, X0, 0.0, 0.0, 0.0, lambda xi: 2e-3 * xi, LAW, jnp.full(n, 0.5))
+    a = full_solve(*args, jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W), 1e-13, 50)
+    assert int(jnp.sum(a[4] != SEPARATED)) > M
+    b = slot_solve(*args, jnp.zeros(n), jnp.zeros(n), slots.initial_factor(n, M), 1e-13, 50)
+    assert not np.isfinite(float(b[5]))
+
+
+def _section(**over):
+    """Two ridges of the fingertip on a 25 um contact band: the preset's physics at a test's size."""
+    return load_config(preset="fingertip", overrides={"geometry.n_ridges": 2, "mesh.contact_spacing": 25e-6,
+                                                      "loading.normal_force": 0.075, "loading.core_mass": 1e-4,
+                                                      "loading.ramp_time": 2e-3, "scan.ramp_time": 1e-3,
+                                                      "dynamic.duration": 6e-3, **over})
+
+
+def test_a_run_on_slots_is_the_run_on_every_candidate():
+    """The fingertip's physics (Prony skin, fluid core, force control, Coulomb friction) through the load ramp,
+    the first touch and the scan's start: the same forces and pressure on 60 % of the candidates as on all."""
+    full = run_dynamic(_section(**{"dynamic.modal_contact_slots": 1.0}), progress=False)
+    cfg = _section()
+    assert build_any_setup(cfg).system.slotted
+    part = run_dynamic(cfg, progress=False)
+    for key, atol in (("normal_force", 1e-9), ("friction_force", 1e-9), ("pressure", 1e-4)):
+        a, b = np.asarray(full[key]), np.asarray(part[key])
+        assert np.max(np.abs(a - b)) < atol, (key, np.max(np.abs(a - b)))
+    assert float(np.max(full["normal_force"])) > 0.05
+    assert np.array_equal(np.asarray(full["contact_state"]), np.asarray(part["contact_state"]))
+
+
+def test_a_run_that_outgrows_its_slots_stops_and_names_the_setting():
+    with pytest.raises(NumericalBlowUp, match=r"dynamic\.modal_contact_slots = 0\.05"):
+        run_dynamic(_section(**{"dynamic.modal_contact_slots": 0.05}), progress=False)
