@@ -50,7 +50,7 @@ def healthy(su, st):
     """Raise :class:`RunFailed` if ``st`` has failed (both solvers freeze a failed state, which then costs nothing)."""
     bad = int(st.bad_step)
     if bad >= 0:
-        raise RunFailed(f"{su.cfg.dynamic.solver} run failed at step {bad} (t = {bad * su.dt:.3g} s)")
+        raise RunFailed(f"{su.config.dynamic.solver} run failed at step {bad} (t = {bad * su.dt:.3g} s)")
 
 
 def steady(cfg, model=None):

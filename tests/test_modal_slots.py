@@ -1,6 +1,8 @@
 """The contact solve on slots (:mod:`ridgedyn.solvers.modal.slots`): the same answer as the solve over every
 candidate, a carried inverse that stays the inverse of the slots' Jacobian through admissions and evictions, and
 a refusal, not an answer, when more nodes touch than there are slots."""
+import re
+
 import equinox as eqx
 import jax.numpy as jnp
 import numpy as np
@@ -96,10 +98,15 @@ def _section(**over):
                                                       "dynamic.duration": 6e-3, **over})
 
 
-def test_a_run_on_slots_is_the_run_on_every_candidate():
+@pytest.fixture(scope="module")
+def every_candidate():
+    return run_dynamic(_section(**{"dynamic.modal_contact_slots": 1.0}), progress=False)
+
+
+def test_a_run_on_slots_is_the_run_on_every_candidate(every_candidate):
     """The fingertip's physics (Prony skin, fluid core, force control, Coulomb friction) through the load ramp,
-    the first touch and the scan's start: the same forces and pressure on 60 % of the candidates as on all."""
-    full = run_dynamic(_section(**{"dynamic.modal_contact_slots": 1.0}), progress=False)
+    the first touch and the scan's start: the same forces and pressure on 75 % of the candidates (the preset's) as on all."""
+    full = every_candidate
     cfg = _section()
     assert build_any_setup(cfg).system.slotted
     part = run_dynamic(cfg, progress=False)
@@ -110,6 +117,17 @@ def test_a_run_on_slots_is_the_run_on_every_candidate():
     assert np.array_equal(np.asarray(full["contact_state"]), np.asarray(part["contact_state"]))
 
 
-def test_a_run_that_outgrows_its_slots_stops_and_names_the_setting():
-    with pytest.raises(NumericalBlowUp, match=r"dynamic\.modal_contact_slots = 0\.05"):
-        run_dynamic(_section(**{"dynamic.modal_contact_slots": 0.05}), progress=False)
+def test_a_run_that_outgrows_its_slots_is_run_again_with_more(every_candidate):
+    """On 20 % of the candidates the first touch overflows the slots, and on 30 %: the run warns twice, naming the
+    key, and starts again each time with 1.5x, and the run on 45 % is the run on every candidate; given its own
+    set-up it stops instead."""
+    cfg = _section(**{"dynamic.modal_contact_slots": 0.2})
+    with pytest.warns(slots.ContactSlotsWarning, match=r"dynamic\.modal_contact_slots = 0\.[23] holds") as rec:
+        ds = run_dynamic(cfg, progress=False)
+    held = [re.search(r"slots = ([0-9.]+) holds", str(w.message)).group(1) for w in rec.list]
+    assert held == ["0.2", "0.3"]
+    assert int(ds.attrs["complete"]) == 1
+    for key, atol in (("normal_force", 1e-9), ("friction_force", 1e-9), ("pressure", 1e-4)):
+        assert np.max(np.abs(np.asarray(ds[key]) - np.asarray(every_candidate[key]))) < atol, key
+    with pytest.raises(NumericalBlowUp, match=r"dynamic\.modal_contact_slots = 0\.2"):
+        run_dynamic(cfg, setup=build_any_setup(cfg), progress=False)

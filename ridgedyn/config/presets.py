@@ -15,8 +15,8 @@ from ridgedyn.config.schema import INCH
 #: and certainty): rounded crests in surface contact on a contact band resolving 50 um textures,
 #: viscoelastic skin on a fluid core, 0.75 N in force control, 50 mm/s, a fine random texture
 #: (0.1-0.4 mm: 125-500 Hz at 50 mm/s). It is not the default: with the explicit solver its stable
-#: step is tiny, and with the modal solver the dense contact solve of its 860 candidates, on 516 slots,
-#: costs 5-13 ms a step (more as nodes stick), about 7 min per 0.25 s (docs/studies-fingertip.md).
+#: step is tiny, and with the modal solver the dense contact solve of its 860 candidates, on 645 slots,
+#: costs 5-15 ms a step (more as nodes stick), about 7-8 min per 0.25 s (docs/studies-fingertip.md).
 #: ``fingertip_section`` is the main job's dynamic run: :data:`SECTION_RIDGES` ridges of ``fingertip``
 #: carrying their share of its normal force and of its core mass (the core's bounce on the skin then
 #: keeps the frequency it has under the whole finger), with the modal solver, short ramps and
@@ -51,7 +51,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "material.poissons_ratio": 0.4,
         "material.depth": 10e-3,              # contact length across the finger (unverified, ~1 cm)
         "core.model": "fluid",
-        "dynamic.modal_contact_slots": 0.6,   # 300-414 of the 860 candidates touch at once (docs/theory/modal.md)
+        "dynamic.modal_contact_slots": 0.75,  # 300-515 of the 860 candidates touch in 0.25 s (docs/theory/modal.md)
         "loading.mode": "force",
         "loading.normal_force": 0.75,
         "scan.velocity": 0.05,

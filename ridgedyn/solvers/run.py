@@ -12,6 +12,7 @@ import math
 import os
 import signal
 import time
+import warnings
 from pathlib import Path
 
 import equinox as eqx
@@ -29,6 +30,7 @@ from ridgedyn.physics.conventions import NORMAL_SIGN_CONVENTION, PRESSURE_SIGN_C
 from ridgedyn.solvers.explicit.setup import DynamicSetup, build_setup, element_operator, make_sampler  # noqa: F401 (re-exported)
 from ridgedyn.solvers.explicit.integrator import State, make_chunk_runner, make_diffrax_runner, run_chunk_batch
 from ridgedyn.fem.model import SkinModel, build_model
+from ridgedyn.solvers.modal import slots
 
 
 
@@ -180,7 +182,9 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     Returns
     -------
     xarray.Dataset
-        See :func:`to_dataset`; ``attrs["complete"] = 1``.
+        See :func:`to_dataset`; ``attrs["complete"] = 1``. A modal run from its own start (no ``setup`` or
+        ``initial_state`` given) that outgrows its contact slots is run again from its start with 1.5x as many
+        (:data:`SLOTS_GROWTH`, at most every candidate), with a :class:`ridgedyn.solvers.modal.slots.ContactSlotsWarning`.
 
     Raises
     ------
@@ -189,6 +193,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     NumericalBlowUp
         NaN or energy growth; carries the Dataset up to the last good sample.
     """
+    caller_setup = setup
     setup = setup or build_any_setup(cfg, model)
     runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
     n_chunks = math.ceil(setup.n_samples / S)
@@ -227,6 +232,8 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                 chunks.append(out)
                 bad = int(state.bad_step)
                 if bad >= 0:
+                    if slots.outgrown(setup.system, state) and caller_setup is None and initial_state is None:
+                        return _rerun_with_more_slots(cfg, setup, model, progress, checkpoint_path)
                     keep = max(0, (bad - 1) // setup.n_sub) if bad > 0 else 0
                     allouts = outputs_so_far()
                     partial = {k: v[:keep + 1] for k, v in allouts.items()}
@@ -249,6 +256,22 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
             bar.close()
     ds = to_dataset(setup, _concat(chunks, setup.n_samples, max(setup.field_every, 1)), True, state)
     return ds
+
+
+#: a run that outgrows its contact slots is run again with this many times more (at most every candidate)
+SLOTS_GROWTH = 1.5
+
+
+def _rerun_with_more_slots(cfg: Config, setup, model, progress, checkpoint_path) -> xr.Dataset:
+    """The run again from its start with :data:`SLOTS_GROWTH` times the contact slots, after it outgrew them."""
+    frac = cfg.dynamic.modal_contact_slots
+    more = min(1.0, round(SLOTS_GROWTH * frac, 6))
+    warnings.warn(slots.ContactSlotsWarning(
+        f"more contact candidates touched at once than dynamic.modal_contact_slots = {frac:g} holds "
+        f"({setup.system.slots} of {setup.system.n_cand}): running again from the start with {more:g} (set it "
+        f"higher to save the repeat)"), stacklevel=3)
+    return run_dynamic(cfg.replace(**{"dynamic.modal_contact_slots": more}), model=model, progress=progress,
+                       checkpoint_path=checkpoint_path)
 
 
 def _batch_key(setup: DynamicSetup):
@@ -342,7 +365,8 @@ def blowup_message(setup: DynamicSetup, bad_step: int) -> str:
                 f"surface (raise dynamic.modal_reach, or 0 for every contact node), or the contact solve did not "
                 f"converge within dynamic.modal_max_iter = {setup.config.dynamic.modal_max_iter} iterations, or more "
                 f"candidates touched at once than dynamic.modal_contact_slots = "
-                f"{setup.config.dynamic.modal_contact_slots:g} of them holds (raise it, up to 1). "
+                f"{setup.config.dynamic.modal_contact_slots:g} of them holds (raise it, up to 1; a run from its "
+                f"own start is run again with more instead). "
                 f"Results up to t = "
                 f"{max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
     return (f"numerical blow-up detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s): the kinetic energy "

@@ -19,15 +19,28 @@ An empty slot holds a dummy node: zero rows and columns of ``W_PP``, far below t
 rows are identity rows and its forces stay zero. On a large contact band most candidates never touch at once
 (the fingertip preset: 300-375 of 860 in the first 50 ms), and every dense product and Woodbury pass of the solve
 scales as ``M^2`` instead of ``n^2``. More touching nodes than slots is not a plausible answer: the solve then
-reports an infinite residual, which stops the run with a message naming ``dynamic.modal_contact_slots``.
+reports an infinite residual, which stops the step; :func:`ridgedyn.solvers.run.run_dynamic` then runs the
+whole run again from its start with 1.5x the slots (at most every candidate), with a
+:class:`ContactSlotsWarning` naming ``dynamic.modal_contact_slots``.
 """
 from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ridgedyn.physics.contact import SEPARATED, FrictionLaw
 from ridgedyn.solvers.modal import contact, dense
+
+class ContactSlotsWarning(UserWarning):
+    """A run outgrew its contact slots (``dynamic.modal_contact_slots``) and was run again with more."""
+
+
+def outgrown(system, state) -> bool:
+    """Whether a modal run stopped at ``state`` because more nodes touched than its slots hold (an infinite
+    residual of a slotted solve; :func:`ridgedyn.solvers.run.run_dynamic` then runs it again with more slots)."""
+    return bool(getattr(system, "slotted", False)) and not np.isfinite(float(state.resid))
+
 
 #: passes (solve on the slots, admit the candidates that penetrate) a step at most; a step that still has a
 #: penetrating node outside the slots after them reports an infinite residual, which stops the run
