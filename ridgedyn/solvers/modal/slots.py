@@ -32,6 +32,7 @@ import numpy as np
 from ridgedyn.physics.contact import SEPARATED, FrictionLaw
 from ridgedyn.solvers.modal import contact, dense
 
+
 class ContactSlotsWarning(UserWarning):
     """A run outgrew its contact slots (``dynamic.modal_contact_slots``) and was run again with more."""
 
@@ -43,7 +44,7 @@ def outgrown(system, state) -> bool:
 
 
 #: passes (solve on the slots, admit the candidates that penetrate) a step at most; a step that still has a
-#: penetrating node outside the slots after them reports an infinite residual, which stops the run
+#: penetrating node outside the slots after them reports an infinite residual, as an overflow does
 MAX_PASSES = 8
 
 
