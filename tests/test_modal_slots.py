@@ -23,12 +23,11 @@ def _slot_jacobian_error(W, factor, n):
     """``max |J_inv J - I|`` of the carried inverse and the Jacobian of its pattern over the slots."""
     Ji, pat, slope, slot, Wpp = factor
     M = slot.shape[0]
-    idx = slots._unknowns(slot, n)
-    ref = jnp.take(jnp.take(W, idx, axis=0, mode="fill", fill_value=0.0), idx, axis=1, mode="fill", fill_value=0.0)
-    assert float(jnp.max(jnp.abs(Wpp - ref))) == 0.0                 # the carried W_PP is the slots' W
-    d = jnp.diag(Wpp)
-    d = jnp.where(d > 0, d, 1.0)
-    J = contact.jacobian_rows(Wpp, 1 / d[:M], 1 / d[M:], jnp.arange(2 * M), pat[:M], pat[M:2 * M], slope[:M], slope[M:])
+    idx = np.asarray(slots._unknowns(slot, n))
+    Wd = np.pad(np.asarray(W), (0, 1))                                 # index 2n: an empty slot's zero row
+    assert np.array_equal(np.asarray(Wpp), Wd[np.ix_(idx, idx)])       # the carried W_PP is the slots' W
+    J = contact.jacobian_rows(Wpp, *contact.row_scales(Wpp), jnp.arange(2 * M), pat[:M], pat[M:2 * M], slope[:M],
+                              slope[M:])
     return float(jnp.max(jnp.abs(Ji @ J - jnp.eye(2 * M))))
 
 

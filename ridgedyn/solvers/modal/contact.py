@@ -82,6 +82,15 @@ def jacobian_rows(W, rt, rn, idx, stick, active, slope, zslope):
                      jnp.where(active[i, None], Wn, e_n))
 
 
+def row_scales(W):
+    """The residual scales ``r = 1 / diag W`` of the tangential and normal rows, ``(rt, rn)`` (n,) each (N/m). A held
+    DOF (a zero row of ``W``: a side wall's node, an empty slot) gets a unit scale: its friction limit is 0."""
+    n = W.shape[0] // 2
+    d = jnp.diag(W)
+    d = jnp.where(d > 0, d, 1.0)
+    return 1.0 / d[:n], 1.0 / d[n:]
+
+
 def initial_factor(W, dtype=jnp.float64):
     """Inverse Jacobian, pattern and slopes of the all-separated Jacobian (the identity) for a start state.
 
@@ -218,9 +227,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     ``n_lu`` full inversions among them (Woodbury updates not counted); ``factor`` for the next step.
     """
     n = X0.shape[0]
-    dW = jnp.diag(W)
-    dW = jnp.where(dW > 0, dW, 1.0)   # a held DOF (zero row of W) gets a unit scale: its friction limit is 0
-    rt, rn = 1.0 / dW[:n], 1.0 / dW[n:]
+    rt, rn = row_scales(W)
 
     sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
 

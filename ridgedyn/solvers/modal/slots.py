@@ -71,6 +71,20 @@ def _unknowns(slot, n):
     return jnp.concatenate([slot, jnp.where(slot < n, slot + n, 2 * n)])
 
 
+def slot_operator(W, slot):
+    """``W_PP`` (2M, 2M): the step operator ``W`` (2n, 2n) between the unknowns of the candidates in ``slot`` (M,),
+    zero rows and columns for an empty slot (``n``).
+
+    One two-index gather: a row gather followed by a column gather made XLA keep the carried ``W_PP`` column-major
+    and convert it back on every pass (8.5 MB at 516 slots, 1.4 ms).
+    """
+    n = W.shape[0] // 2
+    idx = _unknowns(slot, n)
+    ok = idx < 2 * n
+    i = jnp.minimum(idx, 2 * n - 1)
+    return jnp.where(ok[:, None] & ok[None, :], W[i[:, None], i[None, :]], 0.0)
+
+
 def _column_change(W_old, W_new, pat, slope, changed):
     """``J(W_new) - J(W_old)`` (2M, 2M) of the pattern ``pat`` and slopes ``slope`` (slot order), nonzero only in the
     columns of the slots ``changed`` (M,) bool, whose own rows are identity rows (their nodes separated)."""
@@ -79,9 +93,7 @@ def _column_change(W_old, W_new, pat, slope, changed):
     sg = jnp.concatenate([jnp.ones(M), -jnp.ones(M)])
     cols = jnp.concatenate([changed, changed])
     dWs = jnp.where(cols[None, :], W_new - W_old, 0.0) * sg[None, :]
-    d = jnp.diag(W_old)
-    d = jnp.where(d > 0, d, 1.0)
-    rt, rn = 1.0 / d[:M], 1.0 / d[M:]
+    rt, rn = contact.row_scales(W_old)
     Ct = jnp.where(stick[:, None], rt[:, None] * dWs[:M], 0.0)
     Cn = jnp.where(active[:, None], -rn[:, None] * (dWs[M:] + slope[M:, None] * dWs[:M]), 0.0)
     return jnp.concatenate([Ct, Cn])
@@ -102,22 +114,17 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     M = factor[3].shape[0]
     far = jnp.min(Y0) - 1.0   # an empty slot's height (m): a metre below the skin, never touching
 
-    def gather(slot):
-        # one two-index gather: a row gather followed by a column gather made XLA keep the carried W_PP
-        # column-major and convert it back on every pass (8.5 MB at 516 slots, 1.4 ms)
-        idx = _unknowns(slot, n)
-        ok = idx < 2 * n
-        i = jnp.minimum(idx, 2 * n - 1)
-        return jnp.where(ok[:, None] & ok[None, :], W[i[:, None], i[None, :]], 0.0)
+    def at(a, index):
+        """``a`` (per candidate or per unknown) at ``index``, 0 where it names an empty slot."""
+        return jnp.take(a, index, mode="fill", fill_value=0.0)
 
     def pass_(c):
         k, slot, Wpp, (Ji, pat, slope), ftP, fnP, _, _, it, nlu, _ = c
         idx = _unknowns(slot, n)
         real = slot < n
-        i = jnp.minimum(slot, n - 1)
         ftP, fnP, _, _, stP, resP, itP, luP, (Ji, pat, slope) = contact.solve(
-            Wpp, jnp.take(u_free, idx, mode="fill", fill_value=0.0), X0[i], jnp.where(real, Y0[i], far), x_prev[i],
-            level, shift, dshift, height, law, jnp.where(real, mu[i], 0.0), ftP, fnP, (Ji, pat, slope), tol, max_iter)
+            Wpp, at(u_free, idx), at(X0, slot), jnp.where(real, at(Y0, slot), far), at(x_prev, slot), level, shift, dshift, height,
+            law, at(mu, slot), ftP, fnP, (Ji, pat, slope), tol, max_iter)
         # every candidate's displacement: one product with W of the slots' forces (Ft, -Fn)
         u = u_free + W @ jnp.zeros(2 * n).at[idx].set(jnp.concatenate([ftP, -fnP]), mode="drop")
         gap = level - height(X0 + u[:n] - shift) - (Y0 + u[n:])
@@ -135,7 +142,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
         def admit(a):
             Wpp, Ji, pat, slope, ftP, fnP = a
-            Wnew = gather(new)
+            Wnew = slot_operator(W, new)
             C = _column_change(Wpp, Wnew, pat, slope, changed)
 
             def block(b):
@@ -159,11 +166,8 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         return (k == 0) | ((k < MAX_PASSES) & pending & ~full)
 
     Ji, pat, slope, slot, Wpp = factor
-    real = slot < n
-    i = jnp.minimum(slot, n - 1)
     zero_out = (jnp.zeros(n), jnp.zeros(n), u_free, jnp.full(n, SEPARATED, jnp.int32), jnp.asarray(0.0))
-    c0 = (jnp.asarray(0), slot, Wpp, (Ji, pat, slope), jnp.where(real, ft0[i], 0.0), jnp.where(real, fn0[i], 0.0),
-          zero_out, jnp.asarray(True), jnp.asarray(0), jnp.asarray(0, jnp.int32), jnp.asarray(False))
+    c0 = (jnp.asarray(0), slot, Wpp, (Ji, pat, slope), at(ft0, slot), at(fn0, slot), zero_out, jnp.asarray(True), jnp.asarray(0), jnp.asarray(0, jnp.int32), jnp.asarray(False))
     _, slot, Wpp, (Ji, pat, slope), _, _, (ft, fn, u, state, resid), _, iters, n_lu, _ = jax.lax.while_loop(
         more, pass_, c0)
     return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, (Ji, pat, slope, slot, Wpp)
