@@ -3,5 +3,6 @@
 Modules: :mod:`.basis` (modes, residual flexibility, on-disk cache), :mod:`.stepping`
 (exact step of damped oscillators), :mod:`.contact` (frictional contact on the contact DOFs),
 :mod:`.slots` (the same solve on the touching candidates only),
-:mod:`.system` (the JAX system, state and step), :mod:`.setup` (building it from a Config).
+:mod:`.system` (the JAX system, state and step), :mod:`.sampler` (its outputs),
+:mod:`.setup` (building it from a Config).
 """

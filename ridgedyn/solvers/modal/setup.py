@@ -29,7 +29,8 @@ from ridgedyn.solvers.modal import contact
 from ridgedyn.solvers.modal.basis import ModalBasis, build_basis, default_cache_dir
 from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
-from ridgedyn.solvers.modal.system import FluidCoupling, ModalSampler, ModalSystem
+from ridgedyn.solvers.modal.sampler import ModalSampler
+from ridgedyn.solvers.modal.system import FluidCoupling, ModalSystem
 
 
 #: The contact force is held at its end-of-step value over each step. A first-order hold between the
@@ -243,12 +244,9 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         int(dyn.modal_max_iter), n_sub, jnp.asarray(np.where(held_x, 0.0, 1.0)) if held_x.any() else None,
         float(cfg.loading.normal_force if force else cfg.loading.indentation / max(float(np.max(np.diag(W)[n:])), 1e-300)),
         contact.INVERSE_DTYPES[dyn.modal_inverse], int(np.ceil(dyn.modal_contact_slots * n)))
-    fq = jnp.asarray(basis.field_q) if basis.field_q is not None else None
-    ff = jnp.asarray(basis.field_f) if basis.field_f is not None else None
-    sampler = ModalSampler(jnp.asarray(basis.obs_q), jnp.asarray(basis.obs_f), jnp.asarray(width * fe.depth),
-                           jnp.asarray(patch.area), jnp.asarray(alpha), jnp.asarray(beta), fq, ff,
-                           jnp.asarray(_stress_rows(nc, int(probes.dofs.shape[0]))), nc,
-                           int(probes.dofs.shape[0]))
+    sampler = ModalSampler.from_rows(basis.obs_q, basis.obs_f, _stress_rows(nc, int(probes.dofs.shape[0])), other,
+                                     width * fe.depth, patch.area, alpha, beta, basis.field_q, basis.field_f,
+                                     int(probes.dofs.shape[0]))
     n_samples = max(1, int(round(dyn.duration / Ts)))
     return ModalSetup(cfg, system, model, cd, float(dt), math.inf, float(omega.max(initial=0.0)), float(alpha),
                       float(beta), n_sub, n_samples, base_y, width * fe.depth, probes, patch, field_every, basis,

@@ -1,4 +1,4 @@
-"""The modal system (JAX): state, one step (exact modal update + contact solve), energies, sampler.
+"""The modal system (JAX): state, one step (exact modal update + contact solve), energies.
 
 Displacements are ``u = T (Phi q + Psi f_L)``: modal coordinates ``q`` (mass-normalised) plus the
 quasi-static residual response ``Psi f_L`` of the truncated modes to the loads ``f_L`` on the load
@@ -356,66 +356,3 @@ class ModalSystem(eqx.Module):
         """``(kinetic, strain, total)`` (J) at ``t_n``; ``strain`` includes the Maxwell arms' stored energy."""
         kin, el, arms = self.energy_parts(st)
         return kin, el + arms, kin + el + arms
-
-
-class ModalSampler(eqx.Module):
-    """Per-sample outputs (the explicit solver's variables, plus the contact solve's residual).
-
-    Observation rows (``obs_q (no, m)``, ``obs_f (no, nL)``) in the order: contact x (nc), contact
-    y (nc), base-y stiffness reaction, base-y mass row, base-sensor stiffness reaction, its mass row,
-    probes (3 per probe: sxx, syy, sxy), core displacement. ``stress`` (no,) bool marks the rows that
-    follow the stress (reactions, probes: ``K (g_inf u + sum_i h_i)`` of a Prony skin) rather than the
-    displacement.
-    """
-
-    obs_q: jnp.ndarray
-    obs_f: jnp.ndarray
-    area: jnp.ndarray
-    patch_area: jnp.ndarray
-    alpha: jnp.ndarray
-    beta: jnp.ndarray
-    field_q: jnp.ndarray | None
-    field_f: jnp.ndarray | None
-    stress: jnp.ndarray
-    nc: int = eqx.field(static=True)
-    n_probe: int = eqx.field(static=True)
-
-    def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
-        t = st.n * sys.dt
-        fE = sys.effective_load(st)
-        ou = self.obs_q @ st.q + self.obs_f @ fE
-        if sys.stepper.n_visc:
-            ou_s = self.obs_q @ sys.stepper.stress_coordinates(st.q, st.hm) + self.obs_f @ st.fL
-            ou = jnp.where(self.stress, ou_s, ou)
-        nc = self.nc
-        i = 2 * nc
-        # velocities only of the four reaction rows (their damping terms): the full product would read the
-        # whole observation matrix a second time each sample
-        ov = self.obs_q[i:i + 4] @ st.v + self.obs_f[i:i + 4] @ st.dfE
-        x = sys.X0 + ou[:nc]
-        y = sys.Y0 + ou[nc:2 * nc]
-        react = ou[i] + self.beta * ov[0] + self.alpha * ov[1]
-        preact = ou[i + 2] + self.beta * ov[2] + self.alpha * ov[3]
-        sig = ou[i + 4:i + 4 + 3 * self.n_probe].reshape(self.n_probe, 3)
-        shift = sys.scan.position(t)
-        ys = sys.level(t) - sys.surface.height(x - shift)
-        kin, el, arms = sys.energy_parts(st)
-        strain = el + arms
-        out = dict(
-            pressure=st.fL[-1] if sys.fluid is not None else react / self.area, base_sensor_pressure=preact / self.patch_area,
-            normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
-            contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
-            surface_position=shift, kinetic=kin, strain=strain,
-            damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
-            body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
-            penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=ou[-1],
-            probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
-            solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000)
-        if sys.fluid is not None:
-            out.update(fluid_energy=sys.fluid_energy(st))
-        if sys.stepper.n_visc:
-            out.update(viscous_dissipated=st.w_visc, viscous_work=arms - st.arms0 + st.w_visc, viscous_stored=arms)
-        if self.field_q is not None:
-            out.update(field_u=self.field_q @ st.q + self.field_f @ fE,
-                       field_v=self.field_q @ st.v + self.field_f @ st.dfE)
-        return out

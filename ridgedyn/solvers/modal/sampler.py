@@ -1,0 +1,118 @@
+"""Per-sample outputs of the modal solver: the explicit solver's variables, plus the contact solve's residual.
+
+An output sample reads observation rows: ``u_obs = obs_q q + obs_f f_E`` (modal part plus residual
+field). On the fingertip the rows of every contact node's ``x`` and ``y`` are most of them (4002 of
+4067 rows, 56 MB of ``obs_f``), and they serve only the penetration check. The candidates'
+displacements are already in the state (``uc``, the contact solve's step-end displacements), so the
+sampler reads only the rows of the other contact nodes, once, and a small tail of rows (reactions,
+probes, core) that a Prony skin evaluates on both the displacement and the stress coordinates.
+"""
+from __future__ import annotations
+
+import equinox as eqx
+import jax.numpy as jnp
+import numpy as np
+
+from ridgedyn.solvers.modal.system import ModalState, ModalSystem
+
+
+class ModalSampler(eqx.Module):
+    """Outputs of one sample of a :class:`~ridgedyn.solvers.modal.system.ModalSystem` state.
+
+    Attributes
+    ----------
+    other_q : (2 n_o, m); other_f : (2 n_o, nL)
+        Observation rows of the contact nodes outside the candidates (``x`` then ``y``; ``n_o`` of
+        them, in the order of ``ModalSystem.other``), times the modes and the residual field (m, m/N).
+    tail_q : (4 + 3 n_probe + 1, m); tail_f : (4 + 3 n_probe + 1, nL)
+        The remaining rows: base-y stiffness reaction, base-y mass row, base-sensor stiffness reaction,
+        its mass row, probes (sxx, syy, sxy each), core displacement.
+    tail_stress : (4 + 3 n_probe + 1,) bool
+        The tail rows that follow the stress (reactions, probes: ``K (g_inf u + sum_i h_i)`` of a Prony
+        skin) rather than the displacement.
+    area, patch_area : float (m^2); alpha (1/s), beta (s) : Rayleigh coefficients of the reactions.
+    field_q, field_f : (nf, m), (nf, nL) or None, the displacement-field rows.
+    nc, n_probe : int (static), contact nodes and probes.
+    """
+
+    other_q: jnp.ndarray
+    other_f: jnp.ndarray
+    tail_q: jnp.ndarray
+    tail_f: jnp.ndarray
+    tail_stress: jnp.ndarray
+    area: jnp.ndarray
+    patch_area: jnp.ndarray
+    alpha: jnp.ndarray
+    beta: jnp.ndarray
+    field_q: jnp.ndarray | None
+    field_f: jnp.ndarray | None
+    nc: int = eqx.field(static=True)
+    n_probe: int = eqx.field(static=True)
+
+    @classmethod
+    def from_rows(cls, obs_q, obs_f, stress, other, area, patch_area, alpha, beta, field_q=None, field_f=None,
+                  n_probe: int = 0) -> "ModalSampler":
+        """From the whole observation matrices.
+
+        Parameters
+        ----------
+        obs_q : (no, m); obs_f : (no, nL)
+            Rows in the order contact x (nc), contact y (nc), then the tail (see the attributes).
+        stress : (no,) bool, the rows that follow the stress.
+        other : (n_o,) int, the contact nodes outside the candidates.
+        """
+        obs_q, obs_f, stress = np.asarray(obs_q), np.asarray(obs_f), np.asarray(stress, bool)
+        nc = (obs_q.shape[0] - 4 - 3 * n_probe - 1) // 2
+        other = np.asarray(other, int)
+        rows = np.concatenate([other, nc + other])
+        tail = slice(2 * nc, None)
+        if stress[:2 * nc].any():
+            raise ValueError("the contact-node rows must follow the displacement")
+        f = lambda a: None if a is None else jnp.asarray(a)  # noqa: E731
+        return cls(jnp.asarray(obs_q[rows]), jnp.asarray(obs_f[rows]), jnp.asarray(obs_q[tail]), jnp.asarray(obs_f[tail]),
+                   jnp.asarray(stress[tail]), jnp.asarray(area), jnp.asarray(patch_area), jnp.asarray(alpha),
+                   jnp.asarray(beta), f(field_q), f(field_f), int(nc), int(n_probe))
+
+    def positions(self, sys: ModalSystem, st: ModalState, fE):
+        """``(x, y)`` (nc,) of every contact node (m): the candidates' from the state, the others' from their rows."""
+        n, n_o = sys.n_cand, sys.other.shape[0]
+        uo = self.other_q @ st.q + self.other_f @ fE
+        ux = jnp.zeros(self.nc).at[sys.cand].set(st.uc[:n]).at[sys.other].set(uo[:n_o])
+        uy = jnp.zeros(self.nc).at[sys.cand].set(st.uc[n:]).at[sys.other].set(uo[n_o:])
+        return sys.X0 + ux, sys.Y0 + uy
+
+    def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
+        t = st.n * sys.dt
+        fE = sys.effective_load(st)
+        ou = self.tail_q @ st.q + self.tail_f @ fE
+        if sys.stepper.n_visc:
+            ou_s = self.tail_q @ sys.stepper.stress_coordinates(st.q, st.hm) + self.tail_f @ st.fL
+            ou = jnp.where(self.tail_stress, ou_s, ou)
+        # velocities only of the four reaction rows (their damping terms)
+        ov = self.tail_q[:4] @ st.v + self.tail_f[:4] @ st.dfE
+        x, y = self.positions(sys, st, fE)
+        react = ou[0] + self.beta * ov[0] + self.alpha * ov[1]
+        preact = ou[2] + self.beta * ov[2] + self.alpha * ov[3]
+        sig = ou[4:4 + 3 * self.n_probe].reshape(self.n_probe, 3)
+        shift = sys.scan.position(t)
+        ys = sys.level(t) - sys.surface.height(x - shift)
+        kin, el, arms = sys.energy_parts(st)
+        strain = el + arms
+        out = dict(
+            pressure=st.fL[-1] if sys.fluid is not None else react / self.area, base_sensor_pressure=preact / self.patch_area,
+            normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
+            contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
+            surface_position=shift, kinetic=kin, strain=strain,
+            damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
+            body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
+            penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=ou[-1],
+            probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
+            solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000)
+        if sys.fluid is not None:
+            out.update(fluid_energy=sys.fluid_energy(st))
+        if sys.stepper.n_visc:
+            out.update(viscous_dissipated=st.w_visc, viscous_work=arms - st.arms0 + st.w_visc, viscous_stored=arms)
+        if self.field_q is not None:
+            out.update(field_u=self.field_q @ st.q + self.field_f @ fE,
+                       field_v=self.field_q @ st.v + self.field_f @ st.dfE)
+        return out
