@@ -25,6 +25,9 @@ whole run again from its start with 1.5x the slots (at most every candidate), wi
 """
 from __future__ import annotations
 
+import dataclasses
+
+import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -41,6 +44,54 @@ def outgrown(system, state) -> bool:
     """Whether a modal run stopped at ``state`` because more nodes touched than its slots hold (an infinite
     residual of a slotted solve; :func:`ridgedyn.solvers.run.run_dynamic` then runs it again with more slots)."""
     return bool(getattr(system, "slotted", False)) and not np.isfinite(float(state.resid))
+
+
+def _block_index(M: int, M2: int, blocks: int) -> np.ndarray:
+    """Where the entries of an axis of ``blocks`` slot-ordered blocks of length ``M`` go on ``M2 >= M`` slots."""
+    i = np.arange(blocks * M)
+    return (i // M) * M2 + i % M
+
+
+def grow_factor(factor, n: int, M2: int):
+    """The carried slot state ``factor`` (:func:`initial_factor`'s layout) on ``M2`` slots, the added ones empty.
+
+    An empty slot's unknowns are separated with zero ``W_PP`` rows and columns: the Jacobian on ``M2`` slots is
+    the old one with identity rows and columns inserted, so its inverse is the old inverse with the same identity
+    rows and columns, exactly.
+    """
+    Ji, pat, slope, slot, Wpp = factor
+    M = slot.shape[0]
+    if M2 < M:
+        raise ValueError(f"slots can only grow: {M} -> {M2}")
+    Ji2, pat2, slope2, slot2, Wpp2 = initial_factor(n, M2, Ji.dtype)
+    i2, i3 = jnp.asarray(_block_index(M, M2, 2)), jnp.asarray(_block_index(M, M2, 3))
+    return (Ji2.at[i2[:, None], i2[None, :]].set(Ji), pat2.at[i3].set(pat), slope2.at[i2].set(slope),
+            slot2.at[:M].set(slot), Wpp2.at[i2[:, None], i2[None, :]].set(Wpp))
+
+
+def grown_slots(M: int, n: int) -> int:
+    """The slots a solve on ``M`` of ``n`` candidates grows to when it overflows: :data:`SLOTS_GROWTH` times
+    as many, at most ``n``."""
+    return min(n, int(np.ceil(SLOTS_GROWTH * M)))
+
+
+#: a solve that outgrows its slots goes on with this many times more (at most every candidate)
+SLOTS_GROWTH = 1.5
+
+
+def grow(system, state):
+    """``(system, state)`` of a slotted modal system on :func:`grown_slots` slots, the state's slot factor carried
+    over exactly (:func:`grow_factor`); on every candidate, the solve over all of them (its first step then
+    factorises the contact Jacobian afresh, as a run's first touch does)."""
+    n = system.n_cand
+    M2 = grown_slots(system.slots, n)
+    factor = (state.jinv, state.pattern, state.slope, state.slot, state.wslot)
+    if M2 < n:
+        factor = grow_factor(factor, n, M2)
+    else:
+        factor = (*contact.initial_factor(system.W, state.jinv.dtype), jnp.zeros(0, jnp.int32), jnp.zeros((0, 0)))
+    state = eqx.tree_at(lambda a: (a.jinv, a.pattern, a.slope, a.slot, a.wslot), state, factor)
+    return dataclasses.replace(system, slots=M2), state
 
 
 #: passes (solve on the slots, admit the candidates that penetrate) a step at most; a step that still has a
@@ -67,8 +118,11 @@ def fold_cols(Ji, C, idx):
 
 
 def _unknowns(slot, n):
-    """The slots' unknowns (2M,) as candidate unknowns: tangential ``i``, normal ``n + i``; ``2n`` for an empty slot."""
-    return jnp.concatenate([slot, jnp.where(slot < n, slot + n, 2 * n)])
+    """The slots' unknowns (2M,) as candidate unknowns: tangential ``i``, normal ``n + i``; ``2n`` (out of range:
+    gathered as zero, scattered nowhere) for both unknowns of an empty slot, whose ``slot`` is ``n``, the index of
+    candidate 0's normal unknown."""
+    real = slot < n
+    return jnp.concatenate([jnp.where(real, slot, 2 * n), jnp.where(real, slot + n, 2 * n)])
 
 
 def slot_operator(W, slot):
