@@ -11,7 +11,7 @@ import pytest
 from ridgedyn.config import load_config
 from ridgedyn.physics.contact import SEPARATED, FrictionLaw
 from ridgedyn.solvers.modal import contact, slots
-from ridgedyn.solvers.run import NumericalBlowUp, build_any_setup, run_dynamic
+from ridgedyn.solvers.run import build_any_setup, run_dynamic
 from test_modal_contact import _problem
 
 LAW = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
@@ -29,6 +29,14 @@ def _slot_jacobian_error(W, factor, n):
     J = contact.jacobian_rows(Wpp, *contact.row_scales(Wpp), jnp.arange(2 * M), pat[:M], pat[M:2 * M], slope[:M],
                               slope[M:])
     return float(jnp.max(jnp.abs(Ji @ J - jnp.eye(2 * M))))
+
+
+def test_an_empty_slot_names_no_candidate_unknown():
+    """Both unknowns of an empty slot (``slot == n``) are out of range (2n): gathered as zero, scattered nowhere. Its
+    tangential unknown once read ``n``, candidate 0's normal unknown, which a scatter of the slots' forces then wrote
+    twice (the empty slot's zero and candidate 0's normal force), in an order XLA does not define."""
+    idx = np.asarray(slots._unknowns(jnp.asarray([0, 5, 3, 5]), 5))
+    assert idx.tolist() == [0, 10, 3, 10, 5, 10, 8, 10]
 
 
 @pytest.mark.parametrize("n,M,lower", [(40, 36, 0.0), (40, 38, 0.0), (40, 26, 1.2e-6)])
@@ -116,17 +124,71 @@ def test_a_run_on_slots_is_the_run_on_every_candidate(every_candidate):
     assert np.array_equal(np.asarray(full["contact_state"]), np.asarray(part["contact_state"]))
 
 
-def test_a_run_that_outgrows_its_slots_is_run_again_with_more(every_candidate):
-    """On 20 % of the candidates the first touch overflows the slots, and on 30 %: the run warns twice, naming the
-    key, and starts again each time with 1.5x, and the run on 45 % is the run on every candidate; given its own
-    set-up it stops instead."""
+def test_grown_slots_carry_the_inverse_exactly():
+    """Slots grown mid-run (12 -> 18, the added ones empty): the carried ``W_PP`` and inverse are exactly those of
+    the grown slots, and the next steps give the every-candidate forces on them."""
+    n, M = 40, 12
+    W, _, X0, Y0 = _problem(n, seed=4)
+    height = lambda xi: 4e-6 * jnp.exp(-(xi / 0.1e-3) ** 2)           # noqa: E731  (m)
+    fa, fb = contact.initial_factor(W), slots.initial_factor(n, M)
+    za = zb = (jnp.zeros(n), jnp.zeros(n))
+    xa = xb = X0
+    for k, s in enumerate(np.linspace(0.2e-3, 0.8e-3, 8)):
+        if k == 4:
+            M2 = slots.grown_slots(M, n)
+            before = _slot_jacobian_error(W, fb, n)
+            fb = slots.grow_factor(fb, n, M2)
+            assert M2 == 18 and fb[3].shape == (M2,) and int(jnp.sum(fb[3] < n)) <= M
+            assert _slot_jacobian_error(W, fb, n) <= max(before, 1e-15) * 1.0001
+        common = (W, jnp.zeros(2 * n), X0, Y0)
+        tail = (3.5e-6, s, 0.05e-3, height, LAW, jnp.full(n, 0.5))
+        a = full_solve(*common, xa, *tail, *za, fa, 1e-13, 50)
+        b = slot_solve(*common, xb, *tail, *zb, fb, 1e-13, 50)
+        fa, fb, za, zb = a[8], b[8], a[:2], b[:2]
+        xa, xb = X0 + a[2], X0 + b[2]
+        scale = float(jnp.max(a[1]))
+        assert float(jnp.max(jnp.abs(a[0] - b[0]))) < 1e-11 * scale and float(jnp.max(jnp.abs(a[1] - b[1]))) < 1e-11 * scale
+        assert bool(jnp.all(a[4] == b[4]))
+    assert _slot_jacobian_error(W, fb, n) < 1e-12
+    with pytest.raises(ValueError, match="only grow"):
+        slots.grow_factor(fb, n, 10)
+
+
+def test_a_run_that_outgrows_its_slots_goes_on_with_more(every_candidate):
+    """On 20 % of the candidates the first touch overflows the slots: the chunk where it did runs again on 1.5x as
+    many (the warning names the key and both counts), as often as needed, and the run is the run on every
+    candidate; given its own set-up, likewise."""
     cfg = _section(**{"dynamic.modal_contact_slots": 0.2})
-    with pytest.warns(slots.ContactSlotsWarning, match=r"dynamic\.modal_contact_slots = 0\.[23] holds") as rec:
+    n = build_any_setup(cfg).system.n_cand
+    with pytest.warns(slots.ContactSlotsWarning, match=r"slots of dynamic\.modal_contact_slots = 0\.2 hold") as rec:
         ds = run_dynamic(cfg, progress=False)
-    held = [re.search(r"slots = ([0-9.]+) holds", str(w.message)).group(1) for w in rec.list]
-    assert held == ["0.2", "0.3"]
+    counts = [tuple(int(v) for v in re.search(r"than the (\d+) slots.* again on (\d+)", str(w.message)).groups())
+              for w in rec.list]
+    assert counts and counts[0][0] == int(np.ceil(0.2 * n))
+    for (a, b), nxt in zip(counts, counts[1:] + [None]):
+        assert b == slots.grown_slots(a, n) and (nxt is None or nxt[0] == b)
     assert int(ds.attrs["complete"]) == 1
     for key, atol in (("normal_force", 1e-9), ("friction_force", 1e-9), ("pressure", 1e-4)):
         assert np.max(np.abs(np.asarray(ds[key]) - np.asarray(every_candidate[key]))) < atol, key
-    with pytest.raises(NumericalBlowUp, match=r"dynamic\.modal_contact_slots = 0\.2"):
-        run_dynamic(cfg, setup=build_any_setup(cfg), progress=False)
+    with pytest.warns(slots.ContactSlotsWarning):
+        own = run_dynamic(cfg, setup=build_any_setup(cfg), progress=False)
+    assert np.max(np.abs(np.asarray(own["normal_force"]) - np.asarray(ds["normal_force"]))) < 1e-12
+
+
+def test_a_run_on_grown_slots_resumes_from_its_checkpoint(every_candidate, tmp_path, monkeypatch):
+    """Interrupted after the slots grew (5 -> 8 at 1 ms; chunks of 0.5 ms, the signal after the fourth), the
+    checkpoint holds the grown state and the resumed run on it finishes with the every-candidate answer."""
+    from ridgedyn.errors import RunInterrupted
+    from ridgedyn.solvers.checkpoint import checkpoint_extra
+    from ridgedyn.solvers.run import TEST_SIGNAL_ENV
+    cfg = _section(**{"dynamic.modal_contact_slots": 0.2, "dynamic.chunk_samples": 10})
+    ck = tmp_path / "run.ckpt.npz"
+    monkeypatch.setenv(TEST_SIGNAL_ENV, "4")
+    with pytest.warns(slots.ContactSlotsWarning), pytest.raises(RunInterrupted):
+        run_dynamic(cfg, progress=False, checkpoint_path=ck)
+    assert checkpoint_extra(ck) == {"contact_slots": 8}
+    monkeypatch.delenv(TEST_SIGNAL_ENV)
+    ds = run_dynamic(cfg, progress=False, checkpoint_path=ck, resume=True)
+    assert int(ds.attrs["complete"]) == 1
+    for key, atol in (("normal_force", 1e-9), ("friction_force", 1e-9), ("pressure", 1e-4)):
+        assert np.max(np.abs(np.asarray(ds[key]) - np.asarray(every_candidate[key]))) < atol, key

@@ -47,7 +47,7 @@ def _layout(state) -> dict:
     return {"tree": str(tree), "leaves": [[list(np.shape(x)), np.asarray(x).dtype.str] for x in leaves]}
 
 
-def save_checkpoint(path: str | Path, *, key: dict, chunk: int, state, outputs: dict) -> Path:
+def save_checkpoint(path: str | Path, *, key: dict, chunk: int, state, outputs: dict, extra: dict | None = None) -> Path:
     """Write ``state`` (a pytree of arrays) and ``outputs`` (name -> array) after ``chunk`` chunks, atomically.
 
     Parameters
@@ -62,10 +62,14 @@ def save_checkpoint(path: str | Path, *, key: dict, chunk: int, state, outputs: 
         The solver state (e.g. an ``equinox.Module``).
     outputs : dict of str -> ndarray
         Outputs sampled so far.
+    extra : dict, optional
+        JSON-able facts the solver needs to rebuild a template of ``state`` on resume
+        (:func:`checkpoint_extra`).
     """
     buf = io.BytesIO()
     eqx.tree_serialise_leaves(buf, state)
-    meta = {"format": FORMAT, "chunk": int(chunk), "key": dict(key), "state_layout": _layout(state)}
+    meta = {"format": FORMAT, "chunk": int(chunk), "key": dict(key), "state_layout": _layout(state),
+            "extra": dict(extra or {})}
     payload = {"_meta": np.array(json.dumps(meta)), "state": np.frombuffer(buf.getvalue(), dtype=np.uint8)}
     payload.update({f"out/{k}": np.asarray(v) for k, v in outputs.items()})
 
@@ -74,6 +78,16 @@ def save_checkpoint(path: str | Path, *, key: dict, chunk: int, state, outputs: 
             np.savez(fh, **payload)
 
     return atomic_write(path, _w)
+
+
+def checkpoint_extra(path: str | Path) -> dict:
+    """The ``extra`` facts saved with the checkpoint at ``path``; ``{}`` when it has none or cannot be read (then
+    :func:`load_checkpoint` says why)."""
+    try:
+        with np.load(Path(path), allow_pickle=False) as z:
+            return dict(json.loads(str(z["_meta"])).get("extra", {}))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return {}
 
 
 def load_checkpoint(path: str | Path, key: dict, like) -> tuple[int, object, dict]:

@@ -8,6 +8,7 @@ exactly the same chunks, so the output is bit-identical to an uninterrupted run.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import signal
@@ -22,7 +23,7 @@ import numpy as np
 import xarray as xr
 
 from ridgedyn import interrupts
-from ridgedyn.solvers.checkpoint import checkpoint_key, load_checkpoint, save_checkpoint
+from ridgedyn.solvers.checkpoint import checkpoint_extra, checkpoint_key, load_checkpoint, save_checkpoint
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.errors import NumericalBlowUp, RunInterrupted
 from ridgedyn.physics.contact import SLIP, STICK
@@ -182,9 +183,10 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     Returns
     -------
     xarray.Dataset
-        See :func:`to_dataset`; ``attrs["complete"] = 1``. A modal run from its own start (no ``setup`` or
-        ``initial_state`` given) that outgrows its contact slots is run again from its start with 1.5x as many
-        (:data:`SLOTS_GROWTH`, at most every candidate), with a :class:`ridgedyn.solvers.modal.slots.ContactSlotsWarning`.
+        See :func:`to_dataset`; ``attrs["complete"] = 1``. A modal run that outgrows its contact
+        slots runs the chunk where it did again on 1.5x as many (:func:`ridgedyn.solvers.modal.slots.grow`, at
+        most every candidate), with a :class:`ridgedyn.solvers.modal.slots.ContactSlotsWarning`; the answer does
+        not depend on the slots.
 
     Raises
     ------
@@ -193,7 +195,6 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     NumericalBlowUp
         NaN or energy growth; carries the Dataset up to the last good sample.
     """
-    caller_setup = setup
     setup = setup or build_any_setup(cfg, model)
     runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
     n_chunks = math.ceil(setup.n_samples / S)
@@ -204,6 +205,11 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     if resume:
         if ckpt is None:
             raise ConfigError("--resume needs a checkpoint path")
+        held = checkpoint_extra(ckpt).get("contact_slots")
+        if initial_state is None and held is not None and getattr(setup.system, "slots", held) != held:
+            setup = dataclasses.replace(setup, system=dataclasses.replace(setup.system, slots=int(held)))  # grown slots
+            runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
+            state = setup.system.initial_state()
         start, state, outs = load_checkpoint(ckpt, checkpoint_key(cfg.hash()), like=state)
         if outs:
             chunks.append(outs)
@@ -222,18 +228,22 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     def save(chunk_done):
         if ckpt is not None:
             save_checkpoint(ckpt, key=checkpoint_key(cfg.hash()), chunk=chunk_done, state=state,
-                            outputs=outputs_so_far())
+                            outputs=outputs_so_far(), extra={"contact_slots": int(getattr(setup.system, "slots", 0))})
 
     try:
         with interrupts.polling():
-            for c in range(start, n_chunks):
+            c = start
+            while c < n_chunks:
+                before = state
                 state, out = runner(state)
+                bad = int(state.bad_step)
+                if bad >= 0 and slots.outgrown(setup.system, state):
+                    setup, state = _grow_slots(setup, before)     # the chunk again, from its start, on more slots
+                    runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
+                    continue
                 out = jax.device_get(out)
                 chunks.append(out)
-                bad = int(state.bad_step)
                 if bad >= 0:
-                    if slots.outgrown(setup.system, state) and caller_setup is None and initial_state is None:
-                        return _rerun_with_more_slots(cfg, setup, model, progress, checkpoint_path)
                     keep = max(0, (bad - 1) // setup.n_sub) if bad > 0 else 0
                     allouts = outputs_so_far()
                     partial = {k: v[:keep + 1] for k, v in allouts.items()}
@@ -251,6 +261,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                 if ckpt is not None and time.monotonic() - last_ckpt >= cfg.output.checkpoint_interval:
                     save(c + 1)
                     last_ckpt = time.monotonic()
+                c += 1
     finally:
         if bar is not None:
             bar.close()
@@ -258,20 +269,16 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     return ds
 
 
-#: a run that outgrows its contact slots is run again with this many times more (at most every candidate)
-SLOTS_GROWTH = 1.5
-
-
-def _rerun_with_more_slots(cfg: Config, setup, model, progress, checkpoint_path) -> xr.Dataset:
-    """The run again from its start with :data:`SLOTS_GROWTH` times the contact slots, after it outgrew them."""
-    frac = cfg.dynamic.modal_contact_slots
-    more = min(1.0, round(SLOTS_GROWTH * frac, 6))
+def _grow_slots(setup, state):
+    """``(setup, state)`` on more contact slots (:func:`ridgedyn.solvers.modal.slots.grow`), with a warning."""
+    sysm = setup.system
+    grown, state = slots.grow(sysm, state)
     warnings.warn(slots.ContactSlotsWarning(
-        f"more contact candidates touched at once than dynamic.modal_contact_slots = {frac:g} holds "
-        f"({setup.system.slots} of {setup.system.n_cand}): running again from the start with {more:g} (set it "
-        f"higher to save the repeat)"), stacklevel=3)
-    return run_dynamic(cfg.replace(**{"dynamic.modal_contact_slots": more}), model=model, progress=progress,
-                       checkpoint_path=checkpoint_path)
+        f"more contact candidates touched at once than the {sysm.slots} slots of dynamic.modal_contact_slots = "
+        f"{setup.config.dynamic.modal_contact_slots:g} hold (of {sysm.n_cand} candidates) in the chunk from "
+        f"t = {int(state.n) * setup.dt * 1e3:.4g} ms: running that chunk again on {grown.slots} (the answer does not change; "
+        f"set it higher to save the repeated chunk)"), stacklevel=3)
+    return dataclasses.replace(setup, system=grown), state
 
 
 def _batch_key(setup: DynamicSetup):
@@ -363,10 +370,7 @@ def blowup_message(setup: DynamicSetup, bad_step: int) -> str:
                 f"kinetic energy became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in, "
                 f"or a contact node outside dynamic.modal_reach = {setup.config.dynamic.modal_reach:g} m touched the "
                 f"surface (raise dynamic.modal_reach, or 0 for every contact node), or the contact solve did not "
-                f"converge within dynamic.modal_max_iter = {setup.config.dynamic.modal_max_iter} iterations, or more "
-                f"candidates touched at once than dynamic.modal_contact_slots = "
-                f"{setup.config.dynamic.modal_contact_slots:g} of them holds (raise it, up to 1; a run from its "
-                f"own start is run again with more instead). "
+                f"converge within dynamic.modal_max_iter = {setup.config.dynamic.modal_max_iter} iterations. "
                 f"Results up to t = "
                 f"{max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
     return (f"numerical blow-up detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s): the kinetic energy "
