@@ -22,6 +22,7 @@ Run: python benchmarks/bench_modal.py [--quick] [--skip-refined] [--skip-default
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import tempfile
 import time
@@ -33,6 +34,7 @@ import ridgedyn
 from ridgedyn.config import load_config
 from ridgedyn.fem.model import build_model
 from ridgedyn.solvers.explicit.setup import contact_dofs, summit_node_spacing
+from ridgedyn.solvers.modal import slots
 from ridgedyn.solvers.run import build_any_setup, make_runner
 
 ridgedyn.enable_x64()  # both dynamic solvers need 64-bit JAX
@@ -246,8 +248,16 @@ def profile(cfg, until: float, label: str):
     n = 0
     while n * S * su.sample_period < until - 1e-12:
         t = time.perf_counter()
+        before = st
         st, out = runner(st)
         jax.block_until_ready(st)
+        if slots.outgrown(su.system, st):      # as run_dynamic does: the chunk again on 1.5x the slots
+            grown, st = slots.grow(su.system, before)
+            print(f"  | {n * S * su.sample_period * 1e3:.1f} | the {su.system.slots} slots overflowed: the chunk again on "
+                  f"{grown.slots} ({time.perf_counter() - t:.1f} s lost) | | | | |", flush=True)
+            su = dataclasses.replace(su, system=grown)
+            runner, S = make_runner(su)
+            continue
         healthy(su, st)
         w = (time.perf_counter() - t) / (S * su.n_sub)
         n += 1

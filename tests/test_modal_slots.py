@@ -167,7 +167,7 @@ def test_a_run_that_outgrows_its_slots_goes_on_with_more(every_candidate):
     assert counts and counts[0][0] == int(np.ceil(0.2 * n))
     for (a, b), nxt in zip(counts, counts[1:] + [None]):
         assert b == slots.grown_slots(a, n) and (nxt is None or nxt[0] == b)
-    assert int(ds.attrs["complete"]) == 1
+    assert int(ds.attrs["complete"]) == 1 and int(ds.attrs["contact_slots"]) == counts[-1][1]
     for key, atol in (("normal_force", 1e-9), ("friction_force", 1e-9), ("pressure", 1e-4)):
         assert np.max(np.abs(np.asarray(ds[key]) - np.asarray(every_candidate[key]))) < atol, key
     with pytest.warns(slots.ContactSlotsWarning):
@@ -192,3 +192,19 @@ def test_a_run_on_grown_slots_resumes_from_its_checkpoint(every_candidate, tmp_p
     assert int(ds.attrs["complete"]) == 1
     for key, atol in (("normal_force", 1e-9), ("friction_force", 1e-9), ("pressure", 1e-4)):
         assert np.max(np.abs(np.asarray(ds[key]) - np.asarray(every_candidate[key]))) < atol, key
+
+
+def test_the_factored_load_product_is_the_step_operator():
+    """``Phi_c (b1 * Phi_L^T f) + gamma (G f)_c`` less the fluid's rank-one term, the slots' per-pass product, is
+    ``W f`` on the fingertip's physics (Prony skin: gamma != 1, fluid core, force control), and its by-products
+    are ``G f`` and ``Phi_L^T f`` of the load vector."""
+    sysm = build_any_setup(_section()).system
+    assert sysm.fluid is not None and sysm.force_mode and sysm.creep.gamma != 1.0
+    n2 = 2 * sysm.n_cand
+    fc = jnp.asarray(np.random.default_rng(3).normal(size=n2))
+    u, (Gf, g) = sysm._load_product(fc)
+    ref = sysm.W @ fc
+    assert float(jnp.max(jnp.abs(u - ref))) < 1e-12 * float(jnp.max(jnp.abs(ref)))
+    f = jnp.concatenate([fc, jnp.zeros(sysm.G.shape[0] - n2)])
+    np.testing.assert_allclose(np.asarray(Gf), np.asarray(sysm.G @ f), rtol=0, atol=1e-14 * float(jnp.max(jnp.abs(Gf))))
+    np.testing.assert_allclose(np.asarray(g), np.asarray(sysm.phi_Lt @ f), rtol=0, atol=1e-14 * float(jnp.max(jnp.abs(g))))

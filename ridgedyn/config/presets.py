@@ -51,7 +51,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "material.poissons_ratio": 0.4,
         "material.depth": 10e-3,              # contact length across the finger (unverified, ~1 cm)
         "core.model": "fluid",
-        "dynamic.modal_contact_slots": 0.75,  # 300-515 of the 860 candidates touch in 0.25 s (docs/theory/modal.md)
+        "dynamic.modal_contact_slots": 0.5,   # 300-414 of the 860 touch in the first 100 ms, then more: the run grows them
         "loading.mode": "force",
         "loading.normal_force": 0.75,
         "scan.velocity": 0.05,
@@ -78,6 +78,9 @@ SECTION_RIDGES = 2
 SECTION_RAMPS = {"loading.ramp_time": 5e-3, "scan.ramp_time": 2e-3}
 SECTION_SETTLE = 50e-3
 SECTION_ANALYSED = 50e-3
+#: contact slots of ``fingertip_section``: its 86 candidates are few enough for the step to be bound by dispatch,
+#: not by the solve, so it holds enough to never grow them (docs/theory/modal.md, contact slots)
+SECTION_SLOTS = 0.75
 
 
 def _section(base: dict[str, Any]) -> dict[str, Any]:
@@ -85,6 +88,7 @@ def _section(base: dict[str, Any]) -> dict[str, Any]:
     start = sum(SECTION_RAMPS.values()) + SECTION_SETTLE
     return {**base, "geometry.n_ridges": SECTION_RIDGES, "loading.normal_force": base["loading.normal_force"] * share,
             "loading.core_mass": FINGERTIP_CORE_MASS * share, **SECTION_RAMPS, "dynamic.solver": "modal",
+            "dynamic.modal_contact_slots": SECTION_SLOTS,
             "dynamic.duration": start + SECTION_ANALYSED, "spectrum.start_time": start}
 
 

@@ -128,6 +128,7 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
     if attrs["solver"] == "modal":
         attrs.update(n_modes=int(setup.basis.n_modes), modal_cutoff=float(cfg.dynamic.modal_cutoff),
                      contact_candidates=int(setup.candidates.size), modal_setup_seconds=float(setup.setup_seconds),
+                     contact_slots=int(setup.system.slots if setup.system.slotted else setup.candidates.size),
                      modal_cache_hit=int(setup.basis.cached))
     return xr.Dataset(data, coords=coords, attrs=attrs)
 

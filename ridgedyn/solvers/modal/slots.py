@@ -8,8 +8,8 @@ with zero force; then
 
 and the Newton iteration on ``P`` alone, with the step operator ``W_PP`` (2M, 2M), is the iteration on every
 candidate. A step is a few passes of: solve the contact problem on the slots (:func:`contact.solve`, its carried
-inverse now ``(2M, 2M)``); compute every candidate's displacement from the slots' forces (one product with the
-slots' rows of ``W``); admit the nodes of ``O`` that penetrate into free slots, and solve again. A slot is free
+inverse now ``(2M, 2M)``); compute every candidate's displacement from the slots' forces (one product with
+``W``, or the caller's cheaper ``product``); admit the nodes of ``O`` that penetrate into free slots, and solve again. A slot is free
 when it is empty or its node is separated, with zero force, in the carried inverse's pattern too (its rows are
 identity rows there), so that giving it to a new node changes only the slot's two *columns* of ``J_PP``: a
 rank-two Woodbury update of the carried inverse per node (:func:`fold_cols`). A node keeps its slot while it
@@ -19,9 +19,9 @@ An empty slot holds a dummy node: zero rows and columns of ``W_PP``, far below t
 rows are identity rows and its forces stay zero. On a large contact band most candidates never touch at once
 (the fingertip preset: 300-375 of 860 in the first 50 ms), and every dense product and Woodbury pass of the solve
 scales as ``M^2`` instead of ``n^2``. More touching nodes than slots is not a plausible answer: the solve then
-reports an infinite residual, which stops the step; :func:`ridgedyn.solvers.run.run_dynamic` then runs the
-whole run again from its start with 1.5x the slots (at most every candidate), with a
-:class:`ContactSlotsWarning` naming ``dynamic.modal_contact_slots``.
+reports an infinite residual, which stops the step; :func:`ridgedyn.solvers.run.run_dynamic` then takes the
+state at the start of that chunk onto 1.5x the slots (:func:`grow`, exact; at most every candidate) and runs the
+chunk again, with a :class:`ContactSlotsWarning` naming ``dynamic.modal_contact_slots``.
 """
 from __future__ import annotations
 
@@ -37,12 +37,12 @@ from ridgedyn.solvers.modal import contact, dense
 
 
 class ContactSlotsWarning(UserWarning):
-    """A run outgrew its contact slots (``dynamic.modal_contact_slots``) and was run again with more."""
+    """A run outgrew its contact slots (``dynamic.modal_contact_slots``) and repeated a chunk on more."""
 
 
 def outgrown(system, state) -> bool:
     """Whether a modal run stopped at ``state`` because more nodes touched than its slots hold (an infinite
-    residual of a slotted solve; :func:`ridgedyn.solvers.run.run_dynamic` then runs it again with more slots)."""
+    residual of a slotted solve; :func:`ridgedyn.solvers.run.run_dynamic` then repeats the chunk on more slots)."""
     return bool(getattr(system, "slotted", False)) and not np.isfinite(float(state.resid))
 
 
@@ -154,7 +154,7 @@ def _column_change(W_old, W_new, pat, slope, changed):
 
 
 def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: FrictionLaw, mu, ft0, fn0,
-          factor, tol: float, max_iter: int):
+          factor, tol: float, max_iter: int, product=None):
     """:func:`ridgedyn.solvers.modal.contact.solve` for every candidate, computed on the slots.
 
     The arguments and returns are :func:`contact.solve`'s (candidate order, ``n`` candidates), except ``factor``:
@@ -163,6 +163,10 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     ``resid`` is the slots' solve's residual, or infinite when a node outside the slots still penetrates at the
     end (more nodes touching than there are slots, or :data:`MAX_PASSES` spent). ``iters`` and ``n_lu``
     add up the passes'.
+
+    ``product``, optional: a callable ``f (2n,) -> (W f, aux)`` for the pass's product with ``W`` (a cheaper
+    factored form, with by-products ``aux`` the caller reuses); returned last, ``aux`` of the final forces
+    (``None`` without ``product``: then ``W f`` is the dense product).
     """
     n = X0.shape[0]
     M = factor[3].shape[0]
@@ -180,7 +184,8 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
             Wpp, at(u_free, idx), at(X0, slot), jnp.where(real, at(Y0, slot), far), at(x_prev, slot), level, shift, dshift, height,
             law, at(mu, slot), ftP, fnP, (Ji, pat, slope), tol, max_iter)
         # every candidate's displacement: one product with W of the slots' forces (Ft, -Fn)
-        u = u_free + W @ jnp.zeros(2 * n).at[idx].set(jnp.concatenate([ftP, -fnP]), mode="drop")
+        du, aux = apply_W(jnp.zeros(2 * n).at[idx].set(jnp.concatenate([ftP, -fnP]), mode="drop"))
+        u = u_free + du
         gap = level - height(X0 + u[:n] - shift) - (Y0 + u[n:])
         held = jnp.zeros(n, bool).at[slot].set(True, mode="drop")
         enter = ~held & (gap < 0)
@@ -212,16 +217,20 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         Wpp, Ji, pat, slope, ftP2, fnP2 = dense.when(jnp.any(changed), admit, (Wpp, Ji, pat, slope, ftP, fnP))
         resid = jnp.where(n_in > 0, jnp.inf, resP)   # final only if nothing is left to admit
         full = lambda a, base: base.at[slot].set(a, mode="drop")  # noqa: E731  (this pass's solution)
-        out = (full(ftP, jnp.zeros(n)), full(fnP, jnp.zeros(n)), u, full(stP, jnp.full(n, SEPARATED, stP.dtype)), resid)
+        out = (full(ftP, jnp.zeros(n)), full(fnP, jnp.zeros(n)), u, full(stP, jnp.full(n, SEPARATED, stP.dtype)), resid, aux)
         return k + 1, new, Wpp, (Ji, pat, slope), ftP2, fnP2, out, jnp.any(enter), it + itP, nlu + luP, n_free == 0
 
     def more(c):
         k, pending, full = c[0], c[7], c[10]
         return (k == 0) | ((k < MAX_PASSES) & pending & ~full)
 
+    def apply_W(f):
+        return (W @ f, None) if product is None else product(f)
+
     Ji, pat, slope, slot, Wpp = factor
-    zero_out = (jnp.zeros(n), jnp.zeros(n), u_free, jnp.full(n, SEPARATED, jnp.int32), jnp.asarray(0.0))
+    aux0 = jax.tree_util.tree_map(jnp.zeros_like, apply_W(jnp.zeros(2 * n))[1])
+    zero_out = (jnp.zeros(n), jnp.zeros(n), u_free, jnp.full(n, SEPARATED, jnp.int32), jnp.asarray(0.0), aux0)
     c0 = (jnp.asarray(0), slot, Wpp, (Ji, pat, slope), at(ft0, slot), at(fn0, slot), zero_out, jnp.asarray(True), jnp.asarray(0), jnp.asarray(0, jnp.int32), jnp.asarray(False))
-    _, slot, Wpp, (Ji, pat, slope), _, _, (ft, fn, u, state, resid), _, iters, n_lu, _ = jax.lax.while_loop(
+    _, slot, Wpp, (Ji, pat, slope), _, _, (ft, fn, u, state, resid, aux), _, iters, n_lu, _ = jax.lax.while_loop(
         more, pass_, c0)
-    return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, (Ji, pat, slope, slot, Wpp)
+    return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, (Ji, pat, slope, slot, Wpp), aux

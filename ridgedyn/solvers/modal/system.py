@@ -286,21 +286,25 @@ class ModalSystem(eqx.Module):
         # warm start: the forces extrapolated linearly from the last two steps (the answer does not depend on it)
         ft_w = st.fL[:n] + dt * st.dfL[:n]
         fn_w = jnp.maximum(-(st.fL[n:2 * n] + dt * st.dfL[n:2 * n]), 0.0)
+        args = (self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
+                ft_w, fn_w)
         if self.slotted:
-            solve, factor = slots.solve, (st.jinv, st.pattern, st.slope, st.slot, st.wslot)
+            *res, factor, (Gfc, gc) = slots.solve(*args, (st.jinv, st.pattern, st.slope, st.slot, st.wslot), self.tol,
+                                                  self.max_iter, product=self._load_product)
         else:
-            solve, factor = contact.solve, (st.jinv, st.pattern, st.slope)
-        ft, fn, ux, uy, cst, resid, iters, n_lu, factor = solve(
-            self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
-            ft_w, fn_w, factor, self.tol, self.max_iter)
+            *res, factor = contact.solve(*args, (st.jinv, st.pattern, st.slope), self.tol, self.max_iter)
+        ft, fn, ux, uy, cst, resid, iters, n_lu = res
         jinv, pat, slope = factor[:3]
         slot, wslot = factor[3:] if self.slotted else (st.slot, st.wslot)
         fc = jnp.concatenate([ft, -fn])
         p1 = (-self.fluid.c * (free_L[-1] + self.fluid.Wc @ fc))[None] if self.fluid is not None else jnp.zeros(0)
         fL1 = jnp.concatenate([fc, fcore, p1])
-        g1 = self.phi_Lt @ fL1
+        if self.slotted:   # the contact solve's last product: G and Phi_L^T of the contact forces, plus the rest
+            rest = fL1[2 * n:]     # the core and the fluid: columns read with a stride, 2 of 1722 on the fingertip
+            g1, Gf1 = gc + self.phi_Lt[:, 2 * n:] @ rest, Gfc + self.G[:, 2 * n:] @ rest
+        else:
+            g1, Gf1 = self.phi_Lt @ fL1, self.G @ fL1
         q1, v1, hm1 = q1f + b1q * g1, v1f + b1v * g1, h1f + b1h * g1[:, None]
-        Gf1 = self.G @ fL1
         k1, Gk1 = cr.advance(st.k, st.fL, fL1), cr.advance(st.Gk, st.Gf, Gf1)
         fE1 = cr.gamma * fL1 + cr.free(st.k, st.fL)
         damp, visc_m, work = self.stepper.losses_and_work(st.q, st.v, st.hm, g0, g1)
@@ -341,6 +345,21 @@ class ModalSystem(eqx.Module):
         unconverged = sampled & (resid > NONCONVERGED * jnp.maximum(jnp.sum(fn), self.force_scale + 1e-30))
         bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid) | unconverged
         return eqx.tree_at(lambda a: a.bad_step, new, jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step))
+
+    def _load_product(self, fc):
+        """``(W fc, (G f, Phi_L^T f))`` for the candidates' forces ``fc`` (2n,) (N), ``f`` their load vector (nL,).
+
+        ``W = Phi_c diag(b1) Phi_c^T + gamma G_cc`` (less the fluid's rank-one term): one product with ``G``
+        and two with the modes, where the dense ``W`` would take one of its own size and the bulk update
+        another with ``G``; the bulk update then reuses both by-products of the final forces.
+        """
+        n2 = fc.shape[0]
+        f = jnp.concatenate([fc, jnp.zeros(self.G.shape[0] - n2)])
+        Gf, g = self.G @ f, self.phi_Lt @ f
+        u = self.phi_L[:n2] @ (self.stepper.B1[:, 0] * g) + self.creep.gamma * Gf[:n2]
+        if self.fluid is not None:
+            u = u - self.fluid.c * self.fluid.Wc * (self.fluid.Wc @ fc)
+        return u, (Gf, g)
 
     def _residual_energy(self, fE, k, Gf, Gk):
         """``(elastic, arms)`` (J) stored in the residual flexibility."""
