@@ -125,7 +125,7 @@ def test_a_run_on_slots_is_the_run_on_every_candidate(every_candidate):
 
 
 def test_grown_slots_carry_the_inverse_exactly():
-    """Slots grown mid-run (12 -> 18, the added ones empty): the carried ``W_PP`` and inverse are exactly those of
+    """Slots grown mid-run (12 -> 15, the added ones empty): the carried ``W_PP`` and inverse are exactly those of
     the grown slots, and the next steps give the every-candidate forces on them."""
     n, M = 40, 12
     W, _, X0, Y0 = _problem(n, seed=4)
@@ -138,7 +138,7 @@ def test_grown_slots_carry_the_inverse_exactly():
             M2 = slots.grown_slots(M, n)
             before = _slot_jacobian_error(W, fb, n)
             fb = slots.grow_factor(fb, n, M2)
-            assert M2 == 18 and fb[3].shape == (M2,) and int(jnp.sum(fb[3] < n)) <= M
+            assert M2 == 15 and fb[3].shape == (M2,) and int(jnp.sum(fb[3] < n)) <= M
             assert _slot_jacobian_error(W, fb, n) <= max(before, 1e-15) * 1.0001
         common = (W, jnp.zeros(2 * n), X0, Y0)
         tail = (3.5e-6, s, 0.05e-3, height, LAW, jnp.full(n, 0.5))
@@ -155,7 +155,7 @@ def test_grown_slots_carry_the_inverse_exactly():
 
 
 def test_a_run_that_outgrows_its_slots_goes_on_with_more(every_candidate):
-    """On 20 % of the candidates the first touch overflows the slots: the chunk where it did runs again on 1.5x as
+    """On 20 % of the candidates the first touch overflows the slots: the chunk where it did runs again on 1.25x as
     many (the warning names the key and both counts), as often as needed, and the run is the run on every
     candidate; given its own set-up, likewise."""
     cfg = _section(**{"dynamic.modal_contact_slots": 0.2})
@@ -176,8 +176,9 @@ def test_a_run_that_outgrows_its_slots_goes_on_with_more(every_candidate):
 
 
 def test_a_run_on_grown_slots_resumes_from_its_checkpoint(every_candidate, tmp_path, monkeypatch):
-    """Interrupted after the slots grew (5 -> 8 at 1 ms; chunks of 0.5 ms, the signal after the fourth), the
-    checkpoint holds the grown state and the resumed run on it finishes with the every-candidate answer."""
+    """Interrupted after the slots grew (5 -> 7 at 1 ms; chunks of 0.5 ms, the signal after the fourth), the
+    checkpoint holds the grown state, and the resumed run goes on on it, grows again (7 -> 9 at 3 ms) and finishes
+    with the every-candidate answer."""
     from ridgedyn.errors import RunInterrupted
     from ridgedyn.solvers.checkpoint import checkpoint_extra
     from ridgedyn.solvers.run import TEST_SIGNAL_ENV
@@ -186,10 +187,11 @@ def test_a_run_on_grown_slots_resumes_from_its_checkpoint(every_candidate, tmp_p
     monkeypatch.setenv(TEST_SIGNAL_ENV, "4")
     with pytest.warns(slots.ContactSlotsWarning), pytest.raises(RunInterrupted):
         run_dynamic(cfg, progress=False, checkpoint_path=ck)
-    assert checkpoint_extra(ck) == {"contact_slots": 8}
+    assert checkpoint_extra(ck) == {"contact_slots": 7}
     monkeypatch.delenv(TEST_SIGNAL_ENV)
-    ds = run_dynamic(cfg, progress=False, checkpoint_path=ck, resume=True)
-    assert int(ds.attrs["complete"]) == 1
+    with pytest.warns(slots.ContactSlotsWarning, match="the 7 slots"):       # and grows them again, at 3 ms
+        ds = run_dynamic(cfg, progress=False, checkpoint_path=ck, resume=True)
+    assert int(ds.attrs["complete"]) == 1 and int(ds.attrs["contact_slots"]) == 9
     for key, atol in (("normal_force", 1e-9), ("friction_force", 1e-9), ("pressure", 1e-4)):
         assert np.max(np.abs(np.asarray(ds[key]) - np.asarray(every_candidate[key]))) < atol, key
 

@@ -322,7 +322,7 @@ class DynamicConfig(_Section):
                             choices=("single", "double"))
     modal_contact_slots: float = _p(1.0, "-", "modal solver: the candidates the contact solve holds at once, as a fraction "
                                     "of them (its cost goes as the square); when more nodes touch at once than it "
-                                    "holds, the run repeats that chunk on 1.5x as many (1 = every candidate)", lo=0, lo_open=True, hi=1)
+                                    "holds, the run repeats that chunk on 1.25x as many (1 = every candidate)", lo=0, lo_open=True, hi=1)
     modal_cache: bool = _p(True, "-", "modal solver: cache modes and residual flexibility on disk ($RIDGEDYN_CACHE_DIR "
                            "or ~/.cache/ridgedyn)")
 

@@ -185,7 +185,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     -------
     xarray.Dataset
         See :func:`to_dataset`; ``attrs["complete"] = 1``. A modal run that outgrows its contact
-        slots runs the chunk where it did again on 1.5x as many (:func:`ridgedyn.solvers.modal.slots.grow`, at
+        slots runs the chunk where it did again on 1.25x as many (:func:`ridgedyn.solvers.modal.slots.grow`, at
         most every candidate), with a :class:`ridgedyn.solvers.modal.slots.ContactSlotsWarning`; the answer does
         not depend on the slots.
 

@@ -20,7 +20,7 @@ rows are identity rows and its forces stay zero. On a large contact band most ca
 (the fingertip preset: 300-375 of 860 in the first 50 ms), and every dense product and Woodbury pass of the solve
 scales as ``M^2`` instead of ``n^2``. More touching nodes than slots is not a plausible answer: the solve then
 reports an infinite residual, which stops the step; :func:`ridgedyn.solvers.run.run_dynamic` then takes the
-state at the start of that chunk onto 1.5x the slots (:func:`grow`, exact; at most every candidate) and runs the
+state at the start of that chunk onto 1.25x the slots (:func:`grow`, exact; at most every candidate) and runs the
 chunk again, with a :class:`ContactSlotsWarning` naming ``dynamic.modal_contact_slots``.
 """
 from __future__ import annotations
@@ -75,8 +75,10 @@ def grown_slots(M: int, n: int) -> int:
     return min(n, int(np.ceil(SLOTS_GROWTH * M)))
 
 
-#: a solve that outgrows its slots goes on with this many times more (at most every candidate)
-SLOTS_GROWTH = 1.5
+#: a solve that outgrows its slots goes on with this many times more (at most every candidate). The solve's cost
+#: goes as the square of the slots, so the growth is modest: on the fingertip preset a step on 645 slots cost 1.5x
+#: one on 430 (docs/theory/modal.md), and a growth costs only the repeated chunk
+SLOTS_GROWTH = 1.25
 
 
 def grow(system, state):
