@@ -57,19 +57,21 @@ def test_the_slots_give_the_solve_over_every_candidate(n, M, lower):
     assert _slot_jacobian_error(W, b[8], n) < 1e-12                    # measured 1e-15
 
 
-def test_a_moving_contact_evicts_separated_nodes_and_keeps_the_answer():
-    """A bump sliding along 40 nodes in 12 steps (a patch of 7-9 nodes moving by 2-3 nodes a step) on 12 slots:
-    nodes that have left are evicted for the ones arriving; every step's forces are those of the solve over every
-    candidate, warm-started alike, and the carried inverse stays the inverse of the slots' Jacobian."""
-    n, M = 40, 12
+def _moving_bump(n, M, steps, grow_at=None):
+    """A bump sliding along ``n`` nodes over ``steps`` steps (from 0.2 to 0.8 mm), solved on every candidate and on ``M``
+    slots, warm-started alike; the slots grown (:func:`slots.grow_factor`) before step ``grow_at``, their inverse then
+    as exact as before. Yields ``(full answer, slots' answer)`` of each step, whose forces and states agree."""
     W, _, X0, Y0 = _problem(n, seed=4)
     height = lambda xi: 4e-6 * jnp.exp(-(xi / 0.1e-3) ** 2)           # noqa: E731  (m)
     fa, fb = contact.initial_factor(W), slots.initial_factor(n, M)
     za = zb = (jnp.zeros(n), jnp.zeros(n))
     xa = xb = X0
-    held = set()
-    evicted = 0
-    for s in np.linspace(0.2e-3, 0.8e-3, 12):
+    for k, s in enumerate(np.linspace(0.2e-3, 0.8e-3, steps)):
+        if k == grow_at:
+            before, held = _slot_jacobian_error(W, fb, n), fb[3].shape[0]
+            fb = slots.grow_factor(fb, n, slots.grown_slots(held, n))
+            assert int(jnp.sum(fb[3] < n)) <= held                     # the added slots are empty
+            assert _slot_jacobian_error(W, fb, n) <= max(before, 1e-15) * 1.0001
         common = (W, jnp.zeros(2 * n), X0, Y0)
         tail = (3.5e-6, s, 0.05e-3, height, LAW, jnp.full(n, 0.5))
         a = full_solve(*common, xa, *tail, *za, fa, 1e-13, 50)
@@ -77,14 +79,25 @@ def test_a_moving_contact_evicts_separated_nodes_and_keeps_the_answer():
         fa, fb, za, zb = a[8], b[8], a[:2], b[:2]
         xa, xb = X0 + a[2], X0 + b[2]
         scale = float(jnp.max(a[1]))
-        assert 0 < int(jnp.sum(a[4] != SEPARATED)) <= M
         assert float(jnp.max(jnp.abs(a[0] - b[0]))) < 1e-11 * scale and float(jnp.max(jnp.abs(a[1] - b[1]))) < 1e-11 * scale
         assert bool(jnp.all(a[4] == b[4]))
-        now = {int(i) for i in np.asarray(fb[3]) if i < n}
+        yield a, b
+    assert _slot_jacobian_error(W, fb, n) < 1e-12
+
+
+def test_a_moving_contact_evicts_separated_nodes_and_keeps_the_answer():
+    """A bump sliding along 40 nodes in 12 steps (a patch of 7-9 nodes moving by 2-3 nodes a step) on 12 slots:
+    nodes that have left are evicted for the ones arriving; every step's forces are those of the solve over every
+    candidate, warm-started alike, and the carried inverse stays the inverse of the slots' Jacobian."""
+    n, M = 40, 12
+    held = set()
+    evicted = 0
+    for a, b in _moving_bump(n, M, 12):
+        assert 0 < int(jnp.sum(a[4] != SEPARATED)) <= M
+        now = {int(i) for i in np.asarray(b[8][3]) if i < n}
         evicted += len(held - now)
         held = now
     assert evicted >= 10                                               # the slots turned over
-    assert _slot_jacobian_error(W, fb, n) < 1e-12
 
 
 def test_more_touching_nodes_than_slots_is_an_infinite_residual():
@@ -128,28 +141,10 @@ def test_grown_slots_carry_the_inverse_exactly():
     """Slots grown mid-run (12 -> 15, the added ones empty): the carried ``W_PP`` and inverse are exactly those of
     the grown slots, and the next steps give the every-candidate forces on them."""
     n, M = 40, 12
-    W, _, X0, Y0 = _problem(n, seed=4)
-    height = lambda xi: 4e-6 * jnp.exp(-(xi / 0.1e-3) ** 2)           # noqa: E731  (m)
-    fa, fb = contact.initial_factor(W), slots.initial_factor(n, M)
-    za = zb = (jnp.zeros(n), jnp.zeros(n))
-    xa = xb = X0
-    for k, s in enumerate(np.linspace(0.2e-3, 0.8e-3, 8)):
-        if k == 4:
-            M2 = slots.grown_slots(M, n)
-            before = _slot_jacobian_error(W, fb, n)
-            fb = slots.grow_factor(fb, n, M2)
-            assert M2 == 15 and fb[3].shape == (M2,) and int(jnp.sum(fb[3] < n)) <= M
-            assert _slot_jacobian_error(W, fb, n) <= max(before, 1e-15) * 1.0001
-        common = (W, jnp.zeros(2 * n), X0, Y0)
-        tail = (3.5e-6, s, 0.05e-3, height, LAW, jnp.full(n, 0.5))
-        a = full_solve(*common, xa, *tail, *za, fa, 1e-13, 50)
-        b = slot_solve(*common, xb, *tail, *zb, fb, 1e-13, 50)
-        fa, fb, za, zb = a[8], b[8], a[:2], b[:2]
-        xa, xb = X0 + a[2], X0 + b[2]
-        scale = float(jnp.max(a[1]))
-        assert float(jnp.max(jnp.abs(a[0] - b[0]))) < 1e-11 * scale and float(jnp.max(jnp.abs(a[1] - b[1]))) < 1e-11 * scale
-        assert bool(jnp.all(a[4] == b[4]))
-    assert _slot_jacobian_error(W, fb, n) < 1e-12
+    assert slots.grown_slots(M, n) == 15 and slots.grown_slots(36, n) == n
+    sizes = [int(b[8][3].shape[0]) for _, b in _moving_bump(n, M, 8, grow_at=4)]
+    assert sizes == [12] * 4 + [15] * 4
+    fb = slots.initial_factor(n, M)
     with pytest.raises(ValueError, match="only grow"):
         slots.grow_factor(fb, n, 10)
 
