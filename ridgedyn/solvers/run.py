@@ -197,7 +197,11 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         NaN or energy growth; carries the Dataset up to the last good sample.
     """
     setup = setup or build_any_setup(cfg, model)
-    runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
+
+    def runner_of(su):
+        return make_runner(su, progress=progress and cfg.dynamic.driver == "diffrax")
+
+    runner, S = runner_of(setup)
     n_chunks = math.ceil(setup.n_samples / S)
     ckpt = Path(checkpoint_path) if checkpoint_path is not None else None
     chunks: list[dict] = []
@@ -209,7 +213,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         held = checkpoint_extra(ckpt).get("contact_slots")
         if initial_state is None and held is not None and getattr(setup.system, "slots", held) != held:
             setup = dataclasses.replace(setup, system=dataclasses.replace(setup.system, slots=int(held)))  # grown slots
-            runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
+            runner, S = runner_of(setup)
             state = setup.system.initial_state()
         start, state, outs = load_checkpoint(ckpt, checkpoint_key(cfg.hash()), like=state)
         if outs:
@@ -240,7 +244,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                 bad = int(state.bad_step)
                 if bad >= 0 and slots.outgrown(setup.system, state):
                     setup, state = _grow_slots(setup, before)     # the chunk again, from its start, on more slots
-                    runner, S = make_runner(setup, progress=progress and cfg.dynamic.driver == "diffrax")
+                    runner, S = runner_of(setup)
                     continue
                 out = jax.device_get(out)
                 chunks.append(out)
