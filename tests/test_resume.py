@@ -39,6 +39,7 @@ def test_interrupted_then_resumed_equals_uninterrupted(tmp_path):
     ckpt = tmp_path / "run.ckpt"
     partial = tmp_path / "partial.nc"
     code = ("import sys; from ridgedyn.config import load_config; from ridgedyn.results.io import write_netcdf\n"
+            "import ridgedyn; ridgedyn.enable_x64()\n"      # as a Python user must (the CLI does it for its own runs)
             "from ridgedyn.solvers.run import run_dynamic, RunInterrupted\n"
             f"cfg = load_config(preset='dynamic', overrides={OVERRIDES!r})\n"
             "try:\n"
