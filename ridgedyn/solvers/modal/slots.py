@@ -69,16 +69,16 @@ def grow_factor(factor, n: int, M2: int):
             slot2.at[:M].set(slot), Wpp2.at[i2[:, None], i2[None, :]].set(Wpp))
 
 
-def grown_slots(M: int, n: int) -> int:
-    """The slots a solve on ``M`` of ``n`` candidates grows to when it overflows: :data:`SLOTS_GROWTH` times
-    as many, at most ``n``."""
-    return min(n, int(np.ceil(SLOTS_GROWTH * M)))
-
-
 #: a solve that outgrows its slots goes on with this many times more (at most every candidate). The solve's cost
 #: goes as the square of the slots, so the growth is modest: on the fingertip preset a step on 645 slots cost 1.5x
 #: one on 430 (docs/theory/modal.md), and a growth costs only the repeated chunk
 SLOTS_GROWTH = 1.25
+
+
+def grown_slots(M: int, n: int) -> int:
+    """The slots a solve on ``M`` of ``n`` candidates grows to when it overflows: :data:`SLOTS_GROWTH` times
+    as many, at most ``n``."""
+    return min(n, int(np.ceil(SLOTS_GROWTH * M)))
 
 
 def grow(system, state):
@@ -230,7 +230,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         return (W @ f, None) if product is None else product(f)
 
     Ji, pat, slope, slot, Wpp = factor
-    aux0 = jax.tree_util.tree_map(jnp.zeros_like, apply_W(jnp.zeros(2 * n))[1])
+    aux0 = jax.tree_util.tree_map(lambda a: jnp.zeros(a.shape, a.dtype), jax.eval_shape(apply_W, u_free)[1])
     zero_out = (jnp.zeros(n), jnp.zeros(n), u_free, jnp.full(n, SEPARATED, jnp.int32), jnp.asarray(0.0), aux0)
     c0 = (jnp.asarray(0), slot, Wpp, (Ji, pat, slope), at(ft0, slot), at(fn0, slot), zero_out, jnp.asarray(True), jnp.asarray(0), jnp.asarray(0, jnp.int32), jnp.asarray(False))
     _, slot, Wpp, (Ji, pat, slope), _, _, (ft, fn, u, state, resid, aux), _, iters, n_lu, _ = jax.lax.while_loop(
