@@ -12,8 +12,6 @@ stored in the (first) run file, else the defaults; then ``--set``, ``--band``,
 """
 from __future__ import annotations
 
-import json
-import warnings
 from pathlib import Path
 
 import numpy as np

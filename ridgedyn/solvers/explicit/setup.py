@@ -17,10 +17,11 @@ from ridgedyn.solvers.explicit.mass_scaling import MassScaling, scale_to_time_st
 from ridgedyn.solvers.explicit.integrator import (ElementOperator, ExplicitSystem, State)
 from ridgedyn.fem.model import SkinModel, build_model
 from ridgedyn.physics import fluid_core, viscoelastic
-from ridgedyn.physics.sensors import BaseSensor, StressProbes, apex_probes, base_sensor, base_y_dofs
+from ridgedyn.physics.sensors import apex_probes, base_sensor, base_y_dofs
 from ridgedyn.physics.preflight import check_dynamic, check_mesh, check_time_step
 from ridgedyn.physics.scan import make_load, scan_of
 from ridgedyn.physics.surfaces import make_surface, shortest_wavelength
+from ridgedyn.solvers.setup_base import SolverSetup
 
 
 
@@ -32,29 +33,12 @@ def require_x64() -> None:
 
 
 @dataclass(frozen=True, eq=False)
-class DynamicSetup:
-    """The assembled explicit problem of one configuration.
+class DynamicSetup(SolverSetup):
+    """The assembled explicit problem of one configuration: :class:`SolverSetup`'s fields (``system`` an
+    :class:`ExplicitSystem`; ``dt_stable`` the stable limit with damping, ``omega_max`` that of ``M^-1 K``), and:
 
     Attributes
     ----------
-    system : ExplicitSystem
-    model : SkinModel
-    contact_dofs : int (nc, 2)
-        (x, y) DOFs of the contact nodes, left to right.
-    dt, dt_stable : float
-        Step used and stable limit (s), damping included.
-    omega_max : float
-        Largest angular frequency of M^-1 K (rad/s).
-    n_sub : int
-        Steps per output sample; ``sample_period = n_sub * dt``.
-    n_samples : int
-        Output samples of the whole run.
-    base_y : int array
-        Vertical base DOFs; ``core_area`` (m^2) = base length x depth.
-    probes : StressProbes
-    base_sensor : BaseSensor
-    field_every : int
-        Samples between full-field snapshots (0: none).
     mass_scaling : MassScaling or None
         Selective mass scaling applied (``dynamic.mass_scaling_dt > 0``).
     free : int array
@@ -66,49 +50,11 @@ class DynamicSetup:
         ``kappa b b^T`` to ``K`` (displacement control: core fixed).
     """
 
-    config: Config
-    system: ExplicitSystem
-    model: SkinModel
-    contact_dofs: np.ndarray
-    dt: float
-    dt_stable: float
-    omega_max: float
-    alpha: float
-    beta: float
-    n_sub: int
-    n_samples: int
-    base_y: np.ndarray
-    core_area: float
-    probes: StressProbes
-    base_sensor: BaseSensor
-    field_every: int
     mass_scaling: MassScaling | None = None
     free: np.ndarray | None = None
     prony: viscoelastic.PronySeries | None = None
     fluid_b: np.ndarray | None = None
     fluid_kappa: float = 0.0
-
-    @property
-    def sample_period(self) -> float:
-        return self.n_sub * self.dt
-
-    def with_system(self, **changes) -> "DynamicSetup":
-        """Copy with fields of the :class:`ExplicitSystem` replaced (e.g. ``dt=...``, ``apex_y=...``).
-
-        For tests and studies only: a changed ``dt`` bypasses the stability check.
-        """
-        import dataclasses
-
-        sysm = self.system
-        for k, v in changes.items():
-            sysm = eqx.tree_at(lambda s, k=k: getattr(s, k), sysm, jnp.asarray(v))
-        extra = {"dt": float(changes["dt"])} if "dt" in changes else {}
-        return dataclasses.replace(self, system=sysm, **extra)
-
-    def steady_from(self) -> float:
-        """Start (s) of the steady sliding window: after the load and the velocity ramps."""
-        c = self.config
-        return c.loading.ramp_time + c.scan.ramp_time
 
 
 def element_operator(fe) -> ElementOperator:

@@ -1,13 +1,10 @@
 """Build the modal system of a Config: reduction, modes, residual flexibility, step maps, contact operator."""
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
 
-import equinox as eqx
-import jax
 import jax.numpy as jnp
 import numpy as np
 import scipy.sparse as sp
@@ -20,7 +17,7 @@ from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.physics.viscoelastic import from_material
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
 from ridgedyn.fem.model import SkinModel, build_model
-from ridgedyn.physics.sensors import BaseSensor, StressProbes, apex_probes, base_sensor, base_y_dofs
+from ridgedyn.physics.sensors import apex_probes, base_sensor, base_y_dofs
 from ridgedyn.physics.scan import make_load, scan_of
 from ridgedyn.solvers.explicit.setup import fluid_layer, require_x64
 from ridgedyn.physics.surfaces import make_surface
@@ -31,6 +28,7 @@ from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 from ridgedyn.solvers.modal.sampler import ModalSampler
 from ridgedyn.solvers.modal.system import FluidCoupling, ModalSystem
+from ridgedyn.solvers.setup_base import SolverSetup
 
 
 #: The contact force is held at its end-of-step value over each step. A first-order hold between the
@@ -44,36 +42,20 @@ DEFAULT_SUBSTEPS = 8
 
 
 @dataclass(frozen=True, eq=False)
-class ModalSetup:
-    """The assembled modal problem of one configuration (the fields the run loop shares with the explicit one).
+class ModalSetup(SolverSetup):
+    """The assembled modal problem of one configuration: :class:`SolverSetup`'s fields (``system`` a
+    :class:`ModalSystem`; ``dt`` the modal step, ``dt_stable`` = inf: no stability limit; ``omega_max`` the highest
+    retained mode), and:
 
     Attributes
     ----------
-    system : ModalSystem
     basis : ModalBasis
     candidates : int (n,) contact-node indices that enter the contact solve.
-    dt : float, the modal step (s); ``dt_stable`` = inf (no stability limit); ``omega_max`` the
-        highest retained mode (rad/s).
+    sampler : ModalSampler
     setup_seconds : float
         Wall time of :func:`build_modal_setup` (s); ``basis.setup_seconds`` the modes and residual part.
     """
 
-    config: Config
-    system: ModalSystem
-    model: SkinModel
-    contact_dofs: np.ndarray
-    dt: float
-    dt_stable: float
-    omega_max: float
-    alpha: float
-    beta: float
-    n_sub: int
-    n_samples: int
-    base_y: np.ndarray
-    core_area: float
-    probes: StressProbes
-    base_sensor: BaseSensor
-    field_every: int
     basis: ModalBasis
     candidates: np.ndarray
     sampler: ModalSampler
@@ -83,24 +65,9 @@ class ModalSetup:
     solver = "modal"
 
     @property
-    def sample_period(self) -> float:
-        return self.n_sub * self.dt
-
-    @property
     def fluid_kappa(self) -> float:
         """``K_f / V`` (Pa/m^3) of a fluid core, 0 on a rigid one."""
         return float(self.system.fluid.kappa) if self.system.fluid is not None else 0.0
-
-    def steady_from(self) -> float:
-        c = self.config
-        return c.loading.ramp_time + c.scan.ramp_time
-
-    def with_system(self, **changes) -> "ModalSetup":
-        """Copy with fields of the :class:`ModalSystem` replaced (tests: e.g. ``apex_y=...``)."""
-        sysm = self.system
-        for k, v in changes.items():
-            sysm = eqx.tree_at(lambda s, k=k: getattr(s, k), sysm, jnp.asarray(v))
-        return dataclasses.replace(self, system=sysm)
 
 
 def _observation_rows(model, cd, base_y, patch, probes, T) -> sp.csr_matrix:
