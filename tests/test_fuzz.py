@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import tomli_w
-from hypothesis import HealthCheck, event, given, settings, strategies as st
+from hypothesis import HealthCheck, event, example, given, settings, strategies as st
 
 from ridgedyn.cli import main
 from ridgedyn.config import PRESETS, SECTIONS, ConfigError, load_config
@@ -383,6 +383,7 @@ def command_lines(draw):
 
 @settings(max_examples=250, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 @given(argv=command_lines())
+@example(argv=["modes", "--set", "geometry. =0"])   # found by the fuzzer: the message names the key as --set strips it
 def test_every_command_argument_fuzz(argv):
     import ridgedyn.apps.reproduce
     import ridgedyn.apps.sweep
@@ -410,5 +411,6 @@ def test_every_command_argument_fuzz(argv):
     names = [t for t in argv if t] + [repr(t)[1:-1] for t in argv if t] + [repr(t) for t in argv]
     names += ["argument", "--set", "--param", "--mode", "--preset"]
     names += [t.split("=", 1)[0] for t in argv if "=" in t and t.split("=", 1)[0]]   # the key of KEY=VALUE
+    names += [t.split("=", 1)[0].strip() for t in argv if "=" in t and t.split("=", 1)[0].strip()]   # as --set strips it
     names += [k for k in KNOWN] + [str(TMP)]
     _contract(rc, out, err, time.perf_counter() - t0, names)
