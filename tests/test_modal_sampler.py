@@ -36,17 +36,29 @@ def touching(request):
 
 def test_the_candidates_positions_are_their_observation_rows(touching):
     """The contact solve's step-end displacements of the candidates are ``obs_q q + obs_f f_E`` of their rows (to
-    round-off of the displacement), and the other nodes' positions come from their own rows."""
+    round-off of the displacement), and the other nodes' clearance the step carries (``pen_other``, the reach
+    check's, on a sampled step) is theirs from their own rows; so the penetration is that of every contact node."""
     su, st = touching
     sys, b = su.system, su.basis
     nc = su.sampler.nc
+    assert int(st.n) % sys.reach_every == 0           # a sampled state: its step checked the other nodes
     fE = np.asarray(sys.effective_load(st))
     u = b.obs_q[:2 * nc] @ np.asarray(st.q) + b.obs_f[:2 * nc] @ fE
-    x, y = su.sampler.positions(sys, st, jnp.asarray(fE))
+    x, y = su.sampler.candidate_positions(sys, st)
+    cand, other = np.asarray(sys.cand), np.asarray(sys.other)
     scale = np.max(np.abs(u))
     assert scale > 1e-7
-    assert np.max(np.abs(np.asarray(x) - np.asarray(sys.X0) - u[:nc])) < 1e-9 * scale
-    assert np.max(np.abs(np.asarray(y) - np.asarray(sys.Y0) - u[nc:])) < 1e-9 * scale
+    assert np.max(np.abs(np.asarray(x) - np.asarray(sys.X0)[cand] - u[:nc][cand])) < 1e-9 * scale
+    assert np.max(np.abs(np.asarray(y) - np.asarray(sys.Y0)[cand] - u[nc:][cand])) < 1e-9 * scale
+    t = float(st.n) * float(sys.dt)
+    X0o = np.asarray(sys.X0)[other]
+    ys = float(sys.level(t)) - np.asarray(sys.surface.height(jnp.asarray(X0o - float(sys.scan.position(t)))))
+    clear = np.max(np.asarray(sys.Y0)[other] + u[nc:][other] - ys)
+    assert -1.0 < clear < 0                           # the others stay clear of the surface
+    np.testing.assert_allclose(float(st.pen_other), clear, rtol=1e-9)
+    out = su.sampler(sys, st)
+    ysc = float(sys.level(t)) - np.asarray(sys.surface.height(x - float(sys.scan.position(t))))
+    assert abs(float(out["penetration"]) - max(float(np.max(np.asarray(y) - ysc)), clear, 0.0)) < 1e-15
 
 
 def test_the_tail_rows_follow_the_displacement_or_the_stress(touching):

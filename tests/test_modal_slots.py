@@ -21,7 +21,7 @@ full_solve, slot_solve = eqx.filter_jit(contact.solve), eqx.filter_jit(slots.sol
 
 def _slot_jacobian_error(W, factor, n):
     """``max |J_inv J - I|`` of the carried inverse and the Jacobian of its pattern over the slots."""
-    Ji, pat, slope, slot, Wpp = factor
+    Ji, pat, slope, slot, Wpp, _ = factor
     M = slot.shape[0]
     idx = np.asarray(slots._unknowns(slot, n))
     Wd = np.pad(np.asarray(W), (0, 1))                                 # index 2n: an empty slot's zero row
@@ -191,17 +191,44 @@ def test_a_run_on_grown_slots_resumes_from_its_checkpoint(every_candidate, tmp_p
         assert np.max(np.abs(np.asarray(ds[key]) - np.asarray(every_candidate[key]))) < atol, key
 
 
-def test_the_factored_load_product_is_the_step_operator():
-    """``Phi_c (b1 * Phi_L^T f) + gamma (G f)_c`` less the fluid's rank-one term, the slots' per-pass product, is
-    ``W f`` on the fingertip's physics (Prony skin: gamma != 1, fluid core, force control), and its by-products
-    are ``G f`` and ``Phi_L^T f`` of the load vector."""
+def test_the_slots_load_product_is_the_step_operator():
+    """``Phi_c (b1 * Phi_L^T f) + gamma (G f)_c`` less the fluid's rank-one term, from the rows carried with the slots
+    (``slot_rows``), is ``W f`` on the fingertip's physics (Prony skin: gamma != 1, fluid core, force control) for
+    forces on some slots, empty ones among them; its by-products are ``G f`` and ``Phi_L^T f`` of the load vector."""
     sysm = build_any_setup(_section()).system
     assert sysm.fluid is not None and sysm.force_mode and sysm.creep.gamma != 1.0
-    n2 = 2 * sysm.n_cand
-    fc = jnp.asarray(np.random.default_rng(3).normal(size=n2))
-    u, (Gf, g) = sysm._load_product(fc)
+    n = sysm.n_cand
+    n2 = 2 * n
+    rng = np.random.default_rng(3)
+    real = n - 4
+    slot = jnp.asarray(np.concatenate([rng.choice(n, real, replace=False), [n] * 5]).astype(np.int32))   # 5 empty
+    idx = slots._unknowns(slot, n)
+    fP = jnp.asarray(rng.normal(size=idx.shape[0]))
+    u, (Gf, g) = sysm.slot_product(fP, sysm.slot_rows(idx))
+    fc = jnp.zeros(n2).at[idx].set(fP, mode="drop")
+    assert float(jnp.max(jnp.abs(fc))) > 0 and int(jnp.sum(fc != 0)) == 2 * real
     ref = sysm.W @ fc
     assert float(jnp.max(jnp.abs(u - ref))) < 1e-12 * float(jnp.max(jnp.abs(ref)))
     f = jnp.concatenate([fc, jnp.zeros(sysm.G.shape[0] - n2)])
     np.testing.assert_allclose(np.asarray(Gf), np.asarray(sysm.G @ f), rtol=0, atol=1e-14 * float(jnp.max(jnp.abs(Gf))))
     np.testing.assert_allclose(np.asarray(g), np.asarray(sysm.phi_Lt @ f), rtol=0, atol=1e-14 * float(jnp.max(jnp.abs(g))))
+
+
+def test_the_carried_load_rows_are_the_slots_rows():
+    """Through the first touch, on slots admitting nodes, the load rows carried in the state are exactly
+    ``slot_rows`` of the slots then held, and ``W_PP`` the slots' ``W``. (Stale rows after a growth would show in
+    the forces of the growth tests above, which equal the every-candidate run's.)"""
+    from ridgedyn.solvers.run import make_runner
+    su = build_any_setup(_section(**{"dynamic.modal_contact_slots": 0.2, "dynamic.chunk_samples": 10}))
+    sysm = su.system
+    runner, _ = make_runner(su)
+    st = sysm.initial_state()
+    held = []
+    for k in range(2):                         # to 1 ms, before the slots overflow
+        st, _ = runner(st)
+        assert not slots.outgrown(sysm, st)
+        idx = slots._unknowns(st.slot, sysm.n_cand)
+        held.append(int(jnp.sum(st.slot < sysm.n_cand)))
+        np.testing.assert_array_equal(np.asarray(st.lslot), np.asarray(sysm.slot_rows(idx)))
+        np.testing.assert_array_equal(np.asarray(st.wslot), np.asarray(slots.slot_operator(sysm.W, st.slot)))
+    assert held[-1] > 0 and float(jnp.max(jnp.abs(st.lslot))) > 0     # nodes admitted: real rows carried

@@ -1,11 +1,12 @@
 """Per-sample outputs of the modal solver: the explicit solver's variables, plus the contact solve's residual.
 
 An output sample reads observation rows: ``u_obs = obs_q q + obs_f f_E`` (modal part plus residual
-field). On the fingertip the rows of every contact node's ``x`` and ``y`` are most of them (4002 of
-4067 rows, 56 MB of ``obs_f``), and they serve only the penetration check. The candidates'
-displacements are already in the state (``uc``, the contact solve's step-end displacements), so the
-sampler reads only the rows of the other contact nodes, once, and a small tail of rows (reactions,
-probes, core) that a Prony skin evaluates on both the displacement and the stress coordinates.
+field). On the fingertip the rows of every contact node's ``x`` and ``y`` would be most of them (4002 of
+4067 rows, 56 MB of ``obs_f``), and they serve only the penetration. The candidates' displacements are
+already in the state (``uc``, the contact solve's step-end displacements), and the other contact nodes'
+clearance was computed by the step's reach check on the same (sampled) step (``pen_other``), so the
+sampler reads none of them: only a small tail of rows (reactions, probes, core) that a Prony skin
+evaluates on both the displacement and the stress coordinates.
 """
 from __future__ import annotations
 
@@ -21,9 +22,6 @@ class ModalSampler(eqx.Module):
 
     Attributes
     ----------
-    other_q : (2 n_o, m); other_f : (2 n_o, nL)
-        Observation rows of the contact nodes outside the candidates (``x`` then ``y``; ``n_o`` of
-        them, in the order of ``ModalSystem.other``), times the modes and the residual field (m, m/N).
     tail_q : (4 + 3 n_probe + 1, m); tail_f : (4 + 3 n_probe + 1, nL)
         The remaining rows: base-y stiffness reaction, base-y mass row, base-sensor stiffness reaction,
         its mass row, probes (sxx, syy, sxy each), core displacement.
@@ -35,8 +33,6 @@ class ModalSampler(eqx.Module):
     nc, n_probe : int (static), contact nodes and probes.
     """
 
-    other_q: jnp.ndarray
-    other_f: jnp.ndarray
     tail_q: jnp.ndarray
     tail_f: jnp.ndarray
     tail_stress: jnp.ndarray
@@ -50,7 +46,7 @@ class ModalSampler(eqx.Module):
     n_probe: int = eqx.field(static=True)
 
     @classmethod
-    def from_rows(cls, obs_q, obs_f, stress, other, area, patch_area, alpha, beta, field_q=None, field_f=None,
+    def from_rows(cls, obs_q, obs_f, stress, area, patch_area, alpha, beta, field_q=None, field_f=None,
                   n_probe: int = 0) -> "ModalSampler":
         """From the whole observation matrices.
 
@@ -59,27 +55,22 @@ class ModalSampler(eqx.Module):
         obs_q : (no, m); obs_f : (no, nL)
             Rows in the order contact x (nc), contact y (nc), then the tail (see the attributes).
         stress : (no,) bool, the rows that follow the stress.
-        other : (n_o,) int, the contact nodes outside the candidates.
         """
         obs_q, obs_f, stress = np.asarray(obs_q), np.asarray(obs_f), np.asarray(stress, bool)
         nc = (obs_q.shape[0] - 4 - 3 * n_probe - 1) // 2
-        other = np.asarray(other, int)
-        rows = np.concatenate([other, nc + other])
         tail = slice(2 * nc, None)
         if stress[:2 * nc].any():
             raise ValueError("the contact-node rows must follow the displacement")
         f = lambda a: None if a is None else jnp.asarray(a)  # noqa: E731
-        return cls(jnp.asarray(obs_q[rows]), jnp.asarray(obs_f[rows]), jnp.asarray(obs_q[tail]), jnp.asarray(obs_f[tail]),
+        return cls(jnp.asarray(obs_q[tail]), jnp.asarray(obs_f[tail]),
                    jnp.asarray(stress[tail]), jnp.asarray(area), jnp.asarray(patch_area), jnp.asarray(alpha),
                    jnp.asarray(beta), f(field_q), f(field_f), int(nc), int(n_probe))
 
-    def positions(self, sys: ModalSystem, st: ModalState, fE):
-        """``(x, y)`` (nc,) of every contact node (m): the candidates' from the state, the others' from their rows."""
-        n, n_o = sys.n_cand, sys.other.shape[0]
-        uo = self.other_q @ st.q + self.other_f @ fE
-        ux = jnp.zeros(self.nc).at[sys.cand].set(st.uc[:n]).at[sys.other].set(uo[:n_o])
-        uy = jnp.zeros(self.nc).at[sys.cand].set(st.uc[n:]).at[sys.other].set(uo[n_o:])
-        return sys.X0 + ux, sys.Y0 + uy
+    @staticmethod
+    def candidate_positions(sys: ModalSystem, st: ModalState):
+        """``(x, y)`` (n,) of the contact candidates (m), from the state's step-end displacements."""
+        n = sys.n_cand
+        return sys.X0[sys.cand] + st.uc[:n], sys.Y0[sys.cand] + st.uc[n:]
 
     def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
         t = st.n * sys.dt
@@ -90,7 +81,7 @@ class ModalSampler(eqx.Module):
             ou = jnp.where(self.tail_stress, ou_s, ou)
         # velocities only of the four reaction rows (their damping terms)
         ov = self.tail_q[:4] @ st.v + self.tail_f[:4] @ st.dfE
-        x, y = self.positions(sys, st, fE)
+        x, y = self.candidate_positions(sys, st)
         react = ou[0] + self.beta * ov[0] + self.alpha * ov[1]
         preact = ou[2] + self.beta * ov[2] + self.alpha * ov[3]
         sig = ou[4:4 + 3 * self.n_probe].reshape(self.n_probe, 3)
@@ -105,7 +96,7 @@ class ModalSampler(eqx.Module):
             surface_position=shift, kinetic=kin, strain=strain,
             damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
             body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
-            penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=ou[-1],
+            penetration=jnp.maximum(jnp.max(y - ys, initial=st.pen_other), 0.0), core_position=ou[-1],
             probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
             solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000)
         if sys.fluid is not None:

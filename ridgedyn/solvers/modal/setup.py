@@ -211,7 +211,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
         int(dyn.modal_max_iter), n_sub, jnp.asarray(np.where(held_x, 0.0, 1.0)) if held_x.any() else None,
         float(cfg.loading.normal_force if force else cfg.loading.indentation / max(float(np.max(np.diag(W)[n:])), 1e-300)),
         contact.INVERSE_DTYPES[dyn.modal_inverse], int(np.ceil(dyn.modal_contact_slots * n)))
-    sampler = ModalSampler.from_rows(basis.obs_q, basis.obs_f, _stress_rows(nc, int(probes.dofs.shape[0])), other,
+    sampler = ModalSampler.from_rows(basis.obs_q, basis.obs_f, _stress_rows(nc, int(probes.dofs.shape[0])),
                                      width * fe.depth, patch.area, alpha, beta, basis.field_q, basis.field_f,
                                      int(probes.dofs.shape[0]))
     n_samples = max(1, int(round(dyn.duration / Ts)))

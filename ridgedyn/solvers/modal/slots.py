@@ -9,7 +9,7 @@ with zero force; then
 and the Newton iteration on ``P`` alone, with the step operator ``W_PP`` (2M, 2M), is the iteration on every
 candidate. A step is a few passes of: solve the contact problem on the slots (:func:`contact.solve`, its carried
 inverse now ``(2M, 2M)``); compute every candidate's displacement from the slots' forces (one product with
-``W``, or the caller's cheaper ``product``); admit the nodes of ``O`` that penetrate into free slots, and solve again. A slot is free
+``W``, or the caller's factored one over rows carried with the slots, :class:`SlotLoad`); admit the nodes of ``O`` that penetrate into free slots, and solve again. A slot is free
 when it is empty or its node is separated, with zero force, in the carried inverse's pattern too (its rows are
 identity rows there), so that giving it to a new node changes only the slot's two *columns* of ``J_PP``: a
 rank-two Woodbury update of the carried inverse per node (:func:`fold_cols`). A node keeps its slot while it
@@ -26,6 +26,7 @@ chunk again, with a :class:`ContactSlotsWarning` naming ``dynamic.modal_contact_
 from __future__ import annotations
 
 import dataclasses
+from typing import Callable, NamedTuple
 
 import equinox as eqx
 import jax
@@ -57,16 +58,16 @@ def grow_factor(factor, n: int, M2: int):
 
     An empty slot's unknowns are separated with zero ``W_PP`` rows and columns: the Jacobian on ``M2`` slots is
     the old one with identity rows and columns inserted, so its inverse is the old inverse with the same identity
-    rows and columns, exactly.
+    rows and columns, exactly. The added slots' load rows are zero, as an empty slot's are.
     """
-    Ji, pat, slope, slot, Wpp = factor
+    Ji, pat, slope, slot, Wpp, rows = factor
     M = slot.shape[0]
     if M2 < M:
         raise ValueError(f"slots can only grow: {M} -> {M2}")
-    Ji2, pat2, slope2, slot2, Wpp2 = initial_factor(n, M2, Ji.dtype)
+    Ji2, pat2, slope2, slot2, Wpp2, rows2 = initial_factor(n, M2, Ji.dtype, rows.shape[1])
     i2, i3 = jnp.asarray(_block_index(M, M2, 2)), jnp.asarray(_block_index(M, M2, 3))
     return (Ji2.at[i2[:, None], i2[None, :]].set(Ji), pat2.at[i3].set(pat), slope2.at[i2].set(slope),
-            slot2.at[:M].set(slot), Wpp2.at[i2[:, None], i2[None, :]].set(Wpp))
+            slot2.at[:M].set(slot), Wpp2.at[i2[:, None], i2[None, :]].set(Wpp), rows2.at[i2].set(rows))
 
 
 #: a solve that outgrows its slots goes on with this many times more (at most every candidate). The solve's cost
@@ -87,12 +88,13 @@ def grow(system, state):
     factorises the contact Jacobian afresh, as a run's first touch does)."""
     n = system.n_cand
     M2 = grown_slots(system.slots, n)
-    factor = (state.jinv, state.pattern, state.slope, state.slot, state.wslot)
+    fields = lambda a: (a.jinv, a.pattern, a.slope, a.slot, a.wslot, a.lslot)  # noqa: E731
     if M2 < n:
-        factor = grow_factor(factor, n, M2)
+        factor = grow_factor(fields(state), n, M2)
     else:
-        factor = (*contact.initial_factor(system.W, state.jinv.dtype), jnp.zeros(0, jnp.int32), jnp.zeros((0, 0)))
-    state = eqx.tree_at(lambda a: (a.jinv, a.pattern, a.slope, a.slot, a.wslot), state, factor)
+        factor = (*contact.initial_factor(system.W, state.jinv.dtype), jnp.zeros(0, jnp.int32), jnp.zeros((0, 0)),
+                  jnp.zeros((0, 0)))
+    state = eqx.tree_at(fields, state, factor)
     return dataclasses.replace(system, slots=M2), state
 
 
@@ -101,11 +103,12 @@ def grow(system, state):
 MAX_PASSES = 8
 
 
-def initial_factor(n: int, M: int, dtype=jnp.float64):
-    """The carried state of empty slots: ``(Jinv (2M, 2M), pattern (3M,), slopes (2M,), slot (M,), W_PP (2M, 2M))``;
-    a slot holding ``n`` is empty."""
+def initial_factor(n: int, M: int, dtype=jnp.float64, width: int = 0):
+    """The carried state of empty slots: ``(Jinv (2M, 2M), pattern (3M,), slopes (2M,), slot (M,), W_PP (2M, 2M),
+    rows (2M, width))``, ``rows`` the load rows of :class:`SlotLoad` (``width`` 0 without one); a slot holding ``n``
+    is empty."""
     W = jnp.zeros((2 * M, 2 * M))
-    return (*contact.initial_factor(W, dtype), jnp.full(M, n, jnp.int32), W)
+    return (*contact.initial_factor(W, dtype), jnp.full(M, n, jnp.int32), W, jnp.zeros((2 * M, width)))
 
 
 def fold_cols(Ji, C, idx):
@@ -155,20 +158,42 @@ def _column_change(W_old, W_new, pat, slope, changed):
     return jnp.concatenate([Ct, Cn])
 
 
+class SlotLoad(NamedTuple):
+    """The step operator ``W`` in a factored form over rows carried per slot unknown, for :func:`solve`.
+
+    The caller (the modal system: its residual flexibility ``G`` and mode rows) gives ``W f`` for forces on the
+    slots' unknowns only, from the rows of those unknowns. The rows are carried with the slots (the factor's last
+    element) and rebuilt when the slots change, so that a pass's product reads ``2M`` rows, not a matrix over every
+    candidate; on the fingertip preset (430 slots, 1722 loads) 13 MB instead of 24.
+
+    Attributes
+    ----------
+    rows : callable, ``idx (2M,) int -> (2M, k)``: the rows of the candidate unknowns ``idx`` (``2n``, an empty
+        slot's, gives a zero row).
+    product : callable, ``(fP (2M,), rows (2M, k)) -> (W f (2n,), aux)``: every candidate's displacement change
+        under the slots' forces ``fP`` (slot order, ``(Ft, -Fn)``; ``f`` their candidate-order vector), and
+        by-products the caller reuses.
+    """
+
+    rows: Callable
+    product: Callable
+
+
 def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: FrictionLaw, mu, ft0, fn0,
-          factor, tol: float, max_iter: int, product=None):
+          factor, tol: float, max_iter: int, load: SlotLoad | None = None):
     """:func:`ridgedyn.solvers.modal.contact.solve` for every candidate, computed on the slots.
 
     The arguments and returns are :func:`contact.solve`'s (candidate order, ``n`` candidates), except ``factor``:
-    ``(Jinv (2M, 2M), pattern (3M,), slopes (2M,), slot (M,) int, W_PP (2M, 2M))`` in slot order (start:
-    :func:`initial_factor`); ``W_PP`` is carried so that a step without a new node gathers nothing from ``W``.
+    ``(Jinv (2M, 2M), pattern (3M,), slopes (2M,), slot (M,) int, W_PP (2M, 2M), rows (2M, k))`` in slot order
+    (start: :func:`initial_factor`); ``W_PP`` is carried so that a step without a new node gathers nothing from
+    ``W``, and ``rows`` are ``load``'s rows of the slots' unknowns (``k = 0`` without ``load``).
     ``resid`` is the slots' solve's residual, or infinite when a node outside the slots still penetrates at the
     end (more nodes touching than there are slots, or :data:`MAX_PASSES` spent). ``iters`` and ``n_lu``
     add up the passes'.
 
-    ``product``, optional: a callable ``f (2n,) -> (W f, aux)`` for the pass's product with ``W`` (a cheaper
-    factored form, with by-products ``aux`` the caller reuses); returned last, ``aux`` of the final forces
-    (``None`` without ``product``: then ``W f`` is the dense product).
+    ``load``, optional: a :class:`SlotLoad`, the pass's product with ``W`` in its factored form over the carried
+    rows, with by-products ``aux`` the caller reuses; returned last, ``aux`` of the final forces (``None`` without
+    ``load``: then ``W f`` is the dense product).
     """
     n = X0.shape[0]
     M = factor[3].shape[0]
@@ -179,14 +204,14 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         return jnp.take(a, index, mode="fill", fill_value=0.0)
 
     def pass_(c):
-        k, slot, Wpp, (Ji, pat, slope), ftP, fnP, _, _, it, nlu, _ = c
+        k, slot, (Wpp, rows), (Ji, pat, slope), ftP, fnP, _, _, it, nlu, _ = c
         idx = _unknowns(slot, n)
         real = slot < n
         ftP, fnP, _, _, stP, resP, itP, luP, (Ji, pat, slope) = contact.solve(
             Wpp, at(u_free, idx), at(X0, slot), jnp.where(real, at(Y0, slot), far), at(x_prev, slot), level, shift, dshift, height,
             law, at(mu, slot), ftP, fnP, (Ji, pat, slope), tol, max_iter)
         # every candidate's displacement: one product with W of the slots' forces (Ft, -Fn)
-        du, aux = apply_W(jnp.zeros(2 * n).at[idx].set(jnp.concatenate([ftP, -fnP]), mode="drop"))
+        du, aux = apply_W(jnp.concatenate([ftP, -fnP]), idx, rows)
         u = u_free + du
         gap = level - height(X0 + u[:n] - shift) - (Y0 + u[n:])
         held = jnp.zeros(n, bool).at[slot].set(True, mode="drop")
@@ -202,8 +227,9 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         changed = new != slot
 
         def admit(a):
-            Wpp, Ji, pat, slope, ftP, fnP = a
+            (Wpp, _), Ji, pat, slope, ftP, fnP = a
             Wnew = slot_operator(W, new)
+            rows_new = load.rows(_unknowns(new, n)) if load is not None else rows
             C = _column_change(Wpp, Wnew, pat, slope, changed)
 
             def block(b):
@@ -214,25 +240,29 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
                         todo & ~jnp.zeros(2 * M, bool).at[cidx].max(use))
 
             Ji, _ = jax.lax.while_loop(lambda b: jnp.any(b[1]), block, (Ji, jnp.concatenate([changed, changed])))
-            return Wnew, Ji, pat, slope, jnp.where(changed, 0.0, ftP), jnp.where(changed, 0.0, fnP)
+            return (Wnew, rows_new), Ji, pat, slope, jnp.where(changed, 0.0, ftP), jnp.where(changed, 0.0, fnP)
 
-        Wpp, Ji, pat, slope, ftP2, fnP2 = dense.when(jnp.any(changed), admit, (Wpp, Ji, pat, slope, ftP, fnP))
+        ops, Ji, pat, slope, ftP2, fnP2 = dense.when(jnp.any(changed), admit, ((Wpp, rows), Ji, pat, slope, ftP, fnP))
         resid = jnp.where(n_in > 0, jnp.inf, resP)   # final only if nothing is left to admit
         full = lambda a, base: base.at[slot].set(a, mode="drop")  # noqa: E731  (this pass's solution)
         out = (full(ftP, jnp.zeros(n)), full(fnP, jnp.zeros(n)), u, full(stP, jnp.full(n, SEPARATED, stP.dtype)), resid, aux)
-        return k + 1, new, Wpp, (Ji, pat, slope), ftP2, fnP2, out, jnp.any(enter), it + itP, nlu + luP, n_free == 0
+        return k + 1, new, ops, (Ji, pat, slope), ftP2, fnP2, out, jnp.any(enter), it + itP, nlu + luP, n_free == 0
 
     def more(c):
         k, pending, full = c[0], c[7], c[10]
         return (k == 0) | ((k < MAX_PASSES) & pending & ~full)
 
-    def apply_W(f):
-        return (W @ f, None) if product is None else product(f)
+    def apply_W(fP, idx, rows):
+        """``(W f, aux)`` for the slots' forces ``fP`` (2M,) on their unknowns ``idx``."""
+        if load is None:
+            return W @ jnp.zeros(2 * n).at[idx].set(fP, mode="drop"), None
+        return load.product(fP, rows)
 
-    Ji, pat, slope, slot, Wpp = factor
-    aux0 = jax.tree_util.tree_map(lambda a: jnp.zeros(a.shape, a.dtype), jax.eval_shape(apply_W, u_free)[1])
+    Ji, pat, slope, slot, Wpp, rows = factor
+    aux0 = jax.tree_util.tree_map(lambda a: jnp.zeros(a.shape, a.dtype),
+                                  jax.eval_shape(apply_W, jnp.zeros(2 * M), _unknowns(slot, n), rows)[1])
     zero_out = (jnp.zeros(n), jnp.zeros(n), u_free, jnp.full(n, SEPARATED, jnp.int32), jnp.asarray(0.0), aux0)
-    c0 = (jnp.asarray(0), slot, Wpp, (Ji, pat, slope), at(ft0, slot), at(fn0, slot), zero_out, jnp.asarray(True), jnp.asarray(0), jnp.asarray(0, jnp.int32), jnp.asarray(False))
-    _, slot, Wpp, (Ji, pat, slope), _, _, (ft, fn, u, state, resid, aux), _, iters, n_lu, _ = jax.lax.while_loop(
+    c0 = (jnp.asarray(0), slot, (Wpp, rows), (Ji, pat, slope), at(ft0, slot), at(fn0, slot), zero_out, jnp.asarray(True), jnp.asarray(0), jnp.asarray(0, jnp.int32), jnp.asarray(False))
+    _, slot, (Wpp, rows), (Ji, pat, slope), _, _, (ft, fn, u, state, resid, aux), _, iters, n_lu, _ = jax.lax.while_loop(
         more, pass_, c0)
-    return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, (Ji, pat, slope, slot, Wpp), aux
+    return ft, fn, u[:n], u[n:], state, resid, iters, n_lu, (Ji, pat, slope, slot, Wpp, rows), aux

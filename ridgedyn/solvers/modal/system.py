@@ -51,11 +51,15 @@ class ModalState(eqx.Module):
         the LU factorisations among them.
     jinv, pattern, slope : the contact Jacobian's inverse, and the contact pattern and slopes it belongs to
         (over the slots, :mod:`ridgedyn.solvers.modal.slots`, when the solve has fewer slots than candidates).
-    slot : (M,) int, the candidate each slot holds (``n`` for an empty one), and ``wslot`` (2M, 2M) the step operator
-        between the slots' unknowns; ``(0,)`` and ``(0, 0)`` when every candidate is solved.
+    slot : (M,) int, the candidate each slot holds (``n`` for an empty one), ``wslot`` (2M, 2M) the step operator
+        between the slots' unknowns, and ``lslot`` (2M, nL + m + 1) their load rows (:meth:`ModalSystem.slot_rows`);
+        ``(0,)``, ``(0, 0)`` and ``(0, 0)`` when every candidate is solved.
     w_damp, w_visc, w_fric, w_ext, w_contact : accumulated works (J): Rayleigh and viscous losses,
         friction, external and body work; ``e0`` initial energy; ``arms0`` the Maxwell arms' initial
         stored energy (the work on the arms is their stored energy less ``arms0`` plus ``w_visc``); ``bad_step``.
+    pen_other : float, ``max (y - y_s)`` (m) over the contact nodes outside the candidates at the last step that
+        checked them (every ``reach_every`` steps: the sampled ones), -1 before any check; a positive value stops
+        the run. The sampler's penetration takes it for those nodes instead of reading their rows again.
     """
 
     n: jnp.ndarray
@@ -81,6 +85,7 @@ class ModalState(eqx.Module):
     slope: jnp.ndarray
     slot: jnp.ndarray
     wslot: jnp.ndarray
+    lslot: jnp.ndarray
     w_damp: jnp.ndarray
     w_visc: jnp.ndarray
     w_fric: jnp.ndarray
@@ -89,6 +94,7 @@ class ModalState(eqx.Module):
     e0: jnp.ndarray
     arms0: jnp.ndarray
     bad_step: jnp.ndarray
+    pen_other: jnp.ndarray
 
 
 #: an output sample whose contact residual exceeds this fraction of the contact forces (or of the run's
@@ -239,14 +245,15 @@ class ModalSystem(eqx.Module):
         zero = jnp.zeros(())   # strongly typed, as the step's outputs: one compilation per chunk shape
         dtype = jnp.dtype(self.inverse_dtype)
         if self.slotted:
-            jinv, pat, slope, slot, wslot = slots.initial_factor(self.n_cand, self.slots, dtype)
+            jinv, pat, slope, slot, wslot, lslot = slots.initial_factor(self.n_cand, self.slots, dtype, self.slot_row_width)
         else:
             (jinv, pat, slope), slot, wslot = contact.initial_factor(self.W, dtype), jnp.zeros(0, jnp.int32), jnp.zeros((0, 0))
+            lslot = jnp.zeros((0, 0))
         uL = self.phi_L @ q + Gf
         s = ModalState(jnp.asarray(0, jnp.int64), q, v, hm.reshape(m, nv), fL, jnp.zeros_like(fL), k, Gk, Gf,
                        jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_Lt @ fL, z, z,
-                       jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), jinv, pat, slope, slot, wslot,
-                       zero, zero, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64))
+                       jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), jinv, pat, slope, slot, wslot, lslot,
+                       zero, zero, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64), zero - 1.0)
         _, _, arms = self.energy_parts(s)
         return eqx.tree_at(lambda a: (a.e0, a.arms0), s, (self.energy(s)[2], arms))
 
@@ -289,13 +296,13 @@ class ModalSystem(eqx.Module):
         args = (self.W, u_free, X0c, Y0c, x_prev, self.level(t1), s1, s1 - s0, self.surface.height, self.law, mu,
                 ft_w, fn_w)
         if self.slotted:
-            *res, factor, (Gfc, gc) = slots.solve(*args, (st.jinv, st.pattern, st.slope, st.slot, st.wslot), self.tol,
-                                                  self.max_iter, product=self._load_product)
+            *res, factor, (Gfc, gc) = slots.solve(*args, (st.jinv, st.pattern, st.slope, st.slot, st.wslot, st.lslot),
+                                                  self.tol, self.max_iter, slots.SlotLoad(self.slot_rows, self.slot_product))
         else:
             *res, factor = contact.solve(*args, (st.jinv, st.pattern, st.slope), self.tol, self.max_iter)
         ft, fn, ux, uy, cst, resid, iters, n_lu = res
         jinv, pat, slope = factor[:3]
-        slot, wslot = factor[3:] if self.slotted else (st.slot, st.wslot)
+        slot, wslot, lslot = factor[3:] if self.slotted else (st.slot, st.wslot, st.lslot)
         fc = jnp.concatenate([ft, -fn])
         p1 = (-self.fluid.c * (free_L[-1] + self.fluid.Wc @ fc))[None] if self.fluid is not None else jnp.zeros(0)
         fL1 = jnp.concatenate([fc, fcore, p1])
@@ -327,10 +334,11 @@ class ModalSystem(eqx.Module):
         full = lambda a, dtype=None: jnp.zeros(nc, a.dtype if dtype is None else dtype).at[self.cand].set(a)  # noqa: E731
         new = ModalState(st.n + 1, q1, v1, hm1, fL1, (fL1 - st.fL) / dt, k1, Gk1, Gf1, (fE1 - fE0) / dt,
                          jnp.concatenate([ux, uy]), g1, full(fn), full(ft), full(cst), full(slip_rate),
-                         resid, (iters + 1000 * n_lu).astype(jnp.int32), jinv, pat, slope, slot, wslot, st.w_damp + damp,
-                         st.w_visc + visc, w_fric, w_ext, st.w_contact + w_body, st.e0, st.arms0, st.bad_step)
-        # contact nodes outside the candidate set must stay clear of the surface (checked every
-        # `reach_every` steps: on the fingertip the check reads a 16 MB matrix, 1 ms a step)
+                         resid, (iters + 1000 * n_lu).astype(jnp.int32), jinv, pat, slope, slot, wslot, lslot, st.w_damp + damp,
+                         st.w_visc + visc, w_fric, w_ext, st.w_contact + w_body, st.e0, st.arms0, st.bad_step,
+                         st.pen_other)
+        # contact nodes outside the candidate set must stay clear of the surface (checked every `reach_every` steps,
+        # the sampled ones: on the fingertip the check reads a 16 MB matrix, 1 ms; the sampler reuses its result)
         def reach(_):
             y_o = self.Y0[self.other] + self.other_y_q @ q1 + self.other_y_f @ fE1
             x_o = self.X0[self.other]
@@ -344,21 +352,41 @@ class ModalSystem(eqx.Module):
         # output sample is a failure, not a result
         unconverged = sampled & (resid > NONCONVERGED * jnp.maximum(jnp.sum(fn), self.force_scale + 1e-30))
         bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid) | unconverged
-        return eqx.tree_at(lambda a: a.bad_step, new, jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step))
+        return eqx.tree_at(lambda a: (a.bad_step, a.pen_other), new,
+                           (jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step), jnp.where(sampled, pen_o, st.pen_other)))
 
-    def _load_product(self, fc):
-        """``(W fc, (G f, Phi_L^T f))`` for the candidates' forces ``fc`` (2n,) (N), ``f`` their load vector (nL,).
+    @property
+    def slot_row_width(self) -> int:
+        """Columns of a slot unknown's load row (:meth:`slot_rows`): ``nL`` of ``G``, ``m`` of the modes, 1 fluid."""
+        return self.G.shape[0] + self.omega.shape[0] + 1
 
-        ``W = Phi_c diag(b1) Phi_c^T + gamma G_cc`` (less the fluid's rank-one term): one product with ``G``
-        and two with the modes, where the dense ``W`` would take one of its own size and the bulk update
-        another with ``G``; the bulk update then reuses both by-products of the final forces.
+    def slot_rows(self, idx):
+        """The load rows (2M, nL + m + 1) of the candidate unknowns ``idx`` (2M,) (``2n``: an empty slot, a zero row):
+        ``[G_i, Phi_L,i, Wc_i]``, the rows of the residual flexibility, of the modes at the load DOFs and of the
+        fluid's pressure response (0 on a rigid core). ``G`` is symmetric, so ``f^T`` times these rows is
+        ``(G f, Phi_L^T f, Wc . f)`` for forces ``f`` on those unknowns only (:meth:`slot_product`)."""
+        n2 = 2 * self.n_cand
+        ok = idx < n2
+        i = jnp.minimum(idx, n2 - 1)
+        wc = self.fluid.Wc[i] if self.fluid is not None else jnp.zeros(i.shape[0])
+        rows = jnp.concatenate([self.G[i], self.phi_L[i], wc[:, None]], axis=1)
+        return jnp.where(ok[:, None], rows, 0.0)
+
+    def slot_product(self, fP, rows):
+        """``(W f, (G f, Phi_L^T f))`` for the slots' forces ``fP`` (2M,) (N) with their load rows ``rows``
+        (:meth:`slot_rows`); ``f`` (nL,) is their load vector.
+
+        ``W = Phi_c diag(b1) Phi_c^T + gamma G_cc`` less the fluid's rank-one term: one pass over the slots' rows
+        (13 MB on the fingertip preset's 430 slots) and one product with the candidates' modes, where the dense
+        ``W`` would take a pass over itself and the bulk update another over ``G`` (24 MB each); the bulk update
+        then reuses both by-products of the final forces.
         """
-        n2 = fc.shape[0]
-        f = jnp.concatenate([fc, jnp.zeros(self.G.shape[0] - n2)])
-        Gf, g = self.G @ f, self.phi_Lt @ f
+        nL, m, n2 = self.G.shape[0], self.omega.shape[0], 2 * self.n_cand
+        y = fP @ rows
+        Gf, g = y[:nL], y[nL:nL + m]
         u = self.phi_L[:n2] @ (self.stepper.B1[:, 0] * g) + self.creep.gamma * Gf[:n2]
         if self.fluid is not None:
-            u = u - self.fluid.c * self.fluid.Wc * (self.fluid.Wc @ fc)
+            u = u - self.fluid.c * self.fluid.Wc * y[-1]
         return u, (Gf, g)
 
     def _residual_energy(self, fE, k, Gf, Gk):
