@@ -44,7 +44,7 @@ def test_the_candidates_positions_are_their_observation_rows(touching):
     assert int(st.n) % sys.reach_every == 0           # a sampled state: its step checked the other nodes
     fE = np.asarray(sys.effective_load(st))
     u = b.obs_q[:2 * nc] @ np.asarray(st.q) + b.obs_f[:2 * nc] @ fE
-    x, y = su.sampler.candidate_positions(sys, st)
+    x, y = sys.candidate_positions(st)
     cand, other = np.asarray(sys.cand), np.asarray(sys.other)
     scale = np.max(np.abs(u))
     assert scale > 1e-7

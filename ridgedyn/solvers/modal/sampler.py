@@ -66,12 +66,6 @@ class ModalSampler(eqx.Module):
                    jnp.asarray(stress[tail]), jnp.asarray(area), jnp.asarray(patch_area), jnp.asarray(alpha),
                    jnp.asarray(beta), f(field_q), f(field_f), int(nc), int(n_probe))
 
-    @staticmethod
-    def candidate_positions(sys: ModalSystem, st: ModalState):
-        """``(x, y)`` (n,) of the contact candidates (m), from the state's step-end displacements."""
-        n = sys.n_cand
-        return sys.X0[sys.cand] + st.uc[:n], sys.Y0[sys.cand] + st.uc[n:]
-
     def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
         t = st.n * sys.dt
         fE = sys.effective_load(st)
@@ -81,7 +75,7 @@ class ModalSampler(eqx.Module):
             ou = jnp.where(self.tail_stress, ou_s, ou)
         # velocities only of the four reaction rows (their damping terms)
         ov = self.tail_q[:4] @ st.v + self.tail_f[:4] @ st.dfE
-        x, y = self.candidate_positions(sys, st)
+        x, y = sys.candidate_positions(st)
         react = ou[0] + self.beta * ov[0] + self.alpha * ov[1]
         preact = ou[2] + self.beta * ov[2] + self.alpha * ov[3]
         sig = ou[4:4 + 3 * self.n_probe].reshape(self.n_probe, 3)

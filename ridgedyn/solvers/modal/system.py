@@ -261,6 +261,11 @@ class ModalSystem(eqx.Module):
         """The residual's effective load ``f_E`` (nL,) (N): ``f_L`` itself for an elastic skin."""
         return self.creep.effective(st.fL, st.k)
 
+    def candidate_positions(self, st: ModalState):
+        """``(x, y)`` (n,) of the contact candidates at ``t_n`` (m), from the state's step-end displacements ``uc``."""
+        n = self.n_cand
+        return self.X0[self.cand] + st.uc[:n], self.Y0[self.cand] + st.uc[n:]
+
     def load_displacement(self, st: ModalState):
         """Displacements (m) of the load DOFs: ``Phi_L q + G f_E``."""
         return self.phi_L @ st.q + self.creep.effective(st.Gf, st.Gk)
@@ -283,8 +288,7 @@ class ModalSystem(eqx.Module):
         if self.fluid is not None:          # the pressure eliminated: a rank-one, constant change of W
             u_free = u_free - self.fluid.c * self.fluid.Wc * free_L[-1]
         X0c, Y0c = self.X0[self.cand], self.Y0[self.cand]
-        x_prev = X0c + st.uc[:n]
-        y_prev = Y0c + st.uc[n:]
+        x_prev, y_prev = self.candidate_positions(st)
         s0, s1 = self.scan.position(t0), self.scan.position(t1)
         prev = st.cstate[self.cand]
         mu = jnp.where(prev == SLIP, self.law.mu_slip(st.slip[self.cand]), self.law.mu_static)
