@@ -27,7 +27,8 @@ from ridgedyn.solvers.modal.basis import ModalBasis, build_basis, default_cache_
 from ridgedyn.solvers.modal.creep import ResidualCreep
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 from ridgedyn.solvers.modal.sampler import ModalSampler
-from ridgedyn.solvers.modal.system import FluidCoupling, ModalSystem
+from ridgedyn.solvers.modal.fluid import FluidCoupling
+from ridgedyn.solvers.modal.system import ModalSystem
 from ridgedyn.solvers.setup_base import SolverSetup
 
 

@@ -30,6 +30,7 @@ from ridgedyn.physics.surfaces import Surface
 
 from ridgedyn.solvers.modal import contact, dense, slots
 from ridgedyn.solvers.modal.creep import ResidualCreep
+from ridgedyn.solvers.modal.fluid import FluidCoupling
 from ridgedyn.solvers.modal.stepping import OscillatorStep
 
 
@@ -103,39 +104,6 @@ class ModalState(eqx.Module):
 #: nodes at once at near-zero force, leaves 1e-4 to 1e-2 of the load on one step (Coulomb or
 #: sub-linear), from which the next steps recover to below 1e-9; a diverging solve stays at 1e-2 and more
 NONCONVERGED = 1e-3
-
-
-class FluidCoupling(eqx.Module):
-    """The lumped fluid layer as one more load of the modal system (:mod:`ridgedyn.physics.fluid_core`).
-
-    Its load vector is ``B = (b, -A)`` (the last load column) with magnitude the pressure ``p``, and its
-    "displacement" along ``B`` is the volume change ``s``, so ``p = -kappa s``. Over a step
-    ``s1 = s_free + Wc . f + Wss p1`` (``f`` the candidates' forces); eliminating ``p1`` gives
-    ``p1 = -c (s_free + Wc . f)``, ``c = kappa / (1 + kappa Wss)``, and the contact operator
-    ``W_cc - c Wc Wc^T``: a rank-one, constant correction. The pressure held over the step loses
-    ``kappa (s1 - s0)^2 / 2`` against a linear one (booked with the contact's hold loss, as ``impact``).
-
-    Attributes
-    ----------
-    Wc : (2n,) the candidates' step response to a unit pressure (m/Pa); ``Wss`` (m^3/Pa... per unit ``p``).
-    kappa : ``K_f / V`` (Pa/m^3); ``c`` (Pa/m^3); ``volume`` ``V`` (m^3).
-    """
-
-    Wc: jnp.ndarray
-    Wss: jnp.ndarray = eqx.field(converter=jnp.asarray)
-    kappa: jnp.ndarray = eqx.field(converter=jnp.asarray)
-    c: jnp.ndarray = eqx.field(converter=jnp.asarray)
-    volume: jnp.ndarray = eqx.field(converter=jnp.asarray)
-
-    @classmethod
-    def build(cls, W_all, n2: int, kappa: float, volume: float) -> "FluidCoupling":
-        """From the step operator ``W_all`` (nL, nL) of every load (the fluid's column last), ``n2 = 2n``."""
-        Wss = float(W_all[-1, -1])
-        return cls(jnp.asarray(W_all[:n2, -1]), Wss, kappa, kappa / (1.0 + kappa * Wss), volume)
-
-    def energy(self, p):
-        """Stored energy ``p^2 / (2 kappa)`` (J) at pressure ``p`` (Pa)."""
-        return 0.5 * p * p / self.kappa
 
 
 class ModalSystem(eqx.Module):
