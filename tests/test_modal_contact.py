@@ -4,7 +4,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from ridgedyn.physics.contact import SEPARATED, STICK, FrictionLaw
+from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw
 from ridgedyn.solvers.modal import contact, dense
 
 
@@ -45,6 +45,69 @@ def test_fold_rows_is_the_inverse_of_the_changed_matrix(prec, tol):
     assert np.abs(np.asarray(Ji, float) @ J1 - np.eye(m)).max() < tol
 
 
+@pytest.mark.parametrize("prec,tol", [("double", 1e-12), ("single", 1e-5)])
+def test_replacing_rows_inverts_the_carried_inverses_own_matrix_with_those_rows(prec, tol):
+    """:func:`contact.replace_rows` with ``V = new_rows Ji - E^T`` is the exact inverse of ``Ji^-1`` with rows ``idx``
+    replaced, also when ``Ji`` is not the inverse of the Jacobian it was meant for (here 1e-3 off): the replaced rows
+    are the new ones exactly, the others those of ``Ji^-1``. A zero row of ``V`` is a padded block row."""
+    rng = np.random.default_rng(5)
+    m = 24
+    J0 = np.eye(m) + 0.2 * rng.standard_normal((m, m))
+    Ji0 = np.linalg.inv(J0) * (1 + 1e-3 * rng.standard_normal((m, m)))   # an inexact carried inverse
+    idx = np.array([2, 3, 7, 11, 12, 18, 23, 0])
+    new = J0[idx] + 0.3 * rng.standard_normal((idx.size, m))
+    new[3] = np.eye(m)[idx[3]] - 0.4 * np.eye(m)[idx[4]]              # an identity-type row, e_t - slope e_n
+    dtype = jnp.dtype(contact.INVERSE_DTYPES[prec])
+    Jc = jnp.asarray(Ji0, dtype)
+    V = (new @ np.asarray(Jc, float) - np.eye(m)[idx])
+    V[-1] = 0.0                                                         # padding: row 0 is kept
+    Ji = contact.replace_rows(Jc, jnp.asarray(V), jnp.asarray(idx))
+    J1 = np.linalg.inv(np.asarray(Jc, float))
+    J1[idx[:-1]] = new[:-1]
+    assert Ji.dtype == dtype
+    assert np.abs(np.asarray(Ji, float) @ J1 - np.eye(m)).max() < tol
+
+
+def _chain(n, k=1e5, k0=1e3):
+    """The flexibility (m/N) of ``n`` nodes in a chain of springs ``k`` (N/m), each held by ``k0``: a contact band whose
+    tangential load spreads from where it is pulled, so that a slip front moves through a sticking patch."""
+    K = np.diag(np.full(n, 2 * k + k0)) - k * (np.eye(n, k=1) + np.eye(n, k=-1))
+    K[0, 0] -= k
+    K[-1, -1] -= k
+    return np.linalg.inv(K)
+
+
+def test_the_release_cascade_gives_the_plain_iterations_answer_in_fewer_iterations(monkeypatch):
+    """A chain of 60 sticking nodes pressed on a plane and pulled at one end by half its friction capacity:
+    18 nodes must slip. With the release cascade (and the gathered Woodbury rows of the released nodes), forced on
+    for this small solve, the iteration reaches the same forces, states and carried inverse as without, in fewer
+    iterations (measured 4 against 6)."""
+    n = 60
+    Wc = _chain(n)
+    W = jnp.asarray(np.block([[Wc, np.zeros((n, n))], [np.zeros((n, n)), Wc]]))
+    X0, law, mu = jnp.linspace(0, 1e-3, n), FrictionLaw(mu_static=0.5, mu_kinetic=0.5), jnp.full(n, 0.5)
+    uf0 = jnp.concatenate([jnp.zeros(n), jnp.full(n, 1e-6)])
+    args = lambda uf: (W, uf, X0, jnp.zeros(n), X0, 0.0, 0.0, 0.0, lambda xi: 0.0 * xi, law, mu)   # noqa: E731
+    ft, fn, _, _, state, *_, factor = contact.solve(*args(uf0), jnp.zeros(n), jnp.zeros(n), contact.initial_factor(W),
+                                                    1e-13, 50)
+    assert (np.asarray(state) == STICK).all()
+    uf = uf0.at[:n].set(jnp.asarray(Wc[:, 0] * 0.5 * 0.5 * float(jnp.sum(fn))))
+    out = {}
+    for cascade in (True, False):
+        monkeypatch.setattr(contact, "PRODUCT_BOUND_UNKNOWNS", 0 if cascade else 10 ** 9)
+        out[cascade] = contact.solve(*args(uf), ft, fn, factor, 1e-13, 50)
+    (a, b), scale = (out[True], out[False]), float(jnp.sum(fn))
+    for r in (a, b):
+        assert float(r[5]) < 1e-13 * scale and int(r[7]) == 0
+    assert (np.asarray(a[4]) == SLIP).sum() == 18 and np.array_equal(np.asarray(a[4]), np.asarray(b[4]))
+    assert int(a[6]) < int(b[6])
+    assert np.abs(np.asarray(a[0] - b[0])).max() < 1e-12 * scale and np.abs(np.asarray(a[1] - b[1])).max() < 1e-12 * scale
+    Ji, pat, slope = a[8]
+    J = contact.jacobian_rows(W, 1 / jnp.diag(W)[:n], 1 / jnp.diag(W)[n:], jnp.arange(2 * n), pat[:n], pat[n:2 * n],
+                              slope[:n], slope[n:])
+    assert np.abs(np.asarray(Ji @ J) - np.eye(2 * n)).max() < 1e-9
+
+
 def _problem(n, seed=1):
     rng = np.random.default_rng(seed)
     L = rng.standard_normal((2 * n, 2 * n)) / np.sqrt(2 * n)
@@ -67,11 +130,14 @@ def _converged(n):
     return args, ft, fn, state, factor
 
 
+@pytest.mark.parametrize("large", [False, True])
 @pytest.mark.parametrize("n", [5, 20])
-def test_carried_inverse_is_the_final_jacobians_inverse_after_block_updates(n):
+def test_carried_inverse_is_the_final_jacobians_inverse_after_block_updates(n, large, monkeypatch):
     """From the all-separated start, more rows change than one Woodbury block holds (n = 20: 2n = 40
     rows); the carried inverse must still be the inverse of the Jacobian of the final pattern and
-    slopes, and the answer must solve the contact conditions."""
+    slopes, and the answer must solve the contact conditions; also with the large solve's release cascade and
+    gathered rows (``large``)."""
+    monkeypatch.setattr(contact, "PRODUCT_BOUND_UNKNOWNS", 0 if large else 10 ** 9)
     W, u_free, X0, Y0 = _problem(n)
     law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3)
     height = lambda xi: 2e-3 * xi                          # noqa: E731  (a sloped plane: the slope term is exercised)
@@ -133,23 +199,27 @@ def test_the_predictor_gives_the_plain_iterations_answer_and_solves_a_kept_patte
     surface moved by 10 nm): the predictor, a Newton step on the carried pattern's branch of ``R`` with the
     carried inverse, solves it in that one step (the branch is linear for Coulomb on a linear profile, the
     inverse exact in double precision). The plain iteration, whose first pattern is the one the previous
-    forces give under the new motion, misclassifies nodes and takes two. Both give the same forces."""
+    forces give under the new motion, misclassifies nodes: it takes two, or one when its release cascade
+    releases them on the linear model. All give the same forces."""
     n = 20
     args, ft, fn, state, factor = _converged(n)
     # the next step: free motion 1.01 times the last, the surface moved by dshift = 10 nm
     step = (args[0], args[1] * 1.01, *args[2:7], 1e-8, *args[8:])
     assert (np.asarray(state) == STICK).sum() >= 5 and (np.asarray(state) != SEPARATED).sum() >= n // 3
     out = {}
-    for on in (True, False):
+    for on, cascade in ((True, True), (False, False), (False, True)):
         monkeypatch.setattr(contact, "PREDICTOR", on)
+        monkeypatch.setattr(contact, "PRODUCT_BOUND_UNKNOWNS", 0 if cascade else 10 ** 9)   # this small solve too
         r = contact.solve(*step, ft, fn, factor, 1e-13, 50)
         assert float(r[5]) < 1e-13 * float(jnp.sum(r[1]))
         assert np.array_equal(np.asarray(r[4]), np.asarray(state))
-        out[on] = r
-    (ft1, fn1, *_, it1, _, _), (ft0, fn0, *_, it0, _, _) = out[True], out[False]
-    assert int(it1) == 1 < int(it0)
+        out[on, cascade] = r
+    iters = {k: int(r[6]) for k, r in out.items()}
+    assert iters == {(True, True): 1, (False, False): 2, (False, True): 1}
+    ft1, fn1 = out[True, True][:2]
     scale = float(jnp.sum(fn1))
-    assert np.abs(np.asarray(fn1 - fn0)).max() < 1e-13 * scale and np.abs(np.asarray(ft1 - ft0)).max() < 1e-13 * scale
+    for ft0, fn0, *_ in (out[False, False], out[False, True]):
+        assert np.abs(np.asarray(fn1 - fn0)).max() < 1e-13 * scale and np.abs(np.asarray(ft1 - ft0)).max() < 1e-13 * scale
 
 
 def test_an_inverse_that_fails_the_update_check_is_refined_not_inverted_again(monkeypatch):

@@ -40,6 +40,14 @@ precision (:data:`INVERSE_DTYPES`, the default): it is then a preconditioner acc
 ``cond(J) eps32``, a fixed pattern takes one or two iterations, and the forces are those of the
 double-precision inverse to the tolerance.
 
+On a large solve (:data:`PRODUCT_BOUND_UNKNOWNS`) each iteration also runs a release cascade
+(:data:`RELEASE_CASCADE`): at the Newton point of the linear model a sticking node's slip is zero by
+construction, so the nodes whose *forces* there break their branch (a sticking node past its friction limit, a
+touching node in tension) are released on that model, folded in, and the step is taken again, before the
+iteration's one product with ``W``. A slip front that walks through a sticking patch, each released node
+loading its neighbours past their limit, is then one iteration, not one per few nodes. A released node's row is
+of identity type, so its Woodbury block needs no product with the inverse (:func:`replace_rows`).
+
 Each step starts with a predictor (:data:`PREDICTOR`): one Newton step on the carried pattern's own
 branch of ``R`` (every node keeps the previous step's state and slip direction), with the carried
 inverse as it is. At the step's start the previous forces meet the new free motion, and the pattern
@@ -133,6 +141,21 @@ LINE_SEARCH_HALVINGS = 6
 ARMIJO = 1e-4
 
 
+#: within a Newton iteration, release on its linear model the nodes whose Newton point breaks their branch by the
+#: forces alone (a sticking node past its friction limit, a touching node in tension), fold them in and step again,
+#: at most :data:`CASCADE_PASSES` times, before the one product with ``W`` of the iteration. A sticking patch whose
+#: slip front walks through it, a few nodes an iteration, then costs one iteration, not one per few nodes
+#: (the fingertip preset at 30 ms: 5.5 -> 3.2 iterations a step). Only on solves of at least
+#: :data:`PRODUCT_BOUND_UNKNOWNS` unknowns (see there).
+RELEASE_CASCADE = True
+CASCADE_PASSES = 8
+#: from this many unknowns (2n) a solve's cost is that of its dense products and Woodbury blocks, and the cascade
+#: and the gathered Woodbury rows of released nodes (:func:`replace_rows`) pay; below it a step is bound by the
+#: number of operations it dispatches, and they cost more than they save (the default mesh, 2n = 200: 0.92x with
+#: them; the fingertip's 2M = 860 slots and the summit-refined mesh's 2n = 1640: 1.33x and 1.12x a step)
+PRODUCT_BOUND_UNKNOWNS = 512
+
+
 #: start each step with :func:`solve`'s predictor (a Newton step on the previous step's contact pattern)
 PREDICTOR = True
 
@@ -161,8 +184,8 @@ def fold_rows(Ji, D, idx):
     as a ``(2n, r) @ (r, 2n)`` product: XLA's CPU matrix product is slow for so thin an inner dimension (rank 8,
     2n = 1720, single precision: 1.45 against 5.35 ms a fold, ``benchmarks/bench_contact_inverse.py``).
     """
-    C, X = woodbury_terms(Ji, D, idx)
-    return subtract_outer(Ji, C, X)
+    D = D.astype(Ji.dtype)
+    return replace_rows(Ji, D @ Ji, idx)   # V = D J0^-1: the rows' change, J0^-1 the exact inverse of J0
 
 
 def subtract_outer(A, C, X):
@@ -177,6 +200,21 @@ def woodbury_terms(Ji, D, idx):
     D = D.astype(Ji.dtype)
     V = D @ Ji
     return Ji[:, idx], dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
+
+
+def replace_rows(Ji, V, idx):
+    """The inverse after rows ``idx`` (r,) of the matrix are *replaced* by rows whose products with ``Ji`` are ``V + E^T``.
+
+    ``V`` (r, 2n) is ``new_rows @ Ji - E^T`` (``E`` the columns ``idx`` of the identity). Taking the old rows to be
+    those of ``Ji^-1`` exactly (``E^T Ji^-1 Ji = E^T``), this is :func:`fold_rows` with ``D = new_rows - E^T Ji^-1``:
+    the result is the exact inverse of ``Ji^-1`` with those rows replaced, whatever the carried inverse's own error
+    (a single-precision one), and ``V`` needs no product with ``Ji`` where a new row is a row of the identity or a
+    combination of two (a node released: its row is ``e_t - slope e_n`` or ``e_n``), only a gather of ``Ji``'s rows.
+    A zero row of ``V`` is a padded block row.
+    """
+    V = V.astype(Ji.dtype)
+    X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
+    return subtract_outer(Ji, Ji[:, idx], X)
 
 
 def newton_step(Ji, R):
@@ -228,6 +266,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     """
     n = X0.shape[0]
     rt, rn = row_scales(W)
+    large = 2 * n >= PRODUCT_BOUND_UNKNOWNS
 
     sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
 
@@ -267,6 +306,62 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     def rows(idx, pattern, slopes):
         return jacobian_rows(W, rt, rn, idx, pattern[:n], pattern[n:2 * n], slopes[:n], slopes[n:])
 
+    def fold(Ji, todo, pat0, slope0, pat1, slope1):
+        """The inverse with its rows ``todo`` replaced by those of the pattern and slopes ``(pat1, slope1)``,
+        :data:`MAX_RANK` rows a Woodbury block (:func:`replace_rows`). On a large solve, rows that become
+        identity-type (separated, slipping) go first, in blocks of their own, which need no product with the inverse."""
+        del pat0, slope0   # the old rows are those of the carried inverse itself (replace_rows)
+        ident = jnp.concatenate([~pat1[:n], ~pat1[n:2 * n]])   # the new row is e_t - slope e_n, or e_n
+        cols = jnp.arange(2 * n)[None, :]
+
+        def block(c):
+            Ji, todo = c
+            pick = jnp.where(jnp.any(todo & ident), todo & ident, todo) if large else todo
+            idx = jnp.nonzero(pick, size=MAX_RANK, fill_value=0)[0]
+            use = jnp.arange(MAX_RANK) < jnp.sum(pick)
+            e = (cols == idx[:, None]).astype(Ji.dtype)
+            product = lambda V: rows(idx, pat1, slope1).astype(Ji.dtype) @ Ji - e   # noqa: E731
+            if large:
+                i, tang = idx % n, idx < n
+                V = Ji[idx] - jnp.where(tang, slope1[i], 0.0).astype(Ji.dtype)[:, None] * Ji[n + i] - e
+                V = dense.when(jnp.any(pick & ~ident), product, V)
+            else:
+                V = product(None)
+            V = jnp.where(use[:, None], V, 0.0)
+            return replace_rows(Ji, V, idx), todo & ~jnp.zeros(2 * n, bool).at[idx].max(use)
+
+        return jax.lax.while_loop(lambda c: jnp.any(c[1]), block, (Ji, todo))[0]
+
+    def release(z, c):
+        """One pass of the release cascade (:data:`RELEASE_CASCADE`): the nodes whose Newton point ``z - dz`` breaks
+        their own branch by its forces alone (a sticking node past its friction limit, a touching node pulled) are
+        released on the linear model at ``z`` (slipping in the direction of their force, or separated), folded into
+        the inverse, and the Newton step is taken again on that branch."""
+        Ji, dz, stick, active, pos, slope, Rb, pat, slope0, k, _ = c
+        ft, fn = z[:n], z[n:]
+        zt = z - dz
+        ftt, fnt = zt[:n], zt[n:]
+        rel_n = active & (fnt < 0)
+        rel_t = stick & ~rel_n & (jnp.abs(ftt) > mu * law.load_term(jnp.maximum(fnt, 0.0)))
+        sgn = jnp.sign(ftt)
+        stick1, active1 = stick & ~rel_t & ~rel_n, active & ~rel_n
+        pos1 = jnp.where(rel_t, ftt > 0, pos) & active1 & ~stick1
+        slope1 = jnp.concatenate([jnp.where(rel_t, sgn * mu * _load_slope(law, fn), jnp.where(rel_n, 0.0, slope[:n])),
+                                  jnp.where(rel_n, 0.0, slope[n:])])
+        tau = mu * law.load_term(jnp.maximum(fn, 0.0))
+        Rb1 = jnp.concatenate([jnp.where(rel_t, ft - sgn * tau, jnp.where(rel_n, ft, Rb[:n])), jnp.where(rel_n, fn, Rb[n:])])
+        chg = jnp.concatenate([rel_t | rel_n, rel_n])
+        pat1 = jnp.concatenate([stick1, active1, pos1])
+        slope01 = jnp.where(chg, slope1, slope0)
+
+        def refold(q):
+            Ji = fold(q[0], chg, pat, slope0, pat1, slope01)
+            return Ji, newton_step(Ji, Rb1)
+
+        any_ = jnp.any(chg)
+        Ji, dz = dense.when(any_, refold, (Ji, dz))
+        return Ji, dz, stick1, active1, pos1, slope1, Rb1, pat1, slope01, k + 1, any_
+
     def body(carry):
         z, it, n_lu, (R, active, stick, pos, slope, u), (Ji, pat, slope0) = carry
         r = jnp.max(jnp.abs(R))
@@ -276,23 +371,20 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
         new_slope = jnp.where(ch, slope, slope0)
 
-        def woodbury(c):
-            """Bring up to MAX_RANK of the rows still to change (``todo``) of the inverse to the new pattern."""
-            Ji, todo = c
-            idx = jnp.nonzero(todo, size=MAX_RANK, fill_value=0)[0]
-            use = jnp.arange(MAX_RANK) < jnp.sum(todo)
-            D = jnp.where(use[:, None], rows(idx, new_pat, slope) - rows(idx, pat, slope0), 0.0)
-            return fold_rows(Ji, D, idx), todo & ~jnp.zeros(2 * n, bool).at[idx].max(use)
-
-        Ji, _ = jax.lax.while_loop(lambda c: jnp.any(c[1]), woodbury, (Ji, ch))
+        Ji = fold(Ji, ch, pat, slope0, new_pat, slope)
         dz = newton_step(Ji, R)
+        Rl = R
+        if RELEASE_CASCADE and large:
+            c = (Ji, dz, stick, active, pos, slope, R, new_pat, new_slope, jnp.asarray(0), jnp.asarray(True))
+            Ji, dz, stick, active, pos, slope, Rl, new_pat, new_slope, _, _ = jax.lax.while_loop(
+                lambda c: c[-1] & (c[-2] < CASCADE_PASSES), lambda c: release(z, c), c)
         # the one product with W of the iteration: it checks an updated inverse's step and moves the displacements
         wdz = response(dz)
 
         def invert(c):
             # inverted in double and rounded: a single-precision Gauss-Jordan would lose cond(J) eps32
             Ji = dense.inverse(rows(jnp.arange(2 * n), new_pat, slope)).astype(c[0].dtype)
-            dz = newton_step(Ji, R)
+            dz = newton_step(Ji, Rl)
             return Ji, dz, response(dz), slope, jnp.asarray(1, jnp.int32)
 
         def check(c):
@@ -303,17 +395,17 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
                 k, dz, _, e = q
                 dz = dz - newton_step(c[0], e)
                 wdz = response(dz)
-                return k + 1, dz, wdz, apply(dz, wdz, stick, active, slope) - R
+                return k + 1, dz, wdz, apply(dz, wdz, stick, active, slope) - Rl
 
             def inexact(q):
                 return ~(jnp.max(jnp.abs(q[3])) <= UPDATE_CHECK * r)
 
-            q = (jnp.asarray(0), c[1], c[2], apply(c[1], c[2], stick, active, slope) - R)
+            q = (jnp.asarray(0), c[1], c[2], apply(c[1], c[2], stick, active, slope) - Rl)
             q = jax.lax.while_loop(lambda q: (q[0] < REFINE_STEPS) & inexact(q), refine, q)
             return dense.when(inexact(q), invert, (c[0], q[1], q[2], c[3], c[4]))
 
         # an unchanged inverse was checked when it was made: no check then
-        Ji, dz, wdz, new_slope, nf = dense.when(jnp.any(ch), check,
+        Ji, dz, wdz, new_slope, nf = dense.when(jnp.any(ch) | jnp.any(Rl != R), check,
                                                 (Ji, dz, wdz, new_slope, jnp.asarray(0, jnp.int32)))
         z, p = line_search(z, u, dz, wdz, jnp.sum(R * R))
         return z, it + 1, n_lu + nf, p, (Ji, new_pat, new_slope)
