@@ -16,7 +16,7 @@ from ridgedyn.config.schema import INCH
 #: viscoelastic skin on a fluid core, 0.75 N in force control, 50 mm/s, a fine random texture
 #: (0.1-0.4 mm: 125-500 Hz at 50 mm/s). It is not the default: with the explicit solver its stable
 #: step is tiny, and with the modal solver the dense contact solve of its 860 candidates, on 430 slots that
-#: grow as the patch does, costs 3.5-7.5 ms a step (more as nodes stick), about 6-8 min per 0.25 s
+#: grow as the patch does, costs 3.2-10 ms a step (more as nodes stick), about 6 min per 0.25 s
 #: (docs/studies-fingertip.md).
 #: ``fingertip_section`` is the main job's dynamic run: :data:`SECTION_RIDGES` ridges of ``fingertip``
 #: carrying their share of its normal force and of its core mass (the core's bounce on the skin then
