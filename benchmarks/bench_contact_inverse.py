@@ -1,11 +1,11 @@
 """Cost of the modal contact solve's dense algebra against the carried inverse's size and precision.
 
 The modal solver's contact Jacobian inverse (``2n x 2n`` for ``n`` candidates) is carried from step to
-step and updated by Woodbury blocks of :data:`ridgedyn.solvers.modal.contact.MAX_RANK` rows
+step and updated by Woodbury blocks of :data:`ridgedyn.solvers.modal.woodbury.MAX_RANK` rows
 (``ridgedyn/solvers/modal/contact.py``). On large contact sets these blocks set the step's cost. This
 script times, each inside one compiled ``lax.fori_loop`` so that dispatch does not count:
 
-* one Woodbury block, :func:`ridgedyn.solvers.modal.contact.fold_rows` (the product ``D J^-1`` of the
+* one Woodbury block, :func:`ridgedyn.solvers.modal.woodbury.fold_rows` (the product ``D J^-1`` of the
   changed rows, the small solve, the rank-``r`` rewrite of the inverse), as the solver calls it;
 * the same block with its rank-``r`` correction written as one ``(2n, r) @ (r, 2n)`` matrix product
   (:func:`fold_rows_matmul`), which the solver's summed outer products replace (XLA's CPU matrix
@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import ridgedyn
-from ridgedyn.solvers.modal import contact
+from ridgedyn.solvers.modal import contact, woodbury
 
 ridgedyn.enable_x64()
 
@@ -40,8 +40,8 @@ def _best(f, rounds: int = 3) -> float:
 
 
 def fold_rows_matmul(Ji, D, idx):
-    """:func:`ridgedyn.solvers.modal.contact.fold_rows` with its correction as one matrix product (the reference)."""
-    C, X = contact.woodbury_terms(Ji, D, idx)
+    """:func:`ridgedyn.solvers.modal.woodbury.fold_rows` with its correction as one matrix product (the reference)."""
+    C, X = woodbury.woodbury_terms(Ji, D, idx)
     return Ji - C @ X
 
 
@@ -49,7 +49,7 @@ def time_block_and_step(m: int, dtype, reps: int) -> tuple[float, float, float]:
     """Seconds for one Woodbury block (the solver's, and as one matrix product) and for one ``J^-1 R`` with an
     ``(m, m)`` inverse of ``dtype``."""
     rng = np.random.default_rng(0)
-    r = contact.MAX_RANK
+    r = woodbury.MAX_RANK
     Ji = jnp.asarray(np.eye(m) + 1e-3 * rng.standard_normal((m, m)), dtype)
     R = jnp.asarray(rng.standard_normal(m))
 
@@ -60,8 +60,8 @@ def time_block_and_step(m: int, dtype, reps: int) -> tuple[float, float, float]:
             return fold(Ji, D, idx)
         return jax.jit(lambda Ji: jax.lax.fori_loop(0, reps, one, Ji))
 
-    blocks, products = block(contact.fold_rows), block(fold_rows_matmul)
-    steps = jax.jit(lambda Ji, R: jax.lax.fori_loop(0, reps, lambda k, x: 0.5 * contact.newton_step(Ji, x) + R, R))
+    blocks, products = block(woodbury.fold_rows), block(fold_rows_matmul)
+    steps = jax.jit(lambda Ji, R: jax.lax.fori_loop(0, reps, lambda k, x: 0.5 * woodbury.newton_step(Ji, x) + R, R))
     for f in (lambda: blocks(Ji), lambda: products(Ji), lambda: steps(Ji, R)):
         jax.block_until_ready(f())
     a, b = blocks(Ji), products(Ji)
@@ -76,7 +76,7 @@ def main():
     ap.add_argument("--sizes", type=int, nargs="+", default=[1720, 1640, 1200, 600, 300], help="inverse sizes 2n")
     ap.add_argument("--reps", type=int, default=40, help="blocks / steps per timed loop")
     a = ap.parse_args()
-    print(f"Woodbury block of {contact.MAX_RANK} rows and Newton step J^-1 R against the carried inverse "
+    print(f"Woodbury block of {woodbury.MAX_RANK} rows and Newton step J^-1 R against the carried inverse "
           f"(best of 3 loops of {a.reps}):")
     print("| size 2n | precision | inverse (MB) | Woodbury block (ms) | as one matrix product (ms) | product / block "
           "| J^-1 R (ms) | block: double / single |")

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw
-from ridgedyn.solvers.modal import contact, dense
+from ridgedyn.solvers.modal import contact, dense, jacobian, woodbury
 
 
 def test_gauss_jordan_solve_matches_lapack_and_pivots():
@@ -32,13 +32,13 @@ def test_fold_rows_is_the_inverse_of_the_changed_matrix(prec, tol):
     """One Woodbury block: the inverse of ``J0`` with rows ``idx`` changed by ``D`` (a zero row is a padded
     slot), in the carried inverse's precision."""
     rng = np.random.default_rng(3)
-    m, r = 24, contact.MAX_RANK
+    m, r = 24, woodbury.MAX_RANK
     J0 = np.eye(m) + 0.2 * rng.standard_normal((m, m))
     idx = np.array([1, 4, 5, 9, 13, 17, 20, 0])
     D = 0.3 * rng.standard_normal((r, m))
     D[-1] = 0.0                                             # padding: row 0 does not change
     dtype = jnp.dtype(contact.INVERSE_DTYPES[prec])
-    Ji = contact.fold_rows(jnp.asarray(np.linalg.inv(J0), dtype), jnp.asarray(D), jnp.asarray(idx))
+    Ji = woodbury.fold_rows(jnp.asarray(np.linalg.inv(J0), dtype), jnp.asarray(D), jnp.asarray(idx))
     J1 = J0.copy()
     J1[idx[:-1]] += D[:-1]
     assert Ji.dtype == dtype
@@ -47,7 +47,7 @@ def test_fold_rows_is_the_inverse_of_the_changed_matrix(prec, tol):
 
 @pytest.mark.parametrize("prec,tol", [("double", 1e-12), ("single", 1e-5)])
 def test_replacing_rows_inverts_the_carried_inverses_own_matrix_with_those_rows(prec, tol):
-    """:func:`contact.replace_rows` with ``V = new_rows Ji - E^T`` is the exact inverse of ``Ji^-1`` with rows ``idx``
+    """:func:`woodbury.replace_rows` with ``V = new_rows Ji - E^T`` is the exact inverse of ``Ji^-1`` with rows ``idx``
     replaced, also when ``Ji`` is not the inverse of the Jacobian it was meant for (here 1e-3 off): the replaced rows
     are the new ones exactly, the others those of ``Ji^-1``. A zero row of ``V`` is a padded block row."""
     rng = np.random.default_rng(5)
@@ -61,7 +61,7 @@ def test_replacing_rows_inverts_the_carried_inverses_own_matrix_with_those_rows(
     Jc = jnp.asarray(Ji0, dtype)
     V = (new @ np.asarray(Jc, float) - np.eye(m)[idx])
     V[-1] = 0.0                                                         # padding: row 0 is kept
-    Ji = contact.replace_rows(Jc, jnp.asarray(V), jnp.asarray(idx))
+    Ji = woodbury.replace_rows(Jc, jnp.asarray(V), jnp.asarray(idx))
     J1 = np.linalg.inv(np.asarray(Jc, float))
     J1[idx[:-1]] = new[:-1]
     assert Ji.dtype == dtype
@@ -103,7 +103,7 @@ def test_the_release_cascade_gives_the_plain_iterations_answer_in_fewer_iteratio
     assert int(a[6]) < int(b[6])
     assert np.abs(np.asarray(a[0] - b[0])).max() < 1e-12 * scale and np.abs(np.asarray(a[1] - b[1])).max() < 1e-12 * scale
     Ji, pat, slope = a[8]
-    J = contact.jacobian_rows(W, 1 / jnp.diag(W)[:n], 1 / jnp.diag(W)[n:], jnp.arange(2 * n), pat[:n], pat[n:2 * n],
+    J = jacobian.jacobian_rows(W, 1 / jnp.diag(W)[:n], 1 / jnp.diag(W)[n:], jnp.arange(2 * n), pat[:n], pat[n:2 * n],
                               slope[:n], slope[n:])
     assert np.abs(np.asarray(Ji @ J) - np.eye(2 * n)).max() < 1e-9
 
@@ -146,8 +146,8 @@ def test_carried_inverse_is_the_final_jacobians_inverse_after_block_updates(n, l
         contact.initial_factor(W), 1e-12, 50)
     state = np.asarray(state)
     assert (state != SEPARATED).sum() >= n // 3 and float(resid) < 1e-12 * float(jnp.sum(fn))
-    assert n < 10 or (state != SEPARATED).sum() + (state == STICK).sum() > 2 * contact.MAX_RANK   # several blocks
-    J = contact.jacobian_rows(W, 1 / jnp.diag(W)[:n], 1 / jnp.diag(W)[n:], jnp.arange(2 * n), pat[:n], pat[n:2 * n],
+    assert n < 10 or (state != SEPARATED).sum() + (state == STICK).sum() > 2 * woodbury.MAX_RANK   # several blocks
+    J = jacobian.jacobian_rows(W, 1 / jnp.diag(W)[:n], 1 / jnp.diag(W)[n:], jnp.arange(2 * n), pat[:n], pat[n:2 * n],
                               slope[:n], slope[n:])
     assert np.abs(np.asarray(Ji @ J) - np.eye(2 * n)).max() < 1e-9
     assert np.array_equal(np.asarray(pat[:n]), state == STICK) and np.array_equal(np.asarray(pat[n:2 * n]), state != SEPARATED)

@@ -10,7 +10,7 @@ import pytest
 
 from ridgedyn.config import load_config
 from ridgedyn.physics.contact import SEPARATED, FrictionLaw
-from ridgedyn.solvers.modal import contact, slots
+from ridgedyn.solvers.modal import contact, jacobian, slots
 from ridgedyn.solvers.run import build_any_setup, run_dynamic
 from test_modal_contact import _problem
 
@@ -26,7 +26,7 @@ def _slot_jacobian_error(W, factor, n):
     idx = np.asarray(slots._unknowns(slot, n))
     Wd = np.pad(np.asarray(W), (0, 1))                                 # index 2n: an empty slot's zero row
     assert np.array_equal(np.asarray(Wpp), Wd[np.ix_(idx, idx)])       # the carried W_PP is the slots' W
-    J = contact.jacobian_rows(Wpp, *contact.row_scales(Wpp), jnp.arange(2 * M), pat[:M], pat[M:2 * M], slope[:M],
+    J = jacobian.jacobian_rows(Wpp, *jacobian.row_scales(Wpp), jnp.arange(2 * M), pat[:M], pat[M:2 * M], slope[:M],
                               slope[M:])
     return float(jnp.max(jnp.abs(Ji @ J - jnp.eye(2 * M))))
 

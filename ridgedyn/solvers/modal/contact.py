@@ -70,33 +70,8 @@ import jax.numpy as jnp
 
 from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw
 from ridgedyn.solvers.modal import dense
-
-
-def jacobian_rows(W, rt, rn, idx, stick, active, slope, zslope):
-    """Rows ``idx`` (r,) of the active-set Jacobian (r, 2n) of the pattern ``(stick, active)`` (bool (n,)).
-
-    Row ``i < n`` is node ``i``'s tangential row, ``n + i`` its normal row. ``slope`` (n,): ``d tau / d Fn``
-    times the slip direction of the slipping nodes (0 elsewhere); ``zslope`` (n,) the surface slope ``z'``
-    under each node (the gap ``Y - z(x - s) - y`` of a touching node moves by ``-z' dx - dy``).
-    """
-    n = stick.shape[0]
-    i, tang = idx % n, idx < n
-    sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])   # z = (Ft, Fn) -> W acts on (Ft, -Fn)
-    cols = jnp.arange(2 * n)[None, :]
-    e_t, e_n = (cols == i[:, None]).astype(W.dtype), (cols == (n + i)[:, None]).astype(W.dtype)
-    Wt = rt[i, None] * W[i] * sg
-    Wn = -rn[i, None] * (W[n + i] + zslope[i, None] * W[i]) * sg
-    return jnp.where(tang[:, None], jnp.where(stick[i, None], Wt, e_t - slope[i, None] * e_n),
-                     jnp.where(active[i, None], Wn, e_n))
-
-
-def row_scales(W):
-    """The residual scales ``r = 1 / diag W`` of the tangential and normal rows, ``(rt, rn)`` (n,) each (N/m). A held
-    DOF (a zero row of ``W``: a side wall's node, an empty slot) gets a unit scale: its friction limit is 0."""
-    n = W.shape[0] // 2
-    d = jnp.diag(W)
-    d = jnp.where(d > 0, d, 1.0)
-    return 1.0 / d[:n], 1.0 / d[n:]
+from ridgedyn.solvers.modal.jacobian import jacobian_rows, row_scales
+from ridgedyn.solvers.modal.woodbury import MAX_RANK, newton_step, replace_rows
 
 
 def initial_factor(W, dtype=jnp.float64):
@@ -108,8 +83,6 @@ def initial_factor(W, dtype=jnp.float64):
     return jnp.eye(2 * n, dtype=dtype), jnp.zeros(3 * n, bool), jnp.zeros(2 * n)
 
 
-#: changed Jacobian rows are folded into the carried inverse this many at a time (Woodbury)
-MAX_RANK = 8
 #: a Woodbury update is accepted when its step solves the new Newton system to this relative accuracy (the
 #: forcing term of an inexact Newton iteration: the residual is evaluated exactly, so an inverse this
 #: accurate costs at most an extra iteration, never accuracy). At 1e-6 the updated inverses of the
@@ -171,55 +144,6 @@ SLOPE_CAP = 1.0
 #: the ``(2n, 2n)`` inverse; it costs about 0.2-1 more iterations a step (the step is no longer exact on a
 #: fixed pattern) and is still faster at every size measured (docs/theory/modal.md).
 INVERSE_DTYPES = {"single": "float32", "double": "float64"}
-
-
-def fold_rows(Ji, D, idx):
-    """The inverse after rows ``idx`` (r,) of the Jacobian change by ``D`` (r, 2n) (Woodbury), in ``Ji``'s precision.
-
-    ``J1 = J0 + E D`` with ``E`` the columns ``idx`` of the identity:
-    ``J1^-1 = J0^-1 - J0^-1 E (I + D J0^-1 E)^-1 D J0^-1``; ``Ji`` (2n, 2n) is ``J0^-1``. A zero row of ``D``
-    leaves the inverse as it is (a padded block).
-
-    The rank-``r`` correction is summed as ``r`` outer products in one element-wise pass over ``Ji`` rather than
-    as a ``(2n, r) @ (r, 2n)`` product: XLA's CPU matrix product is slow for so thin an inner dimension (rank 8,
-    2n = 1720, single precision: 1.45 against 5.35 ms a fold, ``benchmarks/bench_contact_inverse.py``).
-    """
-    D = D.astype(Ji.dtype)
-    return replace_rows(Ji, D @ Ji, idx)   # V = D J0^-1: the rows' change, J0^-1 the exact inverse of J0
-
-
-def subtract_outer(A, C, X):
-    """``A - C X`` for a thin ``C`` (m, r), ``X`` (r, m), as ``r`` outer products in one element-wise pass over ``A``
-    (see :func:`fold_rows` for why not a matrix product)."""
-    return A - sum(C[:, k, None] * X[k][None, :] for k in range(C.shape[1]))
-
-
-def woodbury_terms(Ji, D, idx):
-    """The factors ``C`` (2n, r) and ``X`` (r, 2n) of :func:`fold_rows`' correction ``Ji - C X``:
-    ``C = J0^-1 E``, ``X = (I + D J0^-1 E)^-1 D J0^-1``, in ``Ji``'s precision."""
-    D = D.astype(Ji.dtype)
-    V = D @ Ji
-    return Ji[:, idx], dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
-
-
-def replace_rows(Ji, V, idx):
-    """The inverse after rows ``idx`` (r,) of the matrix are *replaced* by rows whose products with ``Ji`` are ``V + E^T``.
-
-    ``V`` (r, 2n) is ``new_rows @ Ji - E^T`` (``E`` the columns ``idx`` of the identity). Taking the old rows to be
-    those of ``Ji^-1`` exactly (``E^T Ji^-1 Ji = E^T``), this is :func:`fold_rows` with ``D = new_rows - E^T Ji^-1``:
-    the result is the exact inverse of ``Ji^-1`` with those rows replaced, whatever the carried inverse's own error
-    (a single-precision one), and ``V`` needs no product with ``Ji`` where a new row is a row of the identity or a
-    combination of two (a node released: its row is ``e_t - slope e_n`` or ``e_n``), only a gather of ``Ji``'s rows.
-    A zero row of ``V`` is a padded block row.
-    """
-    V = V.astype(Ji.dtype)
-    X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
-    return subtract_outer(Ji, Ji[:, idx], X)
-
-
-def newton_step(Ji, R):
-    """``J^-1 R`` in the carried inverse's precision, returned in the residual's."""
-    return (Ji @ R.astype(Ji.dtype)).astype(R.dtype)
 
 
 def _load_slope(law: FrictionLaw, fn):

@@ -34,7 +34,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ridgedyn.physics.contact import SEPARATED, FrictionLaw
-from ridgedyn.solvers.modal import contact, dense
+from ridgedyn.solvers.modal import contact, dense, jacobian, woodbury
 
 
 class ContactSlotsWarning(UserWarning):
@@ -119,7 +119,7 @@ def fold_cols(Ji, C, idx):
     """
     Y = Ji @ C.astype(Ji.dtype)
     X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + Y[idx], Ji[idx])
-    return contact.subtract_outer(Ji, Y, X)
+    return woodbury.subtract_outer(Ji, Y, X)
 
 
 def _unknowns(slot, n):
@@ -152,7 +152,7 @@ def _column_change(W_old, W_new, pat, slope, changed):
     sg = jnp.concatenate([jnp.ones(M), -jnp.ones(M)])
     cols = jnp.concatenate([changed, changed])
     dWs = jnp.where(cols[None, :], W_new - W_old, 0.0) * sg[None, :]
-    rt, rn = contact.row_scales(W_old)
+    rt, rn = jacobian.row_scales(W_old)
     Ct = jnp.where(stick[:, None], rt[:, None] * dWs[:M], 0.0)
     Cn = jnp.where(active[:, None], -rn[:, None] * (dWs[M:] + slope[M:, None] * dWs[:M]), 0.0)
     return jnp.concatenate([Ct, Cn])
@@ -234,8 +234,8 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
             def block(b):
                 Ji, todo = b
-                cidx = jnp.nonzero(todo, size=contact.MAX_RANK, fill_value=0)[0]
-                use = jnp.arange(contact.MAX_RANK) < jnp.sum(todo)
+                cidx = jnp.nonzero(todo, size=woodbury.MAX_RANK, fill_value=0)[0]
+                use = jnp.arange(woodbury.MAX_RANK) < jnp.sum(todo)
                 return (fold_cols(Ji, jnp.where(use[None, :], C[:, cidx], 0.0), cidx),
                         todo & ~jnp.zeros(2 * M, bool).at[cidx].max(use))
 
