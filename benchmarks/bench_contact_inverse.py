@@ -29,7 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import ridgedyn
-from ridgedyn.solvers.modal import contact, woodbury
+from ridgedyn.solvers.modal import contact, dense, woodbury
 
 ridgedyn.enable_x64()
 
@@ -41,8 +41,10 @@ def _best(f, rounds: int = 3) -> float:
 
 def fold_rows_matmul(Ji, D, idx):
     """:func:`ridgedyn.solvers.modal.woodbury.fold_rows` with its correction as one matrix product (the reference)."""
-    C, X = woodbury.woodbury_terms(Ji, D, idx)
-    return Ji - C @ X
+    D = D.astype(Ji.dtype)
+    V = D @ Ji
+    X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
+    return Ji - Ji[:, idx] @ X
 
 
 def time_block_and_step(m: int, dtype, reps: int) -> tuple[float, float, float]:

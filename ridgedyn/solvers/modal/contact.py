@@ -230,11 +230,11 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     def rows(idx, pattern, slopes):
         return jacobian_rows(W, rt, rn, idx, pattern[:n], pattern[n:2 * n], slopes[:n], slopes[n:])
 
-    def fold(Ji, todo, pat0, slope0, pat1, slope1):
-        """The inverse with its rows ``todo`` replaced by those of the pattern and slopes ``(pat1, slope1)``,
+    def fold(Ji, todo, pat1, slope1):
+        """The inverse with its rows ``todo`` replaced by those of the pattern and slopes ``(pat1, slope1)`` (the old rows
+        are those of the carried inverse's own matrix, :func:`replace_rows`),
         :data:`MAX_RANK` rows a Woodbury block (:func:`replace_rows`). On a large solve, rows that become
         identity-type (separated, slipping) go first, in blocks of their own, which need no product with the inverse."""
-        del pat0, slope0   # the old rows are those of the carried inverse itself (replace_rows)
         ident = jnp.concatenate([~pat1[:n], ~pat1[n:2 * n]])   # the new row is e_t - slope e_n, or e_n
         cols = jnp.arange(2 * n)[None, :]
 
@@ -279,7 +279,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         slope01 = jnp.where(chg, slope1, slope0)
 
         def refold(q):
-            Ji = fold(q[0], chg, pat, slope0, pat1, slope01)
+            Ji = fold(q[0], chg, pat1, slope01)
             return Ji, newton_step(Ji, Rb1)
 
         any_ = jnp.any(chg)
@@ -295,7 +295,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
         new_slope = jnp.where(ch, slope, slope0)
 
-        Ji = fold(Ji, ch, pat, slope0, new_pat, slope)
+        Ji = fold(Ji, ch, new_pat, slope)
         dz = newton_step(Ji, R)
         Rl = R
         if RELEASE_CASCADE and large:

@@ -38,14 +38,6 @@ def subtract_outer(A, C, X):
     return A - sum(C[:, k, None] * X[k][None, :] for k in range(C.shape[1]))
 
 
-def woodbury_terms(Ji, D, idx):
-    """The factors ``C`` (2n, r) and ``X`` (r, 2n) of :func:`fold_rows`' correction ``Ji - C X``:
-    ``C = J0^-1 E``, ``X = (I + D J0^-1 E)^-1 D J0^-1``, in ``Ji``'s precision."""
-    D = D.astype(Ji.dtype)
-    V = D @ Ji
-    return Ji[:, idx], dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
-
-
 def replace_rows(Ji, V, idx):
     """The inverse after rows ``idx`` (r,) of the matrix are *replaced* by rows whose products with ``Ji`` are ``V + E^T``.
 
