@@ -194,6 +194,14 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
     sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
 
+    def limit(fn):
+        """The friction limit ``tau = mu L(Fn)`` (n,) (N) of each node under the normal forces ``fn`` (N)."""
+        return mu * law.load_term(jnp.maximum(fn, 0.0))
+
+    def limit_slope(fn):
+        """``d tau / d Fn`` (n,) as it enters the Jacobian (capped, :func:`_load_slope`)."""
+        return mu * _load_slope(law, fn)
+
     def response(v):
         """``W (sg v)``: the displacement change (2n,) (m) under the force change ``v`` = (dFt, dFn) (N)."""
         return W @ (sg * v)
@@ -214,11 +222,11 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         gap, d, zs = kinematics(u) if kin is None else kin
         an = fn - rn * gap
         active = an > 0
-        tau = jnp.where(active, mu * law.load_term(jnp.maximum(fn, 0.0)), 0.0)
+        tau = jnp.where(active, limit(fn), 0.0)
         at = ft - rt * d
         stick = active & (tau > 0) & (jnp.abs(at) <= tau)   # no friction: no sticking row (it may be a zero row)
         R = jnp.concatenate([ft - jnp.clip(at, -tau, tau), fn - jnp.maximum(an, 0.0)])
-        slope = jnp.where(active & ~stick, jnp.sign(at) * mu * _load_slope(law, fn), 0.0)
+        slope = jnp.where(active & ~stick, jnp.sign(at) * limit_slope(fn), 0.0)
         return R, active, stick, at > 0, jnp.concatenate([slope, jnp.where(active, zs, 0.0)]), u
 
     def apply(v, w, stick, active, slope):
@@ -233,7 +241,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     def fold(Ji, todo, pat1, slope1):
         """The inverse with its rows ``todo`` replaced by those of the pattern and slopes ``(pat1, slope1)`` (the old rows
         are those of the carried inverse's own matrix, :func:`replace_rows`),
-        :data:`MAX_RANK` rows a Woodbury block (:func:`replace_rows`). On a large solve, rows that become
+        :data:`MAX_RANK` rows a Woodbury block. On a large solve, rows that become
         identity-type (separated, slipping) go first, in blocks of their own, which need no product with the inverse."""
         ident = jnp.concatenate([~pat1[:n], ~pat1[n:2 * n]])   # the new row is e_t - slope e_n, or e_n
         cols = jnp.arange(2 * n)[None, :]
@@ -266,13 +274,13 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         zt = z - dz
         ftt, fnt = zt[:n], zt[n:]
         rel_n = active & (fnt < 0)
-        rel_t = stick & ~rel_n & (jnp.abs(ftt) > mu * law.load_term(jnp.maximum(fnt, 0.0)))
+        rel_t = stick & ~rel_n & (jnp.abs(ftt) > limit(fnt))
         sgn = jnp.sign(ftt)
         stick1, active1 = stick & ~rel_t & ~rel_n, active & ~rel_n
         pos1 = jnp.where(rel_t, ftt > 0, pos) & active1 & ~stick1
-        slope1 = jnp.concatenate([jnp.where(rel_t, sgn * mu * _load_slope(law, fn), jnp.where(rel_n, 0.0, slope[:n])),
+        slope1 = jnp.concatenate([jnp.where(rel_t, sgn * limit_slope(fn), jnp.where(rel_n, 0.0, slope[:n])),
                                   jnp.where(rel_n, 0.0, slope[n:])])
-        tau = mu * law.load_term(jnp.maximum(fn, 0.0))
+        tau = limit(fn)
         Rb1 = jnp.concatenate([jnp.where(rel_t, ft - sgn * tau, jnp.where(rel_n, ft, Rb[:n])), jnp.where(rel_n, fn, Rb[n:])])
         chg = jnp.concatenate([rel_t | rel_n, rel_n])
         pat1 = jnp.concatenate([stick1, active1, pos1])
@@ -359,7 +367,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         ft, fn = z0[:n], z0[n:]
         kin = kinematics(u0)
         gap, d, _ = kin
-        tau = mu * law.load_term(jnp.maximum(fn, 0.0))
+        tau = limit(fn)
         Rt = jnp.where(stick_c, rt * d, jnp.where(active_c, ft - jnp.where(pos_c, tau, -tau), ft))
         Rb = jnp.concatenate([Rt, jnp.where(active_c, rn * gap, fn)])
         p0 = parts(z0, u0, kin)
