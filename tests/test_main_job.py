@@ -1,8 +1,10 @@
 """The README's main job (`ridgedyn run`) end to end on its defaults, and its fingertip section preset."""
 import json
 
+import numpy as np
 import pytest
 
+from ridgedyn.analysis.spectra import band_power, psd
 from ridgedyn.cli import main
 from ridgedyn.config import load_config
 from ridgedyn.config.presets import FINGERTIP_CORE_MASS, FINGERTIP_RIDGES, SECTION_RIDGES
@@ -63,6 +65,34 @@ def test_the_fingertip_section_carries_its_share_of_the_fingertip():
         assert getattr(whole, key) == getattr(sec, key), key
     assert sec.scan.velocity == whole.scan.velocity
     assert sec.dynamic.solver == "modal" and sec.spectrum.start_time < sec.dynamic.duration
+
+
+def _section_spectrum(dt):
+    from ridgedyn.solvers.run import run_dynamic, summarize
+
+    cfg = load_config(preset="fingertip_section", overrides={"dynamic.modal_dt": dt})
+    ds = run_dynamic(cfg, progress=False)
+    p = ds["pressure"].values[ds["time"].values >= cfg.spectrum.start_time]
+    f, P = psd(p - p.mean(), cfg.dynamic.sample_rate)
+    s = summarize(ds)
+    return dict(band=band_power(f, P, 60.0, 500.0), total=float(np.trapezoid(P, f)), peak=float(f[np.argmax(P)]),
+                fn=s["mean_normal_force"], ft=s["mean_friction_force"], stick=s["stick_fraction"])
+
+
+def test_the_fingertip_section_converges_in_the_modal_step(modal_cache):
+    """The main job's dynamic run at its default step (6.25 us) and at half of it (docs/studies-fingertip.md,
+    section 6). Measured: band 35.712 / 35.723 Pa^2 (+0.03 %), strongest line 400 Hz in both, Fn and Ft equal to
+    1.5e-6 and Ft / Fn = 0.2 to 1e-15, no node sticking in either; the power outside the band (the core's bounce) 12.62 / 14.26 Pa^2 (+13 %):
+    the end-held contact force's numerical damping of the bounce, first order in dt, halves."""
+    a, b = _section_spectrum(6.25e-6), _section_spectrum(3.125e-6)
+    print(a, b)
+    assert abs(b["band"] / a["band"] - 1) < 0.02                        # the modal solver's dt criterion
+    assert a["peak"] == b["peak"] and 60 <= a["peak"] <= 500              # a texture line, the same bin
+    assert b["fn"] == pytest.approx(a["fn"], rel=1e-5) and b["ft"] == pytest.approx(a["ft"], rel=1e-5)
+    assert a["ft"] == pytest.approx(0.2 * a["fn"], rel=1e-12)           # every node slips at mu = 0.2 ...
+    assert a["stick"] == 0 and b["stick"] == 0                          # ... and none sticks
+    rise = (b["total"] - b["band"]) / (a["total"] - a["band"]) - 1
+    assert 0.05 < rise < 0.25                                           # the bounce's numerical damping
 
 
 def test_main_job_bad_input_exit_2(tmp_path, capsys):

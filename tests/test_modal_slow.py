@@ -120,3 +120,32 @@ def test_modal_matches_explicit_on_the_prony_skin_over_a_fluid_core():
     assert abs(m["ft"] / e["ft"] - 1) < 0.01              # measured -0.19 %
     assert abs(m["stick"] - e["stick"]) < 0.05            # measured -0.001
     assert float(m["ds"]["solver_residual"].max()) < 1e-9 * e["fn"]
+
+
+def _whole_fingertip_per_step(dt):
+    from scipy.signal import welch
+
+    from ridgedyn.analysis.stick_slip import stick_episodes
+
+    cfg = load_config(preset="fingertip", overrides={"dynamic.modal_dt": dt, "dynamic.sample_rate": 1.0 / dt,
+                                                     "dynamic.duration": 0.04, "dynamic.chunk_samples": 2000})
+    ds = run_dynamic(cfg, progress=False)
+    m = ds["time"].values > 0.025
+    states = ds["contact_state"].values[m]
+    F = ds["friction_force"].values[m]
+    f, P = welch(F - F.mean(), 1.0 / dt, nperseg=2048)
+    return stick_episodes(states, 1.0 / dt), float((states == 1).sum() / (states > 0).sum()), float(f[np.argmax(P * (f > 1000))])
+
+
+def test_the_whole_fingertips_sticking_nodes_ride_a_10khz_cycle_that_the_step_resolves():
+    """docs/studies-fingertip.md, section 6: on the whole ``fingertip`` preset (25-40 ms, sampled at every step)
+    the nodes that stick ride a stick-slip cycle of 97.3 / 96.1 us (mean episode + median gap) at dt 6.25 /
+    3.125 us, the friction force's strongest line above 1 kHz at 10.3 kHz in both; its stick phase is 3.57 /
+    7.77 steps (22.3 / 24.3 us), and the stick fraction 0.116 / 0.151 rises as the step resolves it."""
+    (e1, s1, f1), (e2, s2, f2) = _whole_fingertip_per_step(6.25e-6), _whole_fingertip_per_step(3.125e-6)
+    for e, f in ((e1, f1), (e2, f2)):
+        assert 90e-6 < e.cycle < 105e-6                   # the same cycle in time, not in steps
+        assert abs(f - 10.3e3) < 0.3e3
+        assert 18e-6 < e.mean_duration < 28e-6
+    assert e2.lengths.mean() > 1.8 * e1.lengths.mean()    # the stick phase in steps doubles with the steps
+    assert s2 > 1.15 * s1                                 # and the stick fraction is not converged

@@ -17,7 +17,9 @@ from ridgedyn.config.schema import INCH
 #: (0.1-0.4 mm: 125-500 Hz at 50 mm/s). It is not the default: with the explicit solver its stable
 #: step is tiny, and with the modal solver the dense contact solve of its 860 candidates, on 430 slots that
 #: grow as the patch does, costs 3.2-10 ms a step (more as nodes stick), about 6 min per 0.25 s
-#: (docs/studies-fingertip.md).
+#: (docs/studies-fingertip.md). Its stick fraction is not converged at the default modal step: from
+#: about 20 ms some 50 nodes ride a 10.3 kHz stick-slip cycle of the almost lossless (above 1 kHz)
+#: Prony skin, resolved better, with more stick, as dt falls (docs/studies-fingertip.md, section 6).
 #: ``fingertip_section`` is the main job's dynamic run: :data:`SECTION_RIDGES` ridges of ``fingertip``
 #: carrying their share of its normal force and of its core mass (the core's bounce on the skin then
 #: keeps the frequency it has under the whole finger), with the modal solver, short ramps and
