@@ -9,8 +9,8 @@ Three parts, each printed as a table:
    ``--start`` s: the same quantities, plus per 10 ms window the nodes touching, the nodes sticking
    and the RMS of the pressure above 600 Hz (the ring-down of the load ramp).
 3. The whole preset sampled at every step (``dynamic.sample_rate = 1/dt``) at ``--step-dt``: the
-   length of the stick episodes in steps, and the strongest lines of the total friction force, which
-   show the stick-slip cycle that the sticking nodes ride.
+   length of the stick episodes in steps and the gap between a node's episodes (their sum is the
+   stick-slip cycle that the sticking nodes ride), and the strongest lines of the total friction force.
 
     python benchmarks/study_fingertip_dt.py [--duration 0.06] [--start 0.02] [--parts 1,2,3]
 
@@ -97,11 +97,10 @@ def per_step(dt: float, duration: float, start: float) -> None:
     if e.lengths.size == 0:
         print("no node sticks")
         return
-    print(f"stick episodes: {e.lengths.size}, {e.lengths.mean():.2f} steps ({e.mean_duration * 1e6:.1f} us) long on "
-          f"average (longest {e.lengths.max()}); median gap between a node's episodes {np.median(e.gaps):.0f} steps; "
-          f"cycle {e.cycle * 1e6:.1f} us ({1e-3 / e.cycle:.2f} kHz)")
-    print("episode length (steps):   " + " ".join(f"{k:6d}" for k in range(1, 13)))
-    print("episodes:                 " + " ".join(f"{c:6d}" for c in e.histogram(12)))
+    print(f"stick episodes: {e.lengths.size}, {e.lengths.mean():.2f} steps long on average (longest {e.lengths.max()}); "
+          f"median gap between a node's episodes {np.median(e.gaps):.0f} steps")
+    print("episode length (steps):   " + " ".join(f"{k:6d}" for k in range(1, 9)))
+    print("episodes:                 " + " ".join(f"{c:6d}" for c in e.histogram(8)))
     F = ds["friction_force"].values[m]
     f, P = welch(F - F.mean(), 1.0 / dt, nperseg=1024)
     top = np.argsort(P * (f > 1000))[::-1][:4]
