@@ -1,6 +1,6 @@
-"""Time-step convergence of the reduced-order solver on the fingertip (docs/studies-fingertip.md, section 2).
+"""Time-step convergence of the reduced-order solver on the fingertip (docs/studies-fingertip.md, section 6).
 
-Three parts, each printed as a table:
+Four parts, each printed as a table (the default runs the first three):
 
 1. ``fingertip_section`` (the main job's two ridges) at ``dynamic.modal_dt`` = 25, 12.5, 6.25 and
    3.125 us: band power of the fluid pressure (60-500 Hz), total power, strongest peak, mean normal
@@ -11,10 +11,12 @@ Three parts, each printed as a table:
 3. The whole preset sampled at every step (``dynamic.sample_rate = 1/dt``) at ``--step-dt``: the
    length of the stick episodes in steps and the gap between a node's episodes (their sum is the
    stick-slip cycle that the sticking nodes ride), and the strongest lines of the total friction force.
+4. The whole preset as in part 2 with the cutoff doubled (``dynamic.modal_cutoff`` = 40 kHz, 480 modes
+   against 136) at 6.25 and 3.125 us.
 
-    python benchmarks/study_fingertip_dt.py [--duration 0.06] [--start 0.02] [--parts 1,2,3]
+    python benchmarks/study_fingertip_dt.py [--duration 0.06] [--start 0.02] [--parts 1,2,3 | --parts 4]
 
-About 12 min on a 2-core machine.
+About 12 min for parts 1-3 on a 2-core machine, 10 more for part 4 (its first run computes the modes).
 """
 from __future__ import annotations
 
@@ -86,6 +88,12 @@ def whole(duration: float, start: float) -> None:
             f"   {w[k][0]:12.1f} {w[k][1]:6.1f} {w[k][2]:8.2f}          " for w in windows.values()))
 
 
+def cutoff(duration: float, start: float) -> None:
+    print(f"\n4. fingertip (20 ridges) with a 40 kHz cutoff, {duration * 1e3:.0f} ms, analysed from {start * 1e3:.0f} ms")
+    _table([_metrics("fingertip", dt, start, **{"dynamic.duration": duration, "dynamic.modal_cutoff": 40e3})[0]
+            for dt in (6.25e-6, 3.125e-6)])
+
+
 def per_step(dt: float, duration: float, start: float) -> None:
     print(f"\n3. fingertip sampled at every step (dt {dt * 1e6:g} us), {duration * 1e3:.0f} ms, from {start * 1e3:.0f} ms")
     cfg = load_config(preset="fingertip", overrides={"dynamic.modal_dt": dt, "dynamic.sample_rate": 1.0 / dt,
@@ -112,7 +120,7 @@ def main(argv=None) -> None:
     ap.add_argument("--duration", type=float, default=0.06, help="whole-preset record (s)")
     ap.add_argument("--start", type=float, default=0.02, help="analysed from (s)")
     ap.add_argument("--step-dt", type=float, nargs="+", default=[6.25e-6, 3.125e-6], help="dt of part 3 (s)")
-    ap.add_argument("--parts", default="1,2,3")
+    ap.add_argument("--parts", default="1,2,3", help="which parts to run (4, the cutoff, is not in the default)")
     a = ap.parse_args(argv)
     parts = {int(p) for p in a.parts.split(",")}
     if 1 in parts:
@@ -122,6 +130,8 @@ def main(argv=None) -> None:
     if 3 in parts:
         for dt in a.step_dt:
             per_step(dt, min(a.duration, 0.04), 0.025)
+    if 4 in parts:
+        cutoff(a.duration, a.start)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,8 @@ from ridgedyn.config.schema import INCH
 #: grow as the patch does, costs 3.2-10 ms a step (more as nodes stick), about 6 min per 0.25 s
 #: (docs/studies-fingertip.md). Its stick fraction is not converged at the default modal step: from
 #: about 20 ms some 50 nodes ride a 10.3 kHz stick-slip cycle of the almost lossless (above 1 kHz)
-#: Prony skin, resolved better, with more stick, as dt falls (docs/studies-fingertip.md, section 6).
+#: Prony skin, resolved better, with more stick, as dt falls or the cutoff rises, so its band is known to
+#: about 4 % (docs/studies-fingertip.md, section 6).
 #: ``fingertip_section`` is the main job's dynamic run: :data:`SECTION_RIDGES` ridges of ``fingertip``
 #: carrying their share of its normal force and of its core mass (the core's bounce on the skin then
 #: keeps the frequency it has under the whole finger), with the modal solver, short ramps and
