@@ -34,7 +34,7 @@ from ridgedyn.analysis.spectra import band_power, psd  # noqa: E402
 from ridgedyn.analysis.stick_slip import stick_episodes  # noqa: E402
 from ridgedyn.config import load_config  # noqa: E402
 from ridgedyn.physics.contact import STICK  # noqa: E402
-from ridgedyn.solvers.run import run_dynamic, summarize  # noqa: E402
+from ridgedyn.solvers.run import run_dynamic  # noqa: E402
 
 
 def _metrics(preset: str, dt: float, start: float | None = None, **over) -> tuple[dict, object, object]:
@@ -48,11 +48,10 @@ def _metrics(preset: str, dt: float, start: float | None = None, **over) -> tupl
     p = ds["pressure"].values[m]
     f, P = psd(p - p.mean(), cfg.dynamic.sample_rate)
     cs = ds["contact_state"].values[m]
-    s = summarize(ds)
     row = dict(dt=dt, wall=wall, band=band_power(f, P, 60.0, 500.0), total=float(np.trapezoid(P, f)),
                peak=float(f[np.argmax(P * (f > 20))]), fn=float(ds["normal_force"].values[m].mean()),
                ft=float(ds["friction_force"].values[m].mean()),
-               stick=float((cs == STICK).sum() / max((cs > 0).sum(), 1)), energy=s["energy_balance_error"])
+               stick=float((cs == STICK).sum() / max((cs > 0).sum(), 1)))
     return row, cfg, ds
 
 

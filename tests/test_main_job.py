@@ -81,9 +81,10 @@ def _section_spectrum(dt):
 
 def test_the_fingertip_section_converges_in_the_modal_step(modal_cache):
     """The main job's dynamic run at its default step (6.25 us) and at half of it (docs/studies-fingertip.md,
-    section 6). Measured: band 35.712 / 35.723 Pa^2 (+0.03 %), strongest line 400 Hz in both, Fn and Ft equal to
-    1.5e-6 and Ft / Fn = 0.2 to 1e-15, no node sticking in either; the power outside the band (the core's bounce) 12.62 / 14.26 Pa^2 (+13 %):
-    the end-held contact force's numerical damping of the bounce, first order in dt, halves."""
+    section 6). Measured: band 35.712 / 35.723 Pa^2 (+0.03 %), strongest line 400 Hz in both, Fn and Ft equal
+    to 1.5e-6 and Ft / Fn = 0.2 to 2e-14, no node sticking in either; the power outside the band (the core's
+    bounce) 12.62 / 14.26 Pa^2 (+13 %): the end-held contact force's numerical damping of the bounce, first
+    order in dt, halves."""
     a, b = _section_spectrum(6.25e-6), _section_spectrum(3.125e-6)
     print(a, b)
     assert abs(b["band"] / a["band"] - 1) < 0.02                        # the modal solver's dt criterion

@@ -126,6 +126,7 @@ def _whole_fingertip_per_step(dt):
     from scipy.signal import welch
 
     from ridgedyn.analysis.stick_slip import stick_episodes
+    from ridgedyn.physics.contact import STICK
 
     cfg = load_config(preset="fingertip", overrides={"dynamic.modal_dt": dt, "dynamic.sample_rate": 1.0 / dt,
                                                      "dynamic.duration": 0.04, "dynamic.chunk_samples": 2000})
@@ -134,7 +135,7 @@ def _whole_fingertip_per_step(dt):
     states = ds["contact_state"].values[m]
     F = ds["friction_force"].values[m]
     f, P = welch(F - F.mean(), 1.0 / dt, nperseg=2048)
-    return stick_episodes(states, 1.0 / dt), float((states == 1).sum() / (states > 0).sum()), float(f[np.argmax(P * (f > 1000))])
+    return stick_episodes(states, 1.0 / dt), float((states == STICK).sum() / (states > 0).sum()), float(f[np.argmax(P * (f > 1000))])
 
 
 def test_the_whole_fingertips_sticking_nodes_ride_a_10khz_cycle_that_the_step_resolves():
