@@ -260,6 +260,8 @@ def test_sticking_node_follows_the_surface_to_round_off(stick_slip):
     step = eqx.filter_jit(lambda s: sysm.step(s))
     n = su.candidates.size
     X0, Y0 = np.asarray(sysm.X0)[su.candidates], np.asarray(sysm.Y0)[su.candidates]
+    assert not sysm.slotted and sysm.W.shape == (2 * n, 2 * n)
+    wtt = np.diag(np.asarray(sysm.W))[:n]        # tangential compliance of each candidate in the step (m/N)
     n_stick = 0
     for _ in range(24):
         new = step(st)
@@ -271,8 +273,12 @@ def test_sticking_node_follows_the_surface_to_round_off(stick_slip):
         state = np.asarray(new.cstate)[su.candidates]
         stick = state == STICK
         n_stick += stick.sum()
-        # the node keeps its surface material point: x1 - x0 = ds to the solve's round-off (|ds| ~ 0.5 um)
-        assert np.all(np.abs(x1[stick] - (x0[stick] + dsft)) <= 1e-12 * abs(dsft) + 1e-20)
+        # the node keeps its surface material point: x1 - x0 = ds to the solve's tolerance. A sticking node's
+        # tangential residual is Rt = d / W_tt, so its slip d is at most resid W_tt, plus round-off (|ds| ~ 0.25 um).
+        # Measured: d = 0.997 resid W_tt (3.8e-16 m) on the step a node first sticks, where the Newton iteration
+        # stops at the tolerance; 5e-20 m on the later steps, where one iteration reaches round-off.
+        d = np.abs(x1[stick] - (x0[stick] + dsft))
+        assert np.all(d <= float(new.resid) * wtt[stick] * (1 + 1e-6) + 1e-12 * abs(dsft) + 1e-20)
         ys = float(sysm.level(t1)) - np.asarray(sysm.surface.height(x1 - float(sysm.scan.position(t1))))
         # touching nodes on the surface to the solve's tolerance (measured 2e-17 m, 1e-11 of the indentation)
         assert np.all(np.abs(y1[state > 0] - ys[state > 0]) <= 1e-9 * float(cfg.loading.indentation))
