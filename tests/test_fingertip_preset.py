@@ -77,3 +77,25 @@ def test_grating_line_sits_at_v_over_lambda():
     res = grating_line(ds, cfg, "pressure", fmin=0.5 * 0.2 / lam)
     assert res["in_bin"] and res["harmonic"] == 1, res["peak"]
     assert res["line_share"] > 0.5 and res["comb_share"] > 0.99, (res["line_share"], res["comb_share"])
+
+
+def test_the_gratings_study_converges_in_the_modal_step():
+    """The 200 um grating at 100 mm/s of the gratings study (two ridges, 20 ms analysed) at the default
+    modal step (1/8 of the sample period, 6.25 us) and at half of it: every node slips at both steps,
+    the strongest peak stays at v / Lambda = 500 Hz, and the line power moves by 0.005 % (measured
+    8343.2 -> 8343.6 Pa^2 on 2026-12-23; docs/studies-fingertip.md, section 6)."""
+    lam, v = 200e-6, 0.1
+    from study_fingertip_gratings import analysed_duration, grating_config, grating_line
+
+    from ridgedyn.solvers.run import run_dynamic, summarize
+
+    analysed = analysed_duration(lam, v, 20e-3, 10.0, 0.1)
+    lines = []
+    for extra in (["dynamic.modal_dt=0"], ["dynamic.modal_dt=3.125e-6"]):
+        cfg = grating_config(lam, v, 2, analysed, extra=extra)
+        ds = run_dynamic(cfg, progress=False)
+        assert summarize(ds)["stick_fraction"] == 0.0, extra
+        res = grating_line(ds, cfg, "pressure", fmin=0.5 * v / lam)
+        assert res["peak"] == pytest.approx(v / lam, abs=res["df"]), (extra, res["peak"])
+        lines.append(res["line_power"])
+    assert lines[1] == pytest.approx(lines[0], rel=5e-4), lines
