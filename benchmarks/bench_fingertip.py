@@ -56,4 +56,6 @@ def main() -> None:
               f"{s['max_energy_balance_error']:9.2e} {s['energy_identity_error']:9.2e}")
 
 if __name__ == "__main__":
-    main()
+    import _report
+
+    _report.run(main, "bench_fingertip", "Cost of the viscoelastic skin and the fluid core")

@@ -61,4 +61,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    import _report
+
+    _report.run(main, "bench_fingertip_mesh", "The fingertip's contact mesh")

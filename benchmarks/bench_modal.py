@@ -245,7 +245,7 @@ def profile(cfg, until: float, label: str):
           "compilation):")
     print("  | until (ms) | ms/step | Newton iterations/step (sampled) | fresh inversions (sampled steps) | nodes touching "
           "| sticking |")
-    n = 0
+    n, total, first = 0, 0.0, None
     while n * S * su.sample_period < until - 1e-12:
         t = time.perf_counter()
         before = st
@@ -260,11 +260,16 @@ def profile(cfg, until: float, label: str):
             continue
         healthy(su, st)
         w = (time.perf_counter() - t) / (S * su.n_sub)
+        total += w * S * su.n_sub
+        first = w * S * su.n_sub if first is None else first
         n += 1
         cs = np.asarray(out["contact_state"])
         its, inv = np.asarray(out["solver_iterations"]), np.asarray(out["solver_factorizations"])
         print(f"  | {n * S * su.sample_period * 1e3:.1f} | {w * 1e3:.1f} | {np.mean(its):.2f} | {int(np.sum(inv))} "
               f"| {np.mean((cs > 0).sum(axis=1)):.0f} | {np.mean((cs == STICK).sum(axis=1)):.1f} |", flush=True)
+    simulated = n * S * su.sample_period
+    print(f"  {simulated * 1e3:g} ms simulated in {total:.1f} s of chunks ({total - first:.1f} s after the first, "
+          f"which includes compilation)")
 
 
 def scaling(a):
@@ -286,4 +291,6 @@ def scaling(a):
 
 
 if __name__ == "__main__":
-    main()
+    import _report
+
+    _report.run(main, "bench_modal", "Modal against explicit solver")
