@@ -259,9 +259,10 @@ def profile(cfg, until: float, label: str):
             runner, S = make_runner(su)
             continue
         healthy(su, st)
-        w = (time.perf_counter() - t) / (S * su.n_sub)
-        total += w * S * su.n_sub
-        first = w * S * su.n_sub if first is None else first
+        c = time.perf_counter() - t
+        w = c / (S * su.n_sub)
+        total += c
+        first = c if first is None else first
         n += 1
         cs = np.asarray(out["contact_state"])
         its, inv = np.asarray(out["solver_iterations"]), np.asarray(out["solver_factorizations"])
