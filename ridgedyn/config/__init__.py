@@ -2,9 +2,11 @@
 
 Every key lives in a frozen dataclass per section (:mod:`ridgedyn.config.schema`), whose field
 metadata carries the unit, the allowed range and a description; presets are named overrides
-(:mod:`ridgedyn.config.presets`). All values are SI.
+(:mod:`ridgedyn.config.presets`). A key that the rest of the configuration switches off is refused,
+not ignored (:mod:`ridgedyn.config.inert`). All values are SI.
 """
 from ridgedyn.config.presets import PRESETS
+from ridgedyn.config.inert import check_inert
 from ridgedyn.config.schema import (
     INCH,
     SECTIONS,
@@ -35,5 +37,5 @@ __all__ = [
     "Config", "ConfigError", "PRESETS", "SECTIONS", "INCH", "load_config", "resolve_preset", "from_dict", "parse_overrides",
     "parse_value", "reference_table", "GeometryConfig", "MeshConfig", "MaterialConfig", "CoreConfig", "ContactConfig",
     "FrictionConfig", "LoadingConfig", "SurfaceConfig", "ScanConfig", "QuasistaticConfig", "DynamicConfig",
-    "SpectrumConfig", "OutputConfig",
+    "SpectrumConfig", "OutputConfig", "check_inert",
 ]

@@ -6,6 +6,9 @@ file or the sample rate is checked here, for every stage a command will run, *be
 runs, so bad input is refused in seconds with one line naming the key (:class:`ConfigError`,
 exit status 2 on the command line) instead of failing after minutes of work:
 
+every stage but ``spectrum``
+    no key of a model variant that is not selected differs from the preset's value
+    (:mod:`ridgedyn.config.inert`: ``surface.wavelength`` with a random surface is refused, not ignored).
 ``mesh``
     the profile can be meshed at ``mesh.size`` (trapezoid summits); the DOF count estimated without
     meshing (:func:`ridgedyn.fem.mesh.estimate_dofs`) is at most ``mesh.max_dofs``.
@@ -35,6 +38,7 @@ from typing import Iterable
 import numpy as np
 
 from ridgedyn.config import Config, ConfigError
+from ridgedyn.config.inert import check_inert
 from ridgedyn.fem.geometry import RidgeGeometry
 from ridgedyn.fem.mesh import BYTES_PER_DOF, check_mesh_size  # noqa: F401 (BYTES_PER_DOF re-exported)
 
@@ -247,14 +251,18 @@ _CHECKS = {"quasistatic": check_quasistatic, "dynamic": check_dynamic, "spectrum
 def preflight(cfg: Config, stages: Iterable[str]) -> PreflightReport:
     """Run every check of the named ``stages`` (see :data:`STAGES`); raise :class:`ConfigError` on the first failure.
 
-    Every stage meshes except ``spectrum``; the mesh is checked first (it is the cheapest refusal of
-    the most expensive mistake).
+    Every stage meshes except ``spectrum``; before the mesh, a stage that runs the model refuses a key
+    that the configuration switches off (:func:`ridgedyn.config.inert.check_inert`), and the mesh is
+    checked first of the rest (it is the cheapest refusal of the most expensive mistake).
     """
     stages = tuple(stages)
     unknown = [s for s in stages if s not in STAGES]
     if unknown:
         raise ValueError(f"unknown stage(s) {unknown}; stages are {STAGES}")
-    dofs = check_mesh(cfg) if any(s != "spectrum" for s in stages) else 0.0
+    runs = any(s != "spectrum" for s in stages)
+    if runs:
+        check_inert(cfg)
+    dofs = check_mesh(cfg) if runs else 0.0
     for s in stages:
         if s in _CHECKS:
             _CHECKS[s](cfg)
