@@ -13,7 +13,7 @@ import pytest
 
 from ridgedyn.cli import main
 from ridgedyn.config import PRESETS, SECTIONS, ConfigError, load_config
-from ridgedyn.config.inert import RULES, baseline, check_inert, inert_changes
+from ridgedyn.config.inert import RULES, baseline, check_inert, check_job, inert_changes
 from ridgedyn.physics.preflight import preflight
 from ridgedyn.solvers.run import run_dynamic
 
@@ -54,12 +54,12 @@ def test_each_switched_off_key_is_refused_naming_it_its_value_and_its_switch(pre
     assert len(changed) >= 8, changed   # every preset switches most variants off
     for key, value in changed.items():
         cfg = load_config(preset=preset, overrides={key: value})
+        rule = next(r for r in RULES if key in r.names())
         with pytest.raises(ConfigError) as exc:
-            preflight(cfg, ["dynamic"])
+            preflight(cfg, rule.stages)
         msg = str(exc.value)
         sec, _, name = key.partition(".")
         kept = getattr(getattr(base, sec), name)
-        rule = next(r for r in RULES if r.section == sec and name in r.keys)
         assert msg.startswith(f"{key} must be {kept!r} (its value under preset {preset}"), msg
         assert f"{sec}.{rule.switch} = " in msg and msg.endswith(f"got {value!r}") and "\n" not in msg, msg
 
@@ -81,6 +81,48 @@ def test_a_resolved_configuration_round_trips_through_the_check(preset, tmp_path
     check_inert(load_config(p))
     # nor is a preset's own value of a key its new switch turns off (fingertip's random cut-offs on a sine)
     check_inert(load_config(p, overrides={"surface.kind": "sine"}))
+
+
+def test_a_key_is_held_only_by_the_stages_that_read_it():
+    # the mesh stage (ridgedyn mesh / modes) reads the core but no surface; the quasi-static stage reads the
+    # indentation rule's radius, the dynamic one does not
+    check_inert(load_config(overrides={"surface.wavelength": 2e-4}), ["mesh"])
+    with pytest.raises(ConfigError, match=r"^core\.fluid_thickness must be"):
+        check_inert(load_config(overrides={"core.fluid_thickness": 1e-3}), ["mesh"])
+    check_inert(load_config(overrides={"loading.curvature_radius": 1e-2}), ["mesh", "dynamic"])
+    with pytest.raises(ConfigError, match=r"^loading\.curvature_radius must be"):
+        check_inert(load_config(overrides={"loading.curvature_radius": 1e-2}), ["quasistatic"])
+
+
+def _main_job(ov):
+    """The main job's two configurations and their stages, as ``ridgedyn run`` builds them."""
+    return [(load_config(overrides=ov), ("mesh", "quasistatic")),
+            (load_config(preset="fingertip_section", overrides=ov), ("dynamic", "spectrum"))]
+
+
+@pytest.mark.parametrize("ov", [{"core.fluid_thickness": 1e-3}, {"loading.normal_force": 0.1},
+                                {"surface.lambda_min": 0.2e-3}, {"geometry.tip_radius": 30e-6},
+                                {"material.prony_g1": 0.6}])
+def test_the_main_job_takes_a_key_that_one_of_its_stages_reads(ov):
+    # the --set goes to the thesis stages' defaults too, which switch these keys off
+    assert inert_changes(_main_job(ov)[0][0])
+    check_job(_main_job(ov))
+
+
+@pytest.mark.parametrize("ov", [{"geometry.top_width": 1e-4}, {"loading.curvature_radius": 1e-2},
+                                {"surface.wavelength": 2e-4}, {"scan.reverse_time": 0.01}])
+def test_the_main_job_refuses_a_key_that_none_of_its_stages_reads(ov, tmp_path):
+    (key, value), = ov.items()
+    with pytest.raises(ConfigError, match=rf"^{key.replace('.', '[.]')} must be"):
+        check_job(_main_job(ov))
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        try:
+            rc = main(["run", "--set", f"{key}={value}", "-o", str(tmp_path / "o")])
+        except SystemExit as exc:
+            rc = exc.code
+    assert rc == 2 and err.getvalue().count("\n") == 1 and f"{key} must be" in err.getvalue(), err.getvalue()
+    assert not (tmp_path / "o").exists()
 
 
 def test_the_baseline_is_the_presets_configuration():

@@ -6,8 +6,8 @@ file or the sample rate is checked here, for every stage a command will run, *be
 runs, so bad input is refused in seconds with one line naming the key (:class:`ConfigError`,
 exit status 2 on the command line) instead of failing after minutes of work:
 
-every stage but ``spectrum``
-    no key of a model variant that is not selected differs from the preset's value
+every stage
+    no key of a model variant that is not selected, among those the stage reads, differs from the preset's value
     (:mod:`ridgedyn.config.inert`: ``surface.wavelength`` with a random surface is refused, not ignored).
 ``mesh``
     the profile can be meshed at ``mesh.size`` (trapezoid summits); the DOF count estimated without
@@ -248,21 +248,21 @@ def check_spectrum(cfg: Config) -> None:
 _CHECKS = {"quasistatic": check_quasistatic, "dynamic": check_dynamic, "spectrum": check_spectrum}
 
 
-def preflight(cfg: Config, stages: Iterable[str]) -> PreflightReport:
+def preflight(cfg: Config, stages: Iterable[str], inert: bool = True) -> PreflightReport:
     """Run every check of the named ``stages`` (see :data:`STAGES`); raise :class:`ConfigError` on the first failure.
 
-    Every stage meshes except ``spectrum``; before the mesh, a stage that runs the model refuses a key
-    that the configuration switches off (:func:`ridgedyn.config.inert.check_inert`), and the mesh is
-    checked first of the rest (it is the cheapest refusal of the most expensive mistake).
+    Every stage meshes except ``spectrum``; the mesh is checked first (it is the cheapest refusal of
+    the most expensive mistake), after the keys the configuration switches off in those stages
+    (:func:`ridgedyn.config.inert.check_inert`; ``inert=False`` leaves that to the caller, as the main job
+    does for its stages on two configurations, :func:`ridgedyn.config.inert.check_job`).
     """
     stages = tuple(stages)
     unknown = [s for s in stages if s not in STAGES]
     if unknown:
         raise ValueError(f"unknown stage(s) {unknown}; stages are {STAGES}")
-    runs = any(s != "spectrum" for s in stages)
-    if runs:
-        check_inert(cfg)
-    dofs = check_mesh(cfg) if runs else 0.0
+    if inert:
+        check_inert(cfg, stages)
+    dofs = check_mesh(cfg) if any(s != "spectrum" for s in stages) else 0.0
     for s in stages:
         if s in _CHECKS:
             _CHECKS[s](cfg)

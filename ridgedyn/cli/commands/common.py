@@ -44,10 +44,11 @@ def config_from_args(args: argparse.Namespace, mode: str | None = None, extra: l
 ANNOUNCE_DOFS = 50_000
 
 
-def check_stages(cfg: Config, stages, command: str, context: str = ""):
+def check_stages(cfg: Config, stages, command: str, context: str = "", inert: bool = True):
     """Run the validation pass for ``stages`` before anything runs; announce a large mesh on stderr.
 
-    ``context`` is appended to a refusal's message (e.g. which stage of the main job refused).
+    ``context`` is appended to a refusal's message (e.g. which stage of the main job refused); ``inert=False``
+    leaves out the check of switched-off keys (:func:`ridgedyn.config.inert.check_job` does it for a job).
     """
     import sys
 
@@ -55,7 +56,7 @@ def check_stages(cfg: Config, stages, command: str, context: str = ""):
     from ridgedyn.physics.preflight import preflight
 
     try:
-        report = preflight(cfg, stages)
+        report = preflight(cfg, stages, inert=inert)
     except ConfigError as exc:
         if not context:
             raise

@@ -16,7 +16,9 @@ Stages, each writing into its own sub-folder of ``-o DIR`` as soon as it finishe
 
 Every stage's configuration is validated (:mod:`ridgedyn.physics.preflight`, and the dynamic
 stage's time step on its assembled mesh) before the first stage runs: bad input exits 2 with
-nothing written.
+nothing written. A key that the configuration switches off is refused only when no stage reads it
+(:func:`ridgedyn.config.inert.check_job`): ``--set core.fluid_thickness=...`` is read by the dynamic
+stage's fluid core although the thesis stages' rigid base ignores it.
 """
 from __future__ import annotations
 
@@ -25,6 +27,7 @@ import time
 from pathlib import Path
 
 from ridgedyn.cli.commands.common import add_config_args, check_stages, config_from_args
+from ridgedyn.config.inert import check_job
 
 STAGES = ("mesh", "quasistatic", "dynamic", "spectrum")
 
@@ -64,9 +67,12 @@ def run(args) -> int:
     cfg_thesis = config_from_args(args)
     dyn_extra = [] if _names_surface(args) else ["surface.kind=random"]
     cfg_dyn = config_from_args(args, mode="main", extra=dyn_extra)
+    part = lambda stage: cfg_thesis if stage in ("mesh", "quasistatic") else cfg_dyn  # noqa: E731
+    # a key is refused as switched off only if no stage reads it (the --set goes to both configurations)
+    check_job([(c, tuple(s for s in stages if part(s) is c)) for c in (cfg_thesis, cfg_dyn)])
     for stage in stages:
-        cfg = cfg_thesis if stage in ("mesh", "quasistatic") else cfg_dyn
-        check_stages(cfg, [stage], "run", context=f"main job stage '{stage}'; --skip {stage} leaves it out")
+        check_stages(part(stage), [stage], "run", context=f"main job stage '{stage}'; --skip {stage} leaves it out",
+                     inert=False)
     setup = None
     if "dynamic" in stages and cfg_dyn.dynamic.solver == "explicit":
         # the explicit time-step check needs the assembled mesh; the modal solver's checks are all in the
