@@ -23,7 +23,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any, Callable
 
-from ridgedyn.config.schema import Config, ConfigError, from_dict
+from ridgedyn.config.loading import from_dict
+from ridgedyn.config.schema import Config, ConfigError
 
 
 #: The stages of a run (:data:`ridgedyn.physics.preflight.STAGES`) that the rules name.

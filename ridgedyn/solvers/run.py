@@ -29,7 +29,8 @@ from ridgedyn.errors import NumericalBlowUp, RunInterrupted
 from ridgedyn.physics.contact import SLIP, STICK
 from ridgedyn.physics.conventions import NORMAL_SIGN_CONVENTION, PRESSURE_SIGN_CONVENTION, TANGENTIAL_SIGN_CONVENTION
 from ridgedyn.solvers.explicit.setup import DynamicSetup, build_setup, element_operator, make_sampler  # noqa: F401 (re-exported)
-from ridgedyn.solvers.explicit.integrator import State, make_chunk_runner, make_diffrax_runner, run_chunk_batch
+from ridgedyn.solvers.explicit.drivers import make_chunk_runner, make_diffrax_runner, run_chunk_batch
+from ridgedyn.solvers.explicit.integrator import State
 from ridgedyn.fem.model import SkinModel, build_model
 from ridgedyn.solvers.modal import slots
 

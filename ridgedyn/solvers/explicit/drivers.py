@@ -1,0 +1,137 @@
+"""The two time loops of the explicit solver, over the same step (:meth:`ExplicitSystem.step`).
+
+* :func:`run_chunk`: a chunk of ``n_samples`` output samples, a :func:`jax.lax.scan` over samples of a
+  :func:`jax.lax.while_loop` over the ``n_sub`` steps of each (``dynamic.driver = "scan"``, the default);
+  :func:`run_chunk_batch` vmaps it over systems that share one stiffness operator.
+* :func:`run_chunk_diffrax`: the same chunk through :func:`diffrax.diffeqsolve`, with the custom solver
+  :class:`CentralDifference` (one explicit contact step per diffrax step, constant step size),
+  ``SaveAt(ts=...)`` at the samples and diffrax's progress meter (``dynamic.driver = "diffrax"``).
+
+Both stop stepping at the step that flags a blow-up: the state stays frozen there (``state.n == state.bad_step``).
+"""
+from __future__ import annotations
+
+import warnings
+
+import diffrax
+import equinox as eqx
+import jax
+import jax.numpy as jnp
+
+from ridgedyn.solvers.explicit.integrator import ElementOperator, ExplicitSystem, State
+
+
+# ---------------------------------------------------------------- scan driver
+def _chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int):
+
+    def advance(s):  # up to n_sub steps, stopping at the step that flags a blow-up
+        return jax.lax.while_loop(lambda c: (c[0] < n_sub) & (c[1].bad_step < 0),
+                                  lambda c: (c[0] + 1, system.step(c[1])), (0, s))[1]
+
+    def one(s, _):
+        out = sampler(system, s)
+        return advance(s), out
+
+    return jax.lax.scan(one, st, None, length=n_samples)
+
+
+@eqx.filter_jit
+def run_chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int):
+    """``(state, outputs)`` after ``n_samples`` samples of ``n_sub`` steps (jitted; cached per shapes).
+
+    Each sample records ``sampler(system, state)`` at the start of its interval,
+    then advances ``n_sub`` steps; the step that flags a blow-up is the last one
+    taken (the state stays frozen there: ``state.n == state.bad_step``).
+    """
+    return _chunk(system, sampler, st, n_sub, n_samples)
+
+
+@eqx.filter_jit
+def run_chunk_batch(K: ElementOperator, systems: ExplicitSystem, sampler, states: State, n_sub: int, n_samples: int):
+    """:func:`run_chunk` vmapped over a batch of systems that share the stiffness operator ``K``.
+
+    ``systems`` holds the batched leaves (leading axis = batch) with ``K`` set to ``None``.
+    """
+
+    def one(sysb, st):
+        sysm = eqx.tree_at(lambda s: s.K, sysb, K, is_leaf=lambda x: x is None)
+        return _chunk(sysm, sampler, st, n_sub, n_samples)
+
+    return jax.vmap(one)(systems, states)
+
+
+def make_chunk_runner(system: ExplicitSystem, sampler, n_sub: int, n_samples: int):
+    """``run(state) -> (state, outputs)``: :func:`run_chunk` with everything else bound."""
+    return lambda st: run_chunk(system, sampler, st, n_sub, n_samples)
+
+
+# ------------------------------------------------------------- diffrax driver
+class _NearestInterpolation(diffrax.AbstractLocalInterpolation):
+    """Zero-order hold onto the nearest step end (samples fall on steps; states are not blended)."""
+
+    t0: jnp.ndarray
+    t1: jnp.ndarray
+    y0: State
+    y1: State
+
+    def evaluate(self, t0, t1=None, left=True):
+        if t1 is not None:
+            raise NotImplementedError("increments of the contact state are not defined")
+        right = (t0 - self.t0) > 0.5 * (self.t1 - self.t0)
+        return jax.tree_util.tree_map(lambda a, b: jnp.where(right, b, a), self.y0, self.y1)
+
+
+class CentralDifference(diffrax.AbstractSolver):
+    """diffrax solver: one explicit contact step of ``args`` (an :class:`ExplicitSystem`) per step.
+
+    Use with ``ConstantStepSize`` and ``dt0 = system.dt``; the term is ignored.
+    """
+
+    term_structure = diffrax.AbstractTerm
+    interpolation_cls = _NearestInterpolation
+
+    def order(self, terms):
+        return 2
+
+    def init(self, terms, t0, t1, y0, args):
+        return None
+
+    def step(self, terms, t0, t1, y0, args, solver_state, made_jump):
+        # once a blow-up is flagged the state stays frozen at that step
+        stepped = args.step(y0)
+        frozen = y0.bad_step >= 0
+        y1 = jax.tree_util.tree_map(lambda a, b: jnp.where(frozen, b, a), stepped, y0)
+        return y1, None, dict(y0=y0, y1=y1), None, diffrax.RESULTS.successful
+
+    def func(self, terms, t0, y0, args):  # pragma: no cover - not an ODE right-hand side
+        raise NotImplementedError
+
+
+@eqx.filter_jit
+def run_chunk_diffrax(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int, progress: bool):
+    """As :func:`run_chunk`, through :func:`diffrax.diffeqsolve` with :class:`CentralDifference`."""
+    T = system.dt * n_sub
+    t0 = st.n * system.dt
+    ts = t0 + T * jnp.arange(n_samples)
+    meter = diffrax.TqdmProgressMeter() if progress else diffrax.NoProgressMeter()
+    with warnings.catch_warnings():
+        # diffrax pre-fills its output buffers with inf, which NumPy warns about for the integer contact states
+        warnings.filterwarnings("ignore", "invalid value encountered in cast", RuntimeWarning)
+        sol = _solve(system, sampler, st, t0, ts, T, n_sub, n_samples, meter)
+    outs, final = sol.ys
+    return jax.tree_util.tree_map(lambda a: a[0], final), outs
+
+
+def _solve(system, sampler, st, t0, ts, T, n_sub, n_samples, meter):
+    return diffrax.diffeqsolve(
+        diffrax.ODETerm(lambda t, y, a: y), CentralDifference(), t0=t0, t1=t0 + T * n_samples, dt0=system.dt,
+        y0=st, args=system,
+        saveat=diffrax.SaveAt(subs=[diffrax.SubSaveAt(ts=ts, fn=lambda t, y, a: sampler(a, y)),
+                                    diffrax.SubSaveAt(t1=True)]),
+        stepsize_controller=diffrax.ConstantStepSize(), max_steps=n_sub * n_samples + 8,
+        progress_meter=meter, throw=False)
+
+
+def make_diffrax_runner(system: ExplicitSystem, sampler, n_sub: int, n_samples: int, progress: bool):
+    """``run(state) -> (state, outputs)`` with :func:`diffrax.diffeqsolve` over ``n_samples`` samples."""
+    return lambda st: run_chunk_diffrax(system, sampler, st, n_sub, n_samples, progress)
