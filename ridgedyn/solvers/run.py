@@ -38,12 +38,16 @@ from ridgedyn.solvers.modal import slots
 
 
 
-def build_any_setup(cfg: Config, model: SkinModel | None = None):
-    """The set-up of ``cfg.dynamic.solver``: :class:`DynamicSetup` (explicit) or a modal set-up."""
+def build_any_setup(cfg: Config, model: SkinModel | None = None, progress: bool = False):
+    """The set-up of ``cfg.dynamic.solver``: :class:`DynamicSetup` (explicit) or a modal set-up.
+
+    ``progress``: bars on stderr through the modal set-up's long phases (modes, residual flexibility) when they
+    are not cached.
+    """
     if cfg.dynamic.solver == "modal":
         from ridgedyn.solvers.modal.setup import build_modal_setup
 
-        return build_modal_setup(cfg, model)
+        return build_modal_setup(cfg, model, progress=progress)
     return build_setup(cfg, model)
 
 
@@ -197,7 +201,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     NumericalBlowUp
         NaN or energy growth; carries the Dataset up to the last good sample.
     """
-    setup = setup or build_any_setup(cfg, model)
+    setup = setup or build_any_setup(cfg, model, progress=progress)
 
     def runner_of(su):
         return make_runner(su, progress=progress and cfg.dynamic.driver == "diffrax")

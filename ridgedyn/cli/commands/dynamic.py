@@ -27,7 +27,8 @@ def run(args) -> int:
 
     cfg = config_from_args(args, mode="dynamic")
     check_stages(cfg, ["mesh", "dynamic"], "dynamic")
-    setup = build_any_setup(cfg)  # the time-step checks need the assembled mesh: before anything is written
+    # the time-step checks need the assembled mesh: before anything is written
+    setup = build_any_setup(cfg, progress=not args.no_progress)
     out = ensure_output_dir(args.output)
     ckpt = out / "dynamic.ckpt.npz"
     if getattr(setup, "solver", "explicit") == "modal":

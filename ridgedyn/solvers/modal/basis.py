@@ -144,11 +144,40 @@ def _matvec_K(K, lowrank):
 #: 10 windows), 4.5e-15 on the fingertip section's (its finely graded contact band makes ``K``
 #: ill-conditioned: the residual relative to ``w^2 |M phi|`` alone reaches 8e-8 there).
 EIG_BACKWARD_MAX = 1e-10
+#: seed of the Lanczos start vector of every spectrum window
+LANCZOS_SEED = 20120501
 CUT_COUPLING_MAX = 1e-8
 
 
+def _bar(progress: bool, **kw):
+    """A tqdm bar on stderr (a no-op one when ``progress`` is false) for a phase of the set-up."""
+    from tqdm import tqdm
+
+    return tqdm(disable=not progress, leave=False, dynamic_ncols=True, mininterval=0.0, **kw)   # a few updates: draw each
+
+
+#: loads (right-hand sides) per sparse solve of the residual flexibility: a step of its progress bar. SuperLU's
+#: multi-RHS solve runs blocked BLAS, so the result differs from a one-call solve in the last bit or two (measured
+#: 5e-16 relative); it does not depend on whether a bar is shown.
+RHS_BLOCK = 128
+
+
+def solve_columns(solve, B: sp.spmatrix, progress: bool = False) -> np.ndarray:
+    """``solve(B)`` (n, nL) for a sparse ``B`` (n, nL), :data:`RHS_BLOCK` columns at a time (dense, Fortran order,
+    as SuperLU takes them), with a progress bar over the loads when ``progress``."""
+    B = sp.csc_matrix(B)
+    X = np.empty(B.shape)
+    with _bar(progress, total=B.shape[1], desc="residual flexibility", unit="load") as bar:
+        for j in range(0, B.shape[1], RHS_BLOCK):
+            cols = slice(j, min(j + RHS_BLOCK, B.shape[1]))
+            X[:, cols] = solve(B[:, cols].toarray(order="F"))
+            bar.update(cols.stop - cols.start)
+    return X
+
+
 def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 0.0, lowrank: list | None = None,
-                solve: _ShiftedSolve | None = None, slice_modes: int = 100, max_modes: int = 4000):
+                solve: _ShiftedSolve | None = None, slice_modes: int = 100, max_modes: int = 4000,
+                progress: bool = False):
     """Every mode with frequency <= ``cutoff_hz``: ``(omega (m,), Phi (n, m))``, mass-normalised.
 
     Spectrum slicing by shift-invert Lanczos: each window asks :func:`scipy.sparse.linalg.eigsh` for the
@@ -162,6 +191,7 @@ def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 
 
     Every kept mode's backward error is checked (``EIG_BACKWARD_MAX``), and the mass coupling of the neighbours
     across each cut (``CUT_COUPLING_MAX``): a failure raises ``RuntimeError`` rather than return a wrong basis.
+    ``progress``: a bar on stderr of the frequency (Hz) up to which the windows have accounted for the spectrum.
     """
     lowrank = lowrank or []
     n = K.shape[0]
@@ -173,43 +203,53 @@ def modes_below(K: sp.spmatrix, m: np.ndarray, cutoff_hz: float, shift: float = 
     k = min(slice_modes, kmax)
     sigma, lower = -shift, -np.inf
     solve = solve or _ShiftedSolve(K, m, shift, lowrank)
+    # a seeded Lanczos start (ARPACK's default is a fresh random vector): the same input gives the same basis, bit
+    # for bit, run after run
+    start = np.random.default_rng(LANCZOS_SEED).standard_normal(n)
     vals, vecs = [], []
-    for _ in range(10 * max_modes // max(k, 1) + 10):
-        op = spla.LinearOperator((n, n), matvec=solve, dtype=float)
-        w2, v = spla.eigsh(A, k=k, M=Mop, sigma=sigma, which="LM", OPinv=op, tol=1e-10)
-        order = np.argsort(w2)
-        w2, v = w2[order], v[:, order]
-        r = np.abs(w2 - sigma).max()
-        if np.isfinite(lower) and sigma - r > lower:  # the window does not reach down to the last cut
-            sigma = lower + 0.5 * (sigma - lower)
+    with _bar(progress, total=round(cutoff_hz), desc=f"modes below {cutoff_hz:g} Hz", unit="Hz") as bar:
+
+        def reached(w2_top):
+            bar.update(max(0, min(round(np.sqrt(max(w2_top, 0.0)) / (2 * np.pi)), bar.total) - bar.n))
+
+        for _ in range(10 * max_modes // max(k, 1) + 10):
+            op = spla.LinearOperator((n, n), matvec=solve, dtype=float)
+            w2, v = spla.eigsh(A, k=k, M=Mop, sigma=sigma, which="LM", OPinv=op, tol=1e-10, v0=start)
+            order = np.argsort(w2)
+            w2, v = w2[order], v[:, order]
+            r = np.abs(w2 - sigma).max()
+            if np.isfinite(lower) and sigma - r > lower:  # the window does not reach down to the last cut
+                sigma = lower + 0.5 * (sigma - lower)
+                solve = _ShiftedSolve(K, m, -sigma, lowrank, pivot=0.1)
+                continue
+            done = sigma + r > wc2 or k >= kmax
+            if done:
+                cut = wc2 * (1 + 1e-12) if sigma + r > wc2 else np.inf
+            else:
+                j = np.flatnonzero(w2[:-1] >= sigma + 0.6 * r)  # pairs in the window's top fifth
+                if j.size:
+                    gaps = (w2[j + 1] - w2[j]) / np.maximum(np.abs(w2[j + 1]), 1e-30)
+                    jj = j[np.argmax(gaps)]
+                    cut = 0.5 * (w2[jj] + w2[jj + 1])
+                else:                                      # a lopsided window: all it accounts for
+                    cut = sigma + r * (1 - 1e-9)
+            take = (w2 >= lower) & (w2 < cut)
+            vals.append(w2[take])
+            vecs.append(v[:, take])
+            if sum(x.size for x in vals) > max_modes:
+                raise RuntimeError(f"more than {max_modes} modes below {cutoff_hz:g} Hz: lower dynamic.modal_cutoff "
+                                   "or coarsen the mesh")
+            if done:
+                reached(wc2)
+                break
+            reached(cut)
+            lo = max(sigma - r, w2.min())                  # the part of the window the spectrum fills
+            half = 0.5 * (sigma + r - lo)
+            lower = cut
+            sigma = lower + 0.85 * half
             solve = _ShiftedSolve(K, m, -sigma, lowrank, pivot=0.1)
-            continue
-        done = sigma + r > wc2 or k >= kmax
-        if done:
-            cut = wc2 * (1 + 1e-12) if sigma + r > wc2 else np.inf
-        else:
-            j = np.flatnonzero(w2[:-1] >= sigma + 0.6 * r)  # pairs in the window's top fifth
-            if j.size:
-                gaps = (w2[j + 1] - w2[j]) / np.maximum(np.abs(w2[j + 1]), 1e-30)
-                jj = j[np.argmax(gaps)]
-                cut = 0.5 * (w2[jj] + w2[jj + 1])
-            else:                                      # a lopsided window: all it accounts for
-                cut = sigma + r * (1 - 1e-9)
-        take = (w2 >= lower) & (w2 < cut)
-        vals.append(w2[take])
-        vecs.append(v[:, take])
-        if sum(x.size for x in vals) > max_modes:
-            raise RuntimeError(f"more than {max_modes} modes below {cutoff_hz:g} Hz: lower dynamic.modal_cutoff "
-                               "or coarsen the mesh")
-        if done:
-            break
-        lo = max(sigma - r, w2.min())                  # the part of the window the spectrum fills
-        half = 0.5 * (sigma + r - lo)
-        lower = cut
-        sigma = lower + 0.85 * half
-        solve = _ShiftedSolve(K, m, -sigma, lowrank, pivot=0.1)
-    else:  # pragma: no cover - the windows always advance
-        raise RuntimeError("spectrum slicing did not reach the cutoff")
+        else:  # pragma: no cover - the windows always advance
+            raise RuntimeError("spectrum slicing did not reach the cutoff")
     w2 = np.concatenate(vals)
     v = np.concatenate(vecs, axis=1)
     # rigid modes come out at ~1e-10 of the spectrum: exactly zero
@@ -241,7 +281,7 @@ def _check_modes(mv, m, w2, v, knorm, vals):
 
 def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray, obs: sp.spmatrix,
                 cutoff_hz: float, *, shift: float = 0.0, lowrank: list | None = None, fields: bool = False,
-                cache_dir: str | Path | None = None, version: str = "") -> ModalBasis:
+                cache_dir: str | Path | None = None, version: str = "", progress: bool = False) -> ModalBasis:
     """Modal basis of ``(T^T K T, T^T M T)`` with residual flexibility at ``load``, cached on disk.
 
     Parameters
@@ -262,6 +302,8 @@ def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray,
         Also keep the full-field maps.
     cache_dir : path or None
         None: no cache; else read/write ``<cache_dir>/<key>.npz``.
+    progress : bool
+        Progress bars on stderr while the modes and the residual flexibility are computed (not when cached).
     """
     import time
 
@@ -289,9 +331,9 @@ def build_basis(K: sp.spmatrix, m: np.ndarray, T: sp.spmatrix, load: np.ndarray,
             pass  # unreadable cache entry: recompute and overwrite
     t0 = time.perf_counter()
     solve = _ShiftedSolve(Ka, ma, shift, lowrank)
-    omega, Phi = modes_below(Ka, ma, cutoff_hz, shift, lowrank, solve)
+    omega, Phi = modes_below(Ka, ma, cutoff_hz, shift, lowrank, solve, progress=progress)
     B = load
-    X = solve(B.toarray())                         # K_s^-1 B_L, (na, nL)
+    X = solve_columns(solve, B, progress)          # K_s^-1 B_L, (na, nL)
     inv = 1.0 / (omega ** 2 + shift)
     phi_L = np.asarray(B.T @ Phi)
     G = np.asarray(B.T @ X) - (phi_L * inv) @ phi_L.T

@@ -106,7 +106,7 @@ def _stress_rows(nc: int, n_probe: int) -> np.ndarray:
     return rows
 
 
-def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup:
+def build_modal_setup(cfg: Config, model: SkinModel | None = None, progress: bool = False) -> ModalSetup:
     """Assemble the modal system of ``cfg`` (modes from the cache when present; needs 64-bit JAX, see
     :func:`ridgedyn.enable_x64`).
 
@@ -180,7 +180,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None) -> ModalSetup
     if dyn.modal_cache:
         cache = default_cache_dir()
     basis = build_basis(fe.K, ma, T, load, obs, dyn.modal_cutoff, shift=shift, fields=field_every > 0,
-                        cache_dir=cache, version=__version__)
+                        cache_dir=cache, version=__version__, progress=progress)
     alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)
     n_sub = DEFAULT_SUBSTEPS if dyn.modal_dt == 0 else max(1, int(math.ceil(Ts / dyn.modal_dt * (1 - 1e-12))))
     dt = Ts / n_sub
