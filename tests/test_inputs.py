@@ -157,7 +157,7 @@ def _captured_dynamic_configs(monkeypatch, tmp_path, argv_dynamic, argv_sweep):
     class Stop(Exception):
         pass
 
-    def fake_build_setup(cfg, model=None):
+    def fake_build_setup(cfg, model=None, **kw):   # kw: progress
         seen["dynamic"] = cfg
         raise Stop
 
