@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any, Callable
 
-from ridgedyn.config.loading import from_dict
+from ridgedyn.config.loading import load_config
 from ridgedyn.config.schema import Config, ConfigError
 
 
@@ -82,13 +82,7 @@ RULES: tuple[InertRule, ...] = (
 @lru_cache(maxsize=None)
 def baseline(preset: str) -> Config:
     """The configuration of ``preset`` alone (``""``: the built-in defaults): the values inert keys must keep."""
-    from ridgedyn.config.presets import PRESETS
-
-    data: dict = {}
-    for dotted, val in PRESETS.get(preset, {}).items():
-        sec, _, key = dotted.partition(".")
-        data.setdefault(sec, {})[key] = val
-    return from_dict(data)
+    return load_config(preset=preset or None)
 
 
 def _rules(stages) -> list[InertRule]:
