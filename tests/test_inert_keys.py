@@ -125,6 +125,16 @@ def test_the_main_job_refuses_a_key_that_none_of_its_stages_reads(ov, tmp_path):
     assert not (tmp_path / "o").exists()
 
 
+def test_the_configuration_reference_names_each_keys_switch():
+    from ridgedyn.config import reference_table
+
+    rows = {r.split("|")[1].strip().strip("`"): r for r in reference_table().splitlines()[2:]}
+    for rule in RULES:
+        for name in rule.names():
+            assert f"read only when {rule.when}" in rows[name], rows[name]
+    assert "read only when" not in rows["surface.kind"]
+
+
 def test_the_baseline_is_the_presets_configuration():
     assert baseline("fingertip").surface.lambda_min == PRESETS["fingertip"]["surface.lambda_min"]
     assert baseline("").surface.lambda_min == load_config().surface.lambda_min

@@ -418,11 +418,17 @@ def _cross_checks(c: Config) -> None:
 
 
 def reference_table() -> str:
-    """Markdown table of every key: name, default, unit, allowed range, meaning."""
+    """Markdown table of every key: name, default, unit, allowed range, meaning; for a key of one variant of the
+    model, the switch it needs (:data:`ridgedyn.config.inert.RULES`)."""
+    from ridgedyn.config.inert import RULES
+
+    when = {name: rule.when for rule in RULES for name in rule.names()}
     rows = ["| key | default | unit | allowed | meaning |", "|---|---|---|---|---|"]
     for sec, cls in SECTIONS.items():
         for f in fields(cls):
             m = f.metadata
             allowed = _range_text(m) if m["kind"] is not bool and not (m["kind"] is str and m["choices"] is None) else "-"
-            rows.append(f"| `{sec}.{f.name}` | `{f.default!r}` | {m['unit']} | {allowed} | {m['doc']} |")
+            name = f"{sec}.{f.name}"
+            doc = m["doc"] + (f"; read only when {when[name]} (else it must keep its preset's value)" if name in when else "")
+            rows.append(f"| `{name}` | `{f.default!r}` | {m['unit']} | {allowed} | {doc} |")
     return "\n".join(rows)
