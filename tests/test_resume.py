@@ -80,3 +80,9 @@ def test_the_testing_hook_is_inert_when_unset(monkeypatch):
 def test_same_config_same_numbers():
     cfg = load_config(preset="dynamic", overrides={**OVERRIDES, "dynamic.duration": 5e-4})
     _assert_bitwise_equal(run_dynamic(cfg, progress=False), run_dynamic(cfg, progress=False))
+
+
+def test_same_config_same_numbers_without_a_mode_cache():
+    # the modes computed afresh for each run (seeded Lanczos start): the same bits, as with the cache
+    cfg = load_config(preset="dynamic", overrides={**OVERRIDES, "dynamic.duration": 5e-4, "dynamic.modal_cache": False})
+    _assert_bitwise_equal(run_dynamic(cfg, progress=False), run_dynamic(cfg, progress=False))
