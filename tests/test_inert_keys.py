@@ -40,6 +40,17 @@ def _changed(cfg):
     return out
 
 
+def _run(argv):
+    """``(exit status, stderr)`` of the command line on ``argv``."""
+    err = io.StringIO()
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
+        try:
+            rc = main(argv)
+        except SystemExit as exc:
+            rc = exc.code
+    return rc, err.getvalue()
+
+
 def test_every_rule_names_real_keys_and_a_real_switch():
     for rule in RULES:
         names = {f.name for f in dataclasses.fields(SECTIONS[rule.section])}
@@ -115,13 +126,8 @@ def test_the_main_job_refuses_a_key_that_none_of_its_stages_reads(ov, tmp_path):
     (key, value), = ov.items()
     with pytest.raises(ConfigError, match=rf"^{key.replace('.', '[.]')} must be"):
         check_job(_main_job(ov))
-    err = io.StringIO()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        try:
-            rc = main(["run", "--set", f"{key}={value}", "-o", str(tmp_path / "o")])
-        except SystemExit as exc:
-            rc = exc.code
-    assert rc == 2 and err.getvalue().count("\n") == 1 and f"{key} must be" in err.getvalue(), err.getvalue()
+    rc, err = _run(["run", "--set", f"{key}={value}", "-o", str(tmp_path / "o")])
+    assert rc == 2 and err.count("\n") == 1 and f"{key} must be" in err, err
     assert not (tmp_path / "o").exists()
 
 
@@ -141,27 +147,17 @@ def test_the_baseline_is_the_presets_configuration():
 
 
 def test_the_command_line_refuses_with_exit_2_and_one_line_before_any_work(tmp_path):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            rc = main(["dynamic", "--set", "loading.normal_force=1.0", "-o", str(tmp_path / "o")])
-        except SystemExit as exc:
-            rc = exc.code
-    lines = err.getvalue().strip().splitlines()
-    assert rc == 2 and len(lines) == 1, err.getvalue()
+    rc, err = _run(["dynamic", "--set", "loading.normal_force=1.0", "-o", str(tmp_path / "o")])
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1, err
     assert lines[0] == ("config error: loading.normal_force must be 0.6 (its value under preset dynamic: it has no "
                         "effect with loading.mode = 'displacement', only when loading.mode = 'force'), got 1.0")
     assert not (tmp_path / "o").exists()
 
 
 def test_a_sweep_over_a_switched_off_key_is_refused_before_its_first_point(tmp_path):
-    err = io.StringIO()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        try:
-            rc = main(["sweep", "--mode", "dynamic", "--param", "surface.lambda_min=2e-4,3e-4", "-o", str(tmp_path / "s")])
-        except SystemExit as exc:
-            rc = exc.code
-    assert rc == 2 and "surface.lambda_min must be" in err.getvalue(), err.getvalue()
+    rc, err = _run(["sweep", "--mode", "dynamic", "--param", "surface.lambda_min=2e-4,3e-4", "-o", str(tmp_path / "s")])
+    assert rc == 2 and "surface.lambda_min must be" in err, err
 
 
 def _data(ds):

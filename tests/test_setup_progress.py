@@ -50,7 +50,7 @@ def test_progress_bars_show_the_phases_and_the_basis_is_the_same_bit_for_bit(sma
         np.testing.assert_array_equal(getattr(shown, name), getattr(quiet, name), err_msg=name)
 
 
-def test_the_modes_bar_advances_window_by_window(small, capsys, monkeypatch):
+def test_the_modes_bar_advances_window_by_window(small, capsys):
     # several spectrum windows (8 modes each): the bar steps through intermediate frequencies to the cutoff
     K, ma, T = small
     Ka = sp.csr_matrix(T.T @ K @ T)

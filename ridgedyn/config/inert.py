@@ -47,9 +47,13 @@ class InertRule:
         """The rule's keys, dotted."""
         return [f"{self.section}.{k}" for k in self.keys]
 
+    def setting(self, cfg: Config) -> Any:
+        """The switch's value in ``cfg``."""
+        return getattr(getattr(cfg, self.section), self.switch)
+
     def on(self, cfg: Config) -> bool:
         """Whether ``cfg`` selects the variant whose keys these are."""
-        return self.active(getattr(getattr(cfg, self.section), self.switch))
+        return self.active(self.setting(cfg))
 
 
 def _one_of(*values):
@@ -117,9 +121,8 @@ def check_job(parts) -> None:
             if f"{rule.section}.{key}" in read:
                 continue
             whose = f"its value under preset {cfg.preset}" if cfg.preset else "its default"
-            now = getattr(getattr(cfg, rule.section), rule.switch)
             raise ConfigError(f"{rule.section}.{key} must be {kept!r} ({whose}: it has no effect with "
-                              f"{rule.section}.{rule.switch} = {now!r}, only when {rule.when}), got {value!r}")
+                              f"{rule.section}.{rule.switch} = {rule.setting(cfg)!r}, only when {rule.when}), got {value!r}")
 
 
 def check_inert(cfg: Config, stages=(MESH, QUASISTATIC, DYNAMIC)) -> None:
