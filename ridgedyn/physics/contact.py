@@ -147,3 +147,22 @@ def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, la
     state = jnp.where(in_contact, jnp.where(sticks, STICK, SLIP), SEPARATED).astype(jnp.int32)
     slip_rate = jnp.where(state == SLIP, jnp.abs(x_new - x_prev - dshift) / dt, 0.0)
     return x_new, y_new, fn, ft, state, slip_rate
+
+
+def stick_tally(prev, new):
+    """Sticking nodes and stick onsets of one step, for the stick-phase diagnostic.
+
+    Parameters
+    ----------
+    prev, new : (nc,) int
+        Contact states (:data:`SEPARATED`, :data:`STICK`, :data:`SLIP`) at the start and at the end of the step.
+
+    Returns
+    -------
+    sticking, onsets : int
+        Nodes sticking at the end of the step, and those among them that did not stick at its start. Summed
+        over a run's steps, their ratio is the mean length of a stick phase in time steps
+        (:func:`ridgedyn.solvers.run.summarize`).
+    """
+    stick = new == STICK
+    return jnp.sum(stick), jnp.sum(stick & (prev != STICK))

@@ -32,6 +32,7 @@ from ridgedyn.solvers.explicit.setup import DynamicSetup, build_setup, element_o
 from ridgedyn.solvers.explicit.drivers import make_chunk_runner, make_diffrax_runner, run_chunk_batch
 from ridgedyn.solvers.explicit.integrator import State
 from ridgedyn.fem.model import SkinModel, build_model
+from ridgedyn.solvers import resolution
 from ridgedyn.solvers.modal import slots
 
 
@@ -74,6 +75,8 @@ _VARIABLE_ATTRS = {
     "friction_force": dict(long_name="total tangential contact force of the surface on the skin",
                            sign_convention=TANGENTIAL_SIGN_CONVENTION),
     "contact_ft": dict(long_name="tangential contact force per contact node", sign_convention=TANGENTIAL_SIGN_CONVENTION),
+    "stick_node_steps": dict(long_name="node-steps in stick since t = 0 (every time step, not only the samples)"),
+    "stick_onsets": dict(long_name="stick onsets since t = 0: steps at whose end a node sticks that did not at its start"),
 }
 
 
@@ -96,7 +99,8 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  strain="J", damping_dissipated="J", friction_dissipated="J", external_work="J", penetration="m",
                  body_work="J", impact_dissipated="J", viscous_dissipated="J", viscous_work="J", viscous_stored="J",
                  fluid_energy="J", solver_residual="N", solver_iterations="-", solver_factorizations="-",
-                 core_position="m", probe_sxx="Pa", probe_syy="Pa", probe_sxy="Pa", field_u="m", field_v="m/s")
+                 core_position="m", stick_node_steps="-", stick_onsets="-", probe_sxx="Pa", probe_syy="Pa",
+                 probe_sxy="Pa", field_u="m", field_v="m/s")
     data = {}
     for k, a in outs.items():
         if k.startswith("field_"):
@@ -276,6 +280,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         if bar is not None:
             bar.close()
     ds = to_dataset(setup, _concat(chunks, setup.n_samples, max(setup.field_every, 1)), True, state)
+    resolution.warn_unresolved_stick(ds, summarize(ds)["stick_fraction"])
     return ds
 
 
@@ -371,6 +376,7 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
             else:
                 results[i] = to_dataset(sus[j], _concat(own, sus[j].n_samples, max(sus[j].field_every, 1)), True,
                                         final)
+                resolution.warn_unresolved_stick(results[i], summarize(results[i])["stick_fraction"])
     return results
 
 
@@ -414,7 +420,8 @@ def summarize(ds: xr.Dataset) -> dict:
         holds to round-off when the integrator and its energies are consistent (same scale); energies (J);
         ``max_penetration`` (m, after the first step) and ``initial_overlap`` (m, of the undeformed skin
         with the surface at t = 0); ``dt``, ``dt_stable`` (s), ``steps``, ``samples``, ``complete``;
-        ``added_mass_fraction`` (selective mass scaling, 0 when off).
+        ``added_mass_fraction`` (selective mass scaling, 0 when off); ``stick_phase_steps``, the mean stick phase in
+        time steps over the steady window, and ``stick_onsets`` there (:func:`ridgedyn.solvers.resolution.stick_phase_steps`).
     """
     t = ds["time"].values
     steady = t >= float(ds.attrs.get("steady_from", 0.0))
@@ -460,6 +467,7 @@ def summarize(ds: xr.Dataset) -> dict:
         dt=float(ds.attrs["dt"]), dt_stable=float(ds.attrs["dt_stable"]), steps=int(ds.attrs["steps"]),
         samples=int(t.size), complete=bool(ds.attrs.get("complete", 1)),
         added_mass_fraction=float(ds.attrs.get("added_mass_fraction", 0.0)),
+        **dict(zip(("stick_phase_steps", "stick_onsets"), resolution.stick_phase_steps(ds))),
     )
 
 

@@ -64,7 +64,8 @@ def run(args) -> int:
     if ckpt.exists():
         ckpt.unlink()
     print(f"{s['steps']} steps in {wall:.1f} s ({s['steps'] / wall:.0f} steps/s); mean normal force "
-          f"{s['mean_normal_force']:.4g} N, stick fraction {s['stick_fraction']:.3f}, {s['slip_events']} slip events, "
+          f"{s['mean_normal_force']:.4g} N, stick fraction {s['stick_fraction']:.3f} (phases of "
+          f"{s['stick_phase_steps']:.3g} steps), {s['slip_events']} slip events, "
           f"energy balance error {s['energy_balance_error']:.2e}")
     print(f"results in {out}/ (dynamic.nc, summary.json" + (", forces.png, contact_states.png, energies.png)"
                                                           if cfg.output.figures else ")"))

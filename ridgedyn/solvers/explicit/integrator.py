@@ -59,7 +59,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from ridgedyn.physics.contact import FrictionLaw, correct
+from ridgedyn.physics.contact import FrictionLaw, correct, stick_tally
 from ridgedyn.physics.fluid_core import FluidLayer
 from ridgedyn.physics.scan import LoadProtocol, ScanProtocol
 from ridgedyn.physics.surfaces import Surface
@@ -147,6 +147,8 @@ class State(eqx.Module):
         Fluid volume change at ``t_n`` and ``t_{n-1}`` (m^3; fluid core).
     uc, vc : float
         Core displacement ``u_c`` at ``t_n`` and velocity at ``t_{n-1/2}`` (fluid core in force control).
+    n_stick, n_onset : int
+        Node-steps in stick and stick onsets up to step ``n`` (:func:`ridgedyn.physics.contact.stick_tally`).
     """
 
     n: jnp.ndarray
@@ -175,6 +177,8 @@ class State(eqx.Module):
     s_prev: jnp.ndarray
     uc: jnp.ndarray
     vc: jnp.ndarray
+    n_stick: jnp.ndarray
+    n_onset: jnp.ndarray
 
 
 class ExplicitSystem(eqx.Module):
@@ -261,7 +265,8 @@ class ExplicitSystem(eqx.Module):
         s_prev = s0 - self.dt * jnp.dot(self.fluid.w, v[self.fluid.dofs]) if self.fluid is not None else zero
         s = State(jnp.asarray(0, jnp.int64), u, v, Ku, Kv, z, z, jnp.zeros(nc, jnp.int32), z,
                   *(jnp.asarray(0.0) for _ in range(4)), jnp.asarray(0.0), jnp.asarray(-1, jnp.int64),
-                  zero, h, H, zero, zero, psi0, zero, s0, s_prev, zero, zero)
+                  zero, h, H, zero, zero, psi0, zero, s0, s_prev, zero, zero, jnp.asarray(0, jnp.int64),
+                  jnp.asarray(0, jnp.int64))
         return eqx.tree_at(lambda q: q.e0, s, self.energy(s)[2])
 
     def internal_force(self, st: State):
@@ -341,7 +346,7 @@ class ExplicitSystem(eqx.Module):
             s_old = st.s
         new = State(st.n + 1, u1, v1, Ku1, Kv1, fn, ft, cstate, slip, w_damp, w_fric, w_ext, w_contact,
                     st.e0, st.bad_step, w_impact, h1, H1, w_visc, w_arm, psi_half, visc_half, s_new, s_old,
-                    uc1, vc1)
+                    uc1, vc1, *(a + b for a, b in zip((st.n_stick, st.n_onset), stick_tally(st.cstate, cstate))))
         ke = 0.5 * jnp.dot(self.m, v1 * v1)
         bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
         bad = ~jnp.isfinite(ke) | (ke > bound)

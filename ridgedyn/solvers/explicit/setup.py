@@ -302,7 +302,8 @@ class Sampler(eqx.Module):
             damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
             body_work=st.w_contact, impact_dissipated=st.w_impact,
             penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=core_position,
-            probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2])
+            probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
+            stick_node_steps=st.n_stick, stick_onsets=st.n_onset)
         if sys.visco is not None:
             out.update(viscous_dissipated=st.visc_half, viscous_work=st.w_arm, viscous_stored=st.psi_half)
         if sys.fluid is not None:

@@ -92,7 +92,8 @@ class ModalSampler(eqx.Module):
             body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
             penetration=jnp.maximum(jnp.max(y - ys, initial=st.pen_other), 0.0), core_position=ou[-1],
             probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
-            solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000)
+            solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000,
+            stick_node_steps=st.n_stick, stick_onsets=st.n_onset)
         if sys.fluid is not None:
             out.update(fluid_energy=sys.fluid_energy(st))
         if sys.stepper.n_visc:

@@ -24,7 +24,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from ridgedyn.physics.contact import SLIP, FrictionLaw
+from ridgedyn.physics.contact import SLIP, FrictionLaw, stick_tally
 from ridgedyn.physics.scan import LoadProtocol, ScanProtocol
 from ridgedyn.physics.surfaces import Surface
 
@@ -61,6 +61,8 @@ class ModalState(eqx.Module):
     pen_other : float, ``max (y - y_s)`` (m) over the contact nodes outside the candidates at the last step that
         checked them (every ``reach_every`` steps: the sampled ones), -1 before any check; a positive value stops
         the run. The sampler's penetration takes it for those nodes instead of reading their rows again.
+    n_stick, n_onset : int, node-steps in stick and stick onsets up to step ``n``
+        (:func:`ridgedyn.physics.contact.stick_tally`).
     """
 
     n: jnp.ndarray
@@ -96,6 +98,8 @@ class ModalState(eqx.Module):
     arms0: jnp.ndarray
     bad_step: jnp.ndarray
     pen_other: jnp.ndarray
+    n_stick: jnp.ndarray
+    n_onset: jnp.ndarray
 
 
 #: an output sample whose contact residual exceeds this fraction of the contact forces (or of the run's
@@ -221,7 +225,8 @@ class ModalSystem(eqx.Module):
         s = ModalState(jnp.asarray(0, jnp.int64), q, v, hm.reshape(m, nv), fL, jnp.zeros_like(fL), k, Gk, Gf,
                        jnp.zeros_like(fL), uL[:2 * self.n_cand], self.phi_Lt @ fL, z, z,
                        jnp.zeros(nc, jnp.int32), z, zero, jnp.asarray(0, jnp.int32), jinv, pat, slope, slot, wslot, lslot,
-                       zero, zero, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64), zero - 1.0)
+                       zero, zero, zero, zero, zero, zero, zero, jnp.asarray(-1, jnp.int64), zero - 1.0,
+                       jnp.asarray(0, jnp.int64), jnp.asarray(0, jnp.int64))
         _, _, arms = self.energy_parts(s)
         return eqx.tree_at(lambda a: (a.e0, a.arms0), s, (self.energy(s)[2], arms))
 
@@ -308,7 +313,7 @@ class ModalSystem(eqx.Module):
                          jnp.concatenate([ux, uy]), g1, full(fn), full(ft), full(cst), full(slip_rate),
                          resid, (iters + 1000 * n_lu).astype(jnp.int32), jinv, pat, slope, slot, wslot, lslot, st.w_damp + damp,
                          st.w_visc + visc, w_fric, w_ext, st.w_contact + w_body, st.e0, st.arms0, st.bad_step,
-                         st.pen_other)
+                         st.pen_other, *(a + b for a, b in zip((st.n_stick, st.n_onset), stick_tally(prev, cst))))
         # contact nodes outside the candidate set must stay clear of the surface (checked every `reach_every` steps,
         # the sampled ones: on the fingertip the check reads a 16 MB matrix, 1 ms; the sampler reuses its result)
         def reach(_):

@@ -1,0 +1,89 @@
+"""Whether a run's time step resolves its stick phases: the stick-phase diagnostic of a dynamic run.
+
+Both dynamic solvers count, at every time step, the contact nodes that stick at its end and the stick onsets
+among them (:func:`ridgedyn.physics.contact.stick_tally`; the run's ``stick_node_steps`` and ``stick_onsets``,
+cumulative). Their ratio over the steady window is the mean length of a stick phase in time steps. The output
+samples cannot give it: a node that rides a 10 kHz stick-slip cycle sticks for about 20 us, less than one
+50 us sample.
+
+A stick phase a few steps long is not resolved in time: the step decides when it ends, so the stick fraction,
+the slip events and the friction force's stick-slip content move with the step, while the phase's duration in
+seconds does not. Measured with the modal solver (docs/theory/modal.md, section "Stick phases and the time
+step"): on the ``dynamic`` preset (0.1 s) 6.09, 12.4 and 24.2 steps a phase at dt = 6.25, 3.125 and
+1.5625 us (38-39 us each time), stick fraction 0.0554, 0.0610, 0.0638 (the explicit solver: 26.1 steps,
+0.0629); on the whole ``fingertip`` preset 3.57 and 7.77 steps at 6.25 and 3.125 us, stick fraction 0.116
+and 0.151. A run whose stick phases are shorter than :data:`STICK_PHASE_MIN_STEPS` steps, while sticking is
+not negligible, ends with a :class:`StickResolutionWarning` naming the step to halve.
+"""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+#: a run whose stick phases last fewer time steps than this, on average over the steady window, is warned
+#: (:class:`StickResolutionWarning`). Below it the measured stick fractions were 11-43 % below their value
+#: at a quarter of the step (6.1-9.8 steps a phase), and the whole fingertip's at 7.77 steps still moves
+#: with the step; from 12.4 steps they were 3-5 % below (docs/theory/modal.md, section "Stick phases and the
+#: time step")
+STICK_PHASE_MIN_STEPS = 10.0
+#: ... unless the sampled stick fraction of the steady window is below this: a few short sticks in a sliding
+#: run move none of its results
+STICK_FRACTION_FLOOR = 0.01
+
+
+class StickResolutionWarning(UserWarning):
+    """A dynamic run's stick phases last only a few time steps: its stick-slip results depend on the step."""
+
+
+def _steady(ds) -> np.ndarray:
+    t = ds["time"].values
+    steady = t >= float(ds.attrs.get("steady_from", 0.0))
+    return steady if steady.any() else np.ones_like(t, bool)
+
+
+def stick_phase_steps(ds) -> tuple[float, int]:
+    """Mean stick phase (time steps) and stick onsets over the steady window of a dynamic run.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A run's ``dynamic.nc`` (:func:`ridgedyn.solvers.run.to_dataset`), with ``stick_node_steps`` and
+        ``stick_onsets`` (cumulative counts, one per sample; shape (n_samples,)).
+
+    Returns
+    -------
+    steps : float
+        Node-steps in stick per stick onset from the first steady sample to the last: NaN without an onset,
+        or for a file written without the counts.
+    onsets : int
+        Stick onsets over that window (0 without the counts).
+    """
+    if "stick_node_steps" not in ds or "stick_onsets" not in ds:
+        return float("nan"), 0
+    idx = np.flatnonzero(_steady(ds))
+    first, last = max(idx[0] - 1, 0), idx[-1]
+    sticking = int(ds["stick_node_steps"].values[last]) - int(ds["stick_node_steps"].values[first])
+    onsets = int(ds["stick_onsets"].values[last]) - int(ds["stick_onsets"].values[first])
+    return (sticking / onsets if onsets else float("nan")), onsets
+
+
+def resolution_message(ds, stick_fraction: float) -> str | None:
+    """The :class:`StickResolutionWarning` text for a run, or None when its stick phases are resolved
+    (:data:`STICK_PHASE_MIN_STEPS`), too rare to matter (:data:`STICK_FRACTION_FLOOR`) or not counted."""
+    steps, onsets = stick_phase_steps(ds)
+    if not np.isfinite(steps) or steps >= STICK_PHASE_MIN_STEPS or not stick_fraction >= STICK_FRACTION_FLOOR:
+        return None
+    dt = float(ds.attrs["dt"])
+    key = "dynamic.modal_dt" if ds.attrs.get("solver", "explicit") == "modal" else "dynamic.dt"
+    return (f"the stick phases last {steps:.2f} time steps on average ({steps * dt * 1e6:.3g} us at dt = {dt:.4g} s, "
+            f"{onsets} onsets over the steady window), fewer than {STICK_PHASE_MIN_STEPS:g}: the stick fraction "
+            f"({stick_fraction:.3f}), the slip events and the stick-slip content of the forces depend on the step here. "
+            f"Halve {key} to see how much")
+
+
+def warn_unresolved_stick(ds, stick_fraction: float, stacklevel: int = 2) -> None:
+    """Issue a :class:`StickResolutionWarning` when :func:`resolution_message` has one."""
+    msg = resolution_message(ds, stick_fraction)
+    if msg is not None:
+        warnings.warn(StickResolutionWarning(msg), stacklevel=stacklevel + 1)

@@ -1,0 +1,88 @@
+"""The stick-phase diagnostic: per-step stick counts, their summary, and the warning of an unresolved stick phase."""
+import warnings
+
+import numpy as np
+import pytest
+
+from ridgedyn.analysis.stick_slip import stick_episodes
+from ridgedyn.config import load_config
+from ridgedyn.fem.model import build_model
+from ridgedyn.solvers import resolution
+from ridgedyn.solvers.resolution import STICK_PHASE_MIN_STEPS, StickResolutionWarning
+from ridgedyn.solvers.run import build_any_setup, run_dynamic, summarize
+
+pytestmark = pytest.mark.usefixtures("modal_cache")
+
+#: four ridges in stick-slip on the dynamic preset's random surface (docs/theory/modal.md, "Stick phases and the
+#: time step"): the stick phases last about 80 us
+STICK_SLIP = {"geometry.n_ridges": 4, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.02,
+              "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3, "dynamic.chunk_samples": 2000}
+
+
+@pytest.fixture(scope="module")
+def model():
+    return build_model(load_config(preset="dynamic", overrides=STICK_SLIP))
+
+
+def _run(model, solver, dt, every_step=False):
+    key = "dynamic.modal_dt" if solver == "modal" else "dynamic.dt"
+    over = {**STICK_SLIP, "dynamic.solver": solver, key: dt}
+    if every_step:
+        over["dynamic.sample_rate"] = 1.0 / dt
+    cfg = load_config(preset="dynamic", overrides=over)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ds = run_dynamic(cfg, setup=build_any_setup(cfg, model), progress=False)
+    return ds, [w for w in caught if issubclass(w.category, StickResolutionWarning)]
+
+
+@pytest.fixture(scope="module")
+def modal_coarse(model):
+    return _run(model, "modal", 12.5e-6, every_step=True)
+
+
+@pytest.mark.parametrize("solver,dt", [("modal", None), ("explicit", 1.5e-6)])
+def test_the_step_counts_equal_the_episodes_of_a_record_sampled_at_every_step(model, modal_coarse, solver, dt):
+    """The solvers' running counts against :func:`stick_episodes` of the per-step contact states."""
+    ds, _ = modal_coarse if dt is None else _run(model, solver, dt, every_step=True)
+    s = summarize(ds)
+    steady = ds["time"].values >= ds.attrs["steady_from"]
+    ep = stick_episodes(ds["contact_state"].values[steady], ds.attrs["sample_rate"])
+    assert s["stick_onsets"] > 100
+    # an episode running at the window's start counts whole in the counts, from its first steady sample in the
+    # record's: a few node-steps of difference at most
+    assert s["stick_onsets"] == pytest.approx(ep.lengths.size, abs=2)
+    assert s["stick_phase_steps"] == pytest.approx(ep.lengths.mean(), rel=2e-3)
+
+
+def test_a_phase_of_a_few_steps_is_warned_and_moves_the_stick_fraction(model, modal_coarse):
+    """At dt 12.5 us the phases last 6.7 steps and the stick fraction is 43 % below its value at 3.125 us
+    (24.9 steps); at 6.25 us (12.7 steps) 4 % below, and no warning."""
+    coarse, w_coarse = modal_coarse
+    mid, w_mid = _run(model, "modal", 6.25e-6)
+    fine, w_fine = _run(model, "modal", 3.125e-6)
+    sc, sm, sf = summarize(coarse), summarize(mid), summarize(fine)
+    assert sc["stick_phase_steps"] < STICK_PHASE_MIN_STEPS < sm["stick_phase_steps"] < sf["stick_phase_steps"]
+    # the phase is a duration: the same in seconds at every step
+    durations = [s["stick_phase_steps"] * s["dt"] for s in (sc, sm, sf)]
+    assert max(durations) / min(durations) < 1.15
+    assert sc["stick_fraction"] < 0.8 * sf["stick_fraction"]                  # measured 0.57x
+    assert abs(sm["stick_fraction"] / sf["stick_fraction"] - 1) < 0.10       # measured -4 %
+    assert len(w_coarse) == 1 and not w_mid and not w_fine
+    msg = str(w_coarse[0].message)
+    assert "dynamic.modal_dt" in msg and f"{sc['stick_phase_steps']:.2f} time steps" in msg and "\n" not in msg
+
+
+def test_a_file_without_the_counts_summarises_to_nan_and_is_not_warned(modal_coarse):
+    ds, _ = modal_coarse
+    old = ds.drop_vars(["stick_node_steps", "stick_onsets"])
+    s = summarize(old)
+    assert np.isnan(s["stick_phase_steps"]) and s["stick_onsets"] == 0
+    assert resolution.resolution_message(old, s["stick_fraction"]) is None
+
+
+def test_rare_sticking_is_not_warned(modal_coarse):
+    """Short phases in a run that hardly sticks (below STICK_FRACTION_FLOOR) change none of its results."""
+    ds, _ = modal_coarse
+    assert resolution.resolution_message(ds, 0.5 * resolution.STICK_FRACTION_FLOOR) is None
+    assert resolution.resolution_message(ds, summarize(ds)["stick_fraction"]) is not None
