@@ -32,8 +32,14 @@ def test_python_example_runs_and_prints_what_the_readme_says(tmp_path, monkeypat
     path = tmp_path / "readme_example.py"
     path.write_text(code)
     monkeypatch.chdir(tmp_path)
-    runpy.run_path(str(path), run_name="__main__")
+    from ridgedyn.solvers.resolution import StickResolutionWarning
+
+    with pytest.warns(StickResolutionWarning) as caught:
+        runpy.run_path(str(path), run_name="__main__")
     out = capsys.readouterr().out
+    # the README's sentence: the stick phases last 9.8 steps, under the 10 that resolve them
+    steps = float(re.search(r"last ([\d.]+) time steps", str(caught[0].message)).group(1))
+    assert round(steps, 1) == 9.8 and "stick phases last 9.8 time steps" in README
     wavelength = float(re.search(r"slip wavelength ([\d.]+) um", out).group(1))
     peak = float(re.search(r"peak (\d+) Hz", out).group(1))
     # the README's sentence after the example: 2.00 um, and the grating's line at v / wavelength
