@@ -8,8 +8,6 @@ built), and the arguments of every command (the work each would start is replace
 a case "runs" when it gets past all validation to where the work begins); plus a handful of real
 ``python -m ridgedyn modes`` subprocesses with bad input.
 """
-import contextlib
-import io
 import math
 import re
 import subprocess
@@ -24,7 +22,7 @@ import pytest
 import tomli_w
 from hypothesis import HealthCheck, event, example, given, settings, strategies as st
 
-from ridgedyn.cli import main
+from cli_capture import run_cli as _run
 from ridgedyn.config import PRESETS, SECTIONS, ConfigError, load_config
 from ridgedyn.apps.sweep import build_points, parse_param
 
@@ -120,16 +118,6 @@ presets = st.one_of(st.none(), st.sampled_from(sorted(PRESETS)), st.text(max_siz
 # ------------------------------------------------------------------ the contract
 
 _prefix = re.compile(r"^(config error|error|usage error): ")
-
-
-def _run(argv):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            rc = main(argv)
-        except SystemExit as exc:  # argparse's own exit (bad option / choice): 2
-            rc = exc.code
-    return rc, out.getvalue(), err.getvalue()
 
 
 def _check(argv, used, path=None):

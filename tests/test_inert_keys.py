@@ -4,14 +4,12 @@ The refusal is only honest if the keys it names really have no effect under thei
 every such key at once and compare the results bit for bit with the unchanged run (the quasi-static cascade, and the
 dynamic solver on two opposite variants of the model).
 """
-import contextlib
 import dataclasses
-import io
 
 import numpy as np
 import pytest
 
-from ridgedyn.cli import main
+from cli_capture import run_cli
 from ridgedyn.config import PRESETS, SECTIONS, ConfigError, load_config
 from ridgedyn.config.inert import RULES, baseline, check_inert, check_job, inert_changes
 from ridgedyn.physics.preflight import preflight
@@ -42,13 +40,8 @@ def _changed(cfg):
 
 def _run(argv):
     """``(exit status, stderr)`` of the command line on ``argv``."""
-    err = io.StringIO()
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(err):
-        try:
-            rc = main(argv)
-        except SystemExit as exc:
-            rc = exc.code
-    return rc, err.getvalue()
+    rc, _, err = run_cli(argv)
+    return rc, err
 
 
 def test_every_rule_names_real_keys_and_a_real_switch():

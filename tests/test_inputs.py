@@ -1,7 +1,5 @@
 """Inputs: measured profiles, the one CSV reader, explicit presets, file modes, sweeps' blow-up rule,
 no global state changed on import, and the study scripts' cache key."""
-import contextlib
-import io
 import json
 import os
 import subprocess
@@ -13,6 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from cli_capture import run_cli as _run
 from ridgedyn.cli import main
 from ridgedyn.config import ConfigError, SurfaceConfig, load_config
 from ridgedyn.errors import UsageError
@@ -21,16 +20,6 @@ from ridgedyn.physics.preflight import ProfileLengthWarning, preflight
 from ridgedyn.physics.surfaces import ProfileFillWarning, from_file, make_surface
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _run(argv):
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            rc = main(argv)
-        except SystemExit as exc:
-            rc = exc.code
-    return rc, out.getvalue(), err.getvalue()
 
 
 def _profile(tmp_path, rows, name="prof.csv", header="x,z"):

@@ -1,7 +1,5 @@
 """The validation pass before any run (ridgedyn.physics.preflight): bad input is refused in seconds, before
 any stage writes anything, with one line naming the key; the DOF estimate is checked against real meshes."""
-import contextlib
-import io
 import itertools
 import subprocess
 import sys
@@ -10,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from ridgedyn.cli import main
+from cli_capture import run_cli
 from ridgedyn.config import ConfigError, load_config
 from ridgedyn.fem.assembly import assemble_elasticity
 from ridgedyn.fem.geometry import RidgeGeometry
@@ -22,14 +20,9 @@ DOF_FACTOR = 1.5
 
 
 def _run(argv):
-    out, err = io.StringIO(), io.StringIO()
+    """``(exit status, stdout, stderr, wall seconds)`` of the command line on ``argv``."""
     t0 = time.perf_counter()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        try:
-            rc = main(argv)
-        except SystemExit as exc:
-            rc = exc.code
-    return rc, out.getvalue(), err.getvalue(), time.perf_counter() - t0
+    return (*run_cli(argv), time.perf_counter() - t0)
 
 
 CASES = list(itertools.product(["thesis", "dynamic"], [
