@@ -86,3 +86,21 @@ def test_rare_sticking_is_not_warned(modal_coarse):
     ds, _ = modal_coarse
     assert resolution.resolution_message(ds, 0.5 * resolution.STICK_FRACTION_FLOOR) is None
     assert resolution.resolution_message(ds, summarize(ds)["stick_fraction"]) is not None
+
+
+@pytest.mark.parametrize("batch", [False, True], ids=["one-by-one", "batched"])
+def test_a_sweep_reports_its_points_with_short_stick_phases_once(tmp_path, batch):
+    """Two stick-slip points at dt 12.5 us (about 6.7 steps a phase): one warning for the sweep, none per point."""
+    from ridgedyn.apps.sweep import run_sweep
+    import xarray as xr
+
+    base = load_config(preset="dynamic", overrides={**STICK_SLIP, "dynamic.solver": "modal", "dynamic.modal_dt": 12.5e-6,
+                                                    "output.figures": False})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        res = run_sweep(base, ["friction.mu_static=0.4,0.42"], "dynamic", tmp_path, workers=1, progress=False, batch=batch)
+    assert res.done == 2
+    got = [str(w.message) for w in caught if issubclass(w.category, StickResolutionWarning)]
+    steps = xr.open_dataset(res.path)["stick_phase_steps"].values
+    assert np.all(steps < STICK_PHASE_MIN_STEPS)
+    assert len(got) == 1 and got[0].startswith("2 of 2 sweep points have stick phases") and "\n" not in got[0]

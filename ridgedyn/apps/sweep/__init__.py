@@ -175,6 +175,7 @@ def run_sweep(base_cfg: Config, params: Sequence[tuple[str, list]] | Sequence[st
                     sweep_params=json.dumps({k: v for k, v in params}, default=str),
                     sweep_zip=int(bool(zip)), n_points=len(points), n_failed=int((ds["status"] != 0).sum()))
     path = write_netcdf(ds, out / "sweep.nc", base_cfg)
+    warn_short_stick_phases(ds)
     fig_path = None
     if base_cfg.output.figures:
         from ridgedyn.results.io import save_figure
@@ -218,13 +219,17 @@ def _run_batched(out: Path, todo: list, progress: bool) -> tuple[int, dict]:
     """Run dynamic points through ``run_batch`` (vmapped groups), saving each; a failing batch falls
     back to running its points one by one so that one bad point cannot sink the others."""
     import time
+    import warnings
 
     from ridgedyn.solvers import run as dynamics
+    from ridgedyn.solvers.resolution import StickResolutionWarning
 
     done, errors = 0, {}
     t0 = time.perf_counter()
     try:
-        datasets = dynamics.run_batch([p.config for p in todo], progress=progress)
+        with warnings.catch_warnings():   # reported once for the sweep (warn_short_stick_phases)
+            warnings.simplefilter("ignore", StickResolutionWarning)
+            datasets = dynamics.run_batch([p.config for p in todo], progress=progress)
     except Exception:
         datasets = None
     wall = (time.perf_counter() - t0) / len(todo)
@@ -244,6 +249,28 @@ def _run_batched(out: Path, todo: list, progress: bool) -> tuple[int, dict]:
             errors[p.hash] = outcome.error
             print(f"point {p.label()} failed: {outcome.error}", file=sys.stderr)
     return done, errors
+
+
+def warn_short_stick_phases(ds) -> None:
+    """One :class:`~ridgedyn.solvers.resolution.StickResolutionWarning` for the points of a combined sweep
+    (``sweep.nc``) whose stick phases are too short for their time step to resolve (the rule of
+    :func:`ridgedyn.solvers.resolution.resolution_message`, on each point's summary metrics)."""
+    import warnings
+
+    import numpy as np
+
+    from ridgedyn.solvers.resolution import STICK_FRACTION_FLOOR, STICK_PHASE_MIN_STEPS, StickResolutionWarning
+
+    if "stick_phase_steps" not in ds or "stick_fraction" not in ds:
+        return
+    steps = np.asarray(ds["stick_phase_steps"].values, float)
+    short = (steps < STICK_PHASE_MIN_STEPS) & (np.asarray(ds["stick_fraction"].values, float) >= STICK_FRACTION_FLOOR)
+    if short.any():
+        warnings.warn(StickResolutionWarning(
+            f"{int(short.sum())} of {int(np.isfinite(steps).sum())} sweep points have stick phases shorter than "
+            f"{STICK_PHASE_MIN_STEPS:g} time steps (the shortest {np.nanmin(steps[short]):.3g}; stick_phase_steps in "
+            f"sweep.nc): their stick fraction, slip events and stick-slip content depend on the step. Halve "
+            f"dynamic.modal_dt (or dynamic.dt) to see how much"), stacklevel=3)
 
 
 def load_point(out_dir: str | Path, h: str):

@@ -43,14 +43,21 @@ def run_dynamic(cfg: Config):
     """Runner of ``mode = "dynamic"``: ``ridgedyn.solvers.run.run_dynamic`` + ``summarize``.
 
     It runs in the sweep's own worker processes (or in the caller's, which :func:`run_sweep` has
-    checked is in 64-bit mode), so it switches JAX to 64 bits for the worker.
+    checked is in 64-bit mode), so it switches JAX to 64 bits for the worker. A point's
+    :class:`~ridgedyn.solvers.resolution.StickResolutionWarning` is left to the sweep's own one
+    (:func:`ridgedyn.apps.sweep.warn_short_stick_phases`).
     """
+    import warnings
+
     from ridgedyn import enable_x64
     from ridgedyn.solvers import run as dynamics
+    from ridgedyn.solvers.resolution import StickResolutionWarning
 
     enable_x64()
 
-    ds = dynamics.run_dynamic(cfg, progress=False)  # the sweep has its own progress bar
+    with warnings.catch_warnings():   # the sweep reports the points with short stick phases at its end, in one line
+        warnings.simplefilter("ignore", StickResolutionWarning)
+        ds = dynamics.run_dynamic(cfg, progress=False)  # the sweep has its own progress bar
     return ds, dynamics.summarize(ds)
 
 
