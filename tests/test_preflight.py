@@ -94,9 +94,10 @@ def test_main_job_refuses_a_bad_dynamic_stage_before_the_mesh_stage(tmp_path):
 
 
 def test_main_job_spectrum_band_above_nyquist_refused_first(tmp_path):
-    rc, out, err, wall = _run(["run", "--set", "geometry.n_ridges=3", "--set", "dynamic.sample_rate=800",
-                               "-o", str(tmp_path / "job"), "--no-progress"])
-    assert rc == 2 and "spectrum.band_high" in err and "400" in err and not (tmp_path / "job").exists()
+    # 1 kHz: twice the main job's texture line (50 mm/s over 0.1 mm), so the dynamic stage passes its checks
+    rc, out, err, wall = _run(["run", "--set", "geometry.n_ridges=3", "--set", "dynamic.sample_rate=1000",
+                               "--set", "spectrum.band_high=600", "-o", str(tmp_path / "job"), "--no-progress"])
+    assert rc == 2 and "spectrum.band_high" in err and "500" in err and not (tmp_path / "job").exists()
 
 
 def test_absurd_sample_rate_refused_naming_both_steps(tmp_path):

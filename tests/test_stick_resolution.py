@@ -13,7 +13,7 @@ from ridgedyn.solvers.run import build_any_setup, run_dynamic, summarize
 
 pytestmark = pytest.mark.usefixtures("modal_cache")
 
-#: four ridges in stick-slip on the dynamic preset's random surface (docs/theory/modal.md, "Stick phases and the
+#: four ridges in stick-slip on the dynamic preset's flat surface (docs/theory/modal.md, "Stick phases and the
 #: time step"): the stick phases last about 80 us
 STICK_SLIP = {"geometry.n_ridges": 4, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.02,
               "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3, "dynamic.chunk_samples": 2000}

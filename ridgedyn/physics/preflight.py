@@ -17,7 +17,8 @@ every stage
     friction, a finger radius wider than the half-section for the curved indentation rules.
 ``dynamic``
     surface contact for flat skin, the stress probes inside the slab, ``output.field_rate`` dividing
-    ``dynamic.sample_rate``, the scan's reversal times, the random surface's cut-offs, a readable
+    ``dynamic.sample_rate``, the texture's highest line ``v / lambda`` below the samples' Nyquist frequency (and
+    the modal cutoff), the scan's reversal times, the random surface's cut-offs, a readable
     measured profile (:func:`ridgedyn.physics.surfaces.from_file`) and its length against the scan
     travel. The time-step check needs the assembled mesh (its stable step) and is
     :func:`check_time_step`, called by :func:`ridgedyn.solvers.explicit.setup.build_setup` before
@@ -198,8 +199,45 @@ def check_dynamic(cfg: Config) -> None:
             raise ConfigError(f"dynamic.sample_rate must be in (0, {top:g}] Hz with dynamic.solver = 'modal' (its "
                               f"Nyquist frequency at most {MODAL_MAX_OVERSAMPLING:g}x dynamic.modal_cutoff = "
                               f"{dyn.modal_cutoff:g} Hz, above which the modes resolve nothing), got {dyn.sample_rate!r}")
+    check_texture_frequency(cfg)
     check_scan(cfg)
     check_surface(cfg)
+
+
+def texture_frequency(cfg: Config) -> tuple[float, str] | None:
+    """The highest frequency (Hz) at which the scan drives the texture, ``|scan.velocity| / lambda``, and the key of
+    its shortest wavelength ``lambda`` (``surface.wavelength`` of a sine, ``surface.lambda_min`` of a random
+    surface); None for a flat or measured surface."""
+    s, v = cfg.surface, abs(cfg.scan.velocity)
+    if s.kind == "sine":
+        return v / s.wavelength, "surface.wavelength"
+    if s.kind == "random":
+        return v / s.lambda_min, "surface.lambda_min"
+    return None
+
+
+def check_texture_frequency(cfg: Config) -> None:
+    """The texture's highest line below the output samples' Nyquist frequency, and, for the modal solver, below
+    its cutoff.
+
+    The samples are instantaneous values of the state (no anti-aliasing filter): a line above half the sample
+    rate would be recorded at ``|k fs - f|``, a plausible line at the wrong frequency. Above the modal cutoff
+    the skin would answer the texture with the residual flexibility's static response, not its dynamics.
+    """
+    tf = texture_frequency(cfg)
+    if tf is None or tf[0] == 0.0:
+        return
+    f, key = tf
+    dyn = cfg.dynamic
+    lam = getattr(cfg.surface, key.split(".")[1])
+    what = (f"the texture's line |scan.velocity| / {key} = {abs(cfg.scan.velocity):g} m/s / {lam:g} m = {f:.6g} Hz")
+    if dyn.sample_rate < 2.0 * f * (1 - 1e-12):
+        raise ConfigError(f"dynamic.sample_rate must be at least {2.0 * f:.6g} Hz (twice {what}: sampled slower, the "
+                          f"record shows it aliased at {abs(f - dyn.sample_rate * round(f / dyn.sample_rate)):.6g} Hz), "
+                          f"got {dyn.sample_rate!r}")
+    if dyn.solver == "modal" and dyn.modal_cutoff < f:
+        raise ConfigError(f"dynamic.modal_cutoff must be at least {f:.6g} Hz ({what}: above the cutoff the modes miss "
+                          f"the skin's dynamic response to it), got {dyn.modal_cutoff!r}")
 
 
 def check_time_step(cfg: Config, dt_stable: float) -> None:

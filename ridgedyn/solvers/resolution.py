@@ -9,7 +9,7 @@ samples cannot give it: a node that rides a 10 kHz stick-slip cycle sticks for a
 A stick phase a few steps long is not resolved in time: the step decides when it ends, so the stick fraction,
 the slip events and the friction force's stick-slip content move with the step, while the phase's duration in
 seconds does not. Measured with the modal solver (docs/theory/modal.md, section "Stick phases and the time
-step"): on the ``dynamic`` preset (0.1 s) 6.09, 12.4 and 24.2 steps a phase at dt = 6.25, 3.125 and
+step"): on the ``dynamic`` preset (its flat surface, 0.1 s) 6.09, 12.4 and 24.2 steps a phase at dt = 6.25, 3.125 and
 1.5625 us (38-39 us each time), stick fraction 0.0554, 0.0610, 0.0638 (the explicit solver: 26.1 steps,
 0.0629); on the whole ``fingertip`` preset 3.57 and 7.77 steps at 6.25 and 3.125 us, stick fraction 0.116
 and 0.151. A run whose stick phases are shorter than :data:`STICK_PHASE_MIN_STEPS` steps, while sticking is

@@ -1,0 +1,65 @@
+"""A texture whose line v / lambda the output samples would alias, or the modal cutoff would miss, is refused."""
+import warnings
+
+import numpy as np
+import pytest
+
+from cli_capture import run_cli
+from ridgedyn.analysis.spectra import psd
+from ridgedyn.config import ConfigError, load_config
+from ridgedyn.physics import preflight as pf
+from ridgedyn.solvers.run import run_dynamic
+
+pytestmark = pytest.mark.usefixtures("modal_cache")
+
+#: a 50 um grating at 0.2 m/s: a line at 4 kHz
+GRATING = {"surface.kind": "sine", "surface.wavelength": 50e-6, "surface.amplitude": 1e-6, "scan.velocity": 0.2}
+
+
+def _cfg(**kw):
+    return load_config(preset="fingertip_section", overrides={**GRATING, **kw})
+
+
+def test_the_line_is_v_over_the_shortest_wavelength():
+    assert pf.texture_frequency(_cfg()) == (pytest.approx(4000.0), "surface.wavelength")
+    rnd = load_config(preset="fingertip_section", overrides={"scan.velocity": 0.05, "surface.lambda_min": 1e-4})
+    assert pf.texture_frequency(rnd) == (pytest.approx(500.0), "surface.lambda_min")
+    assert pf.texture_frequency(load_config(preset="dynamic")) is None        # flat
+
+
+def test_a_sample_rate_below_twice_the_line_is_refused_in_one_line(tmp_path):
+    argv = ["dynamic", "--preset", "fingertip_section", *sum((["--set", f"{k}={v}"] for k, v in GRATING.items()), []),
+            "--set", "dynamic.sample_rate=5000", "-o", str(tmp_path / "o")]
+    rc, out, err = run_cli(argv)
+    assert rc == 2 and not (tmp_path / "o" / "dynamic.nc").exists()
+    line, = err.strip().splitlines()
+    assert line.startswith("config error: dynamic.sample_rate must be at least 8000 Hz")
+    assert "aliased at 1000 Hz" in line and "got 5000.0" in line
+
+
+def test_the_boundary_is_accepted_and_the_modal_cutoff_is_held_to_the_line_too():
+    pf.check_texture_frequency(_cfg(**{"dynamic.sample_rate": 8000.0}))          # exactly twice the line
+    with pytest.raises(ConfigError, match=r"dynamic.sample_rate must be at least 8000 Hz"):
+        pf.check_texture_frequency(_cfg(**{"dynamic.sample_rate": 7999.0}))
+    with pytest.raises(ConfigError, match=r"dynamic.modal_cutoff must be at least 4000 Hz .*got 3000.0"):
+        pf.check_texture_frequency(_cfg(**{"dynamic.modal_cutoff": 3000.0}))
+    pf.check_texture_frequency(_cfg(**{"dynamic.modal_cutoff": 3000.0, "dynamic.solver": "explicit"}))
+    rnd = load_config(preset="fingertip_section", overrides={"scan.velocity": 0.2, "surface.lambda_min": 1e-4})
+    with pytest.raises(ConfigError, match=r"surface.lambda_min = 0.2 m/s / 0.0001 m = 2000 Hz"):
+        pf.check_texture_frequency(rnd.replace(**{"dynamic.sample_rate": 3000.0}))
+
+
+def test_what_the_refusal_prevents_the_record_shows_the_line_at_the_alias(monkeypatch):
+    """With the check off, the grating's 4 kHz line is recorded at 4 kHz at 20 kHz, and at |5 - 4| = 1 kHz at 5 kHz."""
+    monkeypatch.setattr(pf, "check_texture_frequency", lambda cfg: None)
+    peaks = {}
+    for fs in (20000.0, 5000.0):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = run_dynamic(_cfg(**{"dynamic.sample_rate": fs, "dynamic.duration": 0.03}), progress=False)
+        keep = ds["time"].values > 0.01
+        f, P = psd(ds["friction_force"].values[keep], fs)
+        peaks[fs] = f[np.argmax(P * (f > 200))]
+    half_bin = 25.0   # Hz: the 20 ms record's bins are 50 Hz apart
+    assert abs(peaks[20000.0] - 4000.0) < half_bin                # measured 4010 Hz
+    assert abs(peaks[5000.0] - 1000.0) < half_bin                 # measured 1010 Hz: the alias, a plausible line
