@@ -78,14 +78,15 @@ def test_a_file_without_the_counts_summarises_to_nan_and_is_not_warned(modal_coa
     old = ds.drop_vars(["stick_node_steps", "stick_onsets"])
     s = summarize(old)
     assert np.isnan(s["stick_phase_steps"]) and s["stick_onsets"] == 0
-    assert resolution.resolution_message(old, s["stick_fraction"]) is None
+    assert resolution.resolution_message(s, "modal") is None
 
 
 def test_rare_sticking_is_not_warned(modal_coarse):
     """Short phases in a run that hardly sticks (below STICK_FRACTION_FLOOR) change none of its results."""
     ds, _ = modal_coarse
-    assert resolution.resolution_message(ds, 0.5 * resolution.STICK_FRACTION_FLOOR) is None
-    assert resolution.resolution_message(ds, summarize(ds)["stick_fraction"]) is not None
+    s = summarize(ds)
+    assert resolution.resolution_message({**s, "stick_fraction": 0.5 * resolution.STICK_FRACTION_FLOOR}, "modal") is None
+    assert resolution.resolution_message(s, "modal") is not None
 
 
 @pytest.mark.parametrize("batch", [False, True], ids=["one-by-one", "batched"])

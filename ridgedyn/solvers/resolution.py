@@ -36,13 +36,14 @@ class StickResolutionWarning(UserWarning):
     """A dynamic run's stick phases last only a few time steps: its stick-slip results depend on the step."""
 
 
-def _steady(ds) -> np.ndarray:
-    t = ds["time"].values
-    steady = t >= float(ds.attrs.get("steady_from", 0.0))
-    return steady if steady.any() else np.ones_like(t, bool)
+def unresolved(steps, stick_fraction):
+    """Whether stick phases of ``steps`` time steps (NaN: none counted) with a stick fraction ``stick_fraction`` are
+    too short for the step (:data:`STICK_PHASE_MIN_STEPS`) and frequent enough to matter
+    (:data:`STICK_FRACTION_FLOOR`); element-wise on arrays (a sweep's points)."""
+    return (np.asarray(steps, float) < STICK_PHASE_MIN_STEPS) & (np.asarray(stick_fraction, float) >= STICK_FRACTION_FLOOR)
 
 
-def stick_phase_steps(ds) -> tuple[float, int]:
+def stick_phase_steps(ds, steady) -> tuple[float, int]:
     """Mean stick phase (time steps) and stick onsets over the steady window of a dynamic run.
 
     Parameters
@@ -50,6 +51,8 @@ def stick_phase_steps(ds) -> tuple[float, int]:
     ds : xarray.Dataset
         A run's ``dynamic.nc`` (:func:`ridgedyn.solvers.run.to_dataset`), with ``stick_node_steps`` and
         ``stick_onsets`` (cumulative counts, one per sample; shape (n_samples,)).
+    steady : (n_samples,) bool
+        The samples of the steady window (:func:`ridgedyn.solvers.run.summarize`'s).
 
     Returns
     -------
@@ -61,29 +64,29 @@ def stick_phase_steps(ds) -> tuple[float, int]:
     """
     if "stick_node_steps" not in ds or "stick_onsets" not in ds:
         return float("nan"), 0
-    idx = np.flatnonzero(_steady(ds))
+    idx = np.flatnonzero(steady)
     first, last = max(idx[0] - 1, 0), idx[-1]
     sticking = int(ds["stick_node_steps"].values[last]) - int(ds["stick_node_steps"].values[first])
     onsets = int(ds["stick_onsets"].values[last]) - int(ds["stick_onsets"].values[first])
     return (sticking / onsets if onsets else float("nan")), onsets
 
 
-def resolution_message(ds, stick_fraction: float) -> str | None:
-    """The :class:`StickResolutionWarning` text for a run, or None when its stick phases are resolved
-    (:data:`STICK_PHASE_MIN_STEPS`), too rare to matter (:data:`STICK_FRACTION_FLOOR`) or not counted."""
-    steps, onsets = stick_phase_steps(ds)
-    if not np.isfinite(steps) or steps >= STICK_PHASE_MIN_STEPS or not stick_fraction >= STICK_FRACTION_FLOOR:
+def resolution_message(summary: dict, solver: str) -> str | None:
+    """The :class:`StickResolutionWarning` text for a run of ``solver`` from its summary
+    (:func:`ridgedyn.solvers.run.summarize`), or None when its stick phases are resolved, too rare to matter or not
+    counted (:func:`unresolved`)."""
+    steps, fraction, dt = summary["stick_phase_steps"], summary["stick_fraction"], summary["dt"]
+    if not unresolved(steps, fraction):
         return None
-    dt = float(ds.attrs["dt"])
-    key = "dynamic.modal_dt" if ds.attrs.get("solver", "explicit") == "modal" else "dynamic.dt"
+    key = "dynamic.modal_dt" if solver == "modal" else "dynamic.dt"
     return (f"the stick phases last {steps:.2f} time steps on average ({steps * dt * 1e6:.3g} us at dt = {dt:.4g} s, "
-            f"{onsets} onsets over the steady window), fewer than {STICK_PHASE_MIN_STEPS:g}: the stick fraction "
-            f"({stick_fraction:.3f}), the slip events and the stick-slip content of the forces depend on the step here. "
-            f"Halve {key} to see how much")
+            f"{summary['stick_onsets']} onsets over the steady window), fewer than {STICK_PHASE_MIN_STEPS:g}: the stick "
+            f"fraction ({fraction:.3f}), the slip events and the stick-slip content of the forces depend on the step "
+            f"here. Halve {key} to see how much")
 
 
-def warn_unresolved_stick(ds, stick_fraction: float, stacklevel: int = 2) -> None:
+def warn_unresolved_stick(summary: dict, solver: str, stacklevel: int = 2) -> None:
     """Issue a :class:`StickResolutionWarning` when :func:`resolution_message` has one."""
-    msg = resolution_message(ds, stick_fraction)
+    msg = resolution_message(summary, solver)
     if msg is not None:
         warnings.warn(StickResolutionWarning(msg), stacklevel=stacklevel + 1)

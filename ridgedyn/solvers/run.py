@@ -280,7 +280,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         if bar is not None:
             bar.close()
     ds = to_dataset(setup, _concat(chunks, setup.n_samples, max(setup.field_every, 1)), True, state)
-    resolution.warn_unresolved_stick(ds, summarize(ds)["stick_fraction"])
+    resolution.warn_unresolved_stick(summarize(ds), ds.attrs["solver"])
     return ds
 
 
@@ -376,7 +376,7 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
             else:
                 results[i] = to_dataset(sus[j], _concat(own, sus[j].n_samples, max(sus[j].field_every, 1)), True,
                                         final)
-                resolution.warn_unresolved_stick(results[i], summarize(results[i])["stick_fraction"])
+                resolution.warn_unresolved_stick(summarize(results[i]), results[i].attrs["solver"])
     return results
 
 
@@ -467,7 +467,7 @@ def summarize(ds: xr.Dataset) -> dict:
         dt=float(ds.attrs["dt"]), dt_stable=float(ds.attrs["dt_stable"]), steps=int(ds.attrs["steps"]),
         samples=int(t.size), complete=bool(ds.attrs.get("complete", 1)),
         added_mass_fraction=float(ds.attrs.get("added_mass_fraction", 0.0)),
-        **dict(zip(("stick_phase_steps", "stick_onsets"), resolution.stick_phase_steps(ds))),
+        **dict(zip(("stick_phase_steps", "stick_onsets"), resolution.stick_phase_steps(ds, steady))),
     )
 
 

@@ -253,18 +253,18 @@ def _run_batched(out: Path, todo: list, progress: bool) -> tuple[int, dict]:
 
 def warn_short_stick_phases(ds) -> None:
     """One :class:`~ridgedyn.solvers.resolution.StickResolutionWarning` for the points of a combined sweep
-    (``sweep.nc``) whose stick phases are too short for their time step to resolve (the rule of
-    :func:`ridgedyn.solvers.resolution.resolution_message`, on each point's summary metrics)."""
+    (``sweep.nc``) whose stick phases are too short for their time step to resolve
+    (:func:`ridgedyn.solvers.resolution.unresolved`, on each point's summary metrics)."""
     import warnings
 
     import numpy as np
 
-    from ridgedyn.solvers.resolution import STICK_FRACTION_FLOOR, STICK_PHASE_MIN_STEPS, StickResolutionWarning
+    from ridgedyn.solvers.resolution import STICK_PHASE_MIN_STEPS, StickResolutionWarning, unresolved
 
     if "stick_phase_steps" not in ds or "stick_fraction" not in ds:
         return
     steps = np.asarray(ds["stick_phase_steps"].values, float)
-    short = (steps < STICK_PHASE_MIN_STEPS) & (np.asarray(ds["stick_fraction"].values, float) >= STICK_FRACTION_FLOOR)
+    short = unresolved(steps, ds["stick_fraction"].values)
     if short.any():
         warnings.warn(StickResolutionWarning(
             f"{int(short.sum())} of {int(np.isfinite(steps).sum())} sweep points have stick phases shorter than "
