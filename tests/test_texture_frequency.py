@@ -63,3 +63,38 @@ def test_what_the_refusal_prevents_the_record_shows_the_line_at_the_alias(monkey
     half_bin = 25.0   # Hz: the 20 ms record's bins are 50 Hz apart
     assert abs(peaks[20000.0] - 4000.0) < half_bin                # measured 4010 Hz
     assert abs(peaks[5000.0] - 1000.0) < half_bin                 # measured 1010 Hz: the alias, a plausible line
+
+
+def _profile(tmp_path, short_amplitude):
+    """A 20 mm measured profile from x = -15 mm (the scan moves the surface towards +x): a 2 mm wave of 10 um and a
+    50 um one of ``short_amplitude`` (m), in a file of its own."""
+    x = -15e-3 + np.arange(20000) * 1e-6
+    z = 10e-6 * np.sin(2 * np.pi * x / 2e-3) + short_amplitude * np.sin(2 * np.pi * x / 50e-6)
+    p = tmp_path / f"profile_{short_amplitude:g}.csv"
+    np.savetxt(p, np.column_stack([x, z]), delimiter=",", header="x,z", comments="")
+    return p
+
+
+def test_the_variance_above_a_frequency_is_that_of_the_waves_above_it():
+    x = np.arange(20000) * 1e-6
+    z = 10e-6 * np.sin(2 * np.pi * x / 2e-3) + 3e-6 * np.sin(2 * np.pi * x / 50e-6)
+    assert pf.variance_above(z, 1e-6, 1.0 / 80e-6) == pytest.approx(9 / 109, rel=1e-3)
+    assert pf.variance_above(z, 1e-6, 1.0 / 40e-6) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_a_measured_profile_with_content_the_samples_would_alias_is_warned(tmp_path):
+    """At 0.2 m/s the 50 um wave is a 4 kHz line: sampled at 5 kHz, 8.3 % of the height variance would alias."""
+    path = _profile(tmp_path, 3e-6)
+    # 50 ms: 10 mm of travel, inside the profile
+    over = {"surface.kind": "file", "surface.file": str(path), "scan.velocity": 0.2, "dynamic.duration": 0.05}
+    cfg = load_config(preset="fingertip_section", overrides={**over, "dynamic.sample_rate": 5000.0})
+    with pytest.warns(pf.ProfileAliasingWarning, match=r"8.26 % of the profile's height variance .* 8e-05 m"):
+        pf.preflight(cfg, ["dynamic"])
+    for quiet in (cfg.replace(**{"dynamic.sample_rate": 20000.0}),                 # Nyquist 10 kHz: resolved
+                  load_config(preset="fingertip_section", overrides={**over, "surface.file": str(_profile(tmp_path, 0.2e-6)),
+                                                                     "dynamic.sample_rate": 5000.0})):   # 0.04 %
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", pf.ProfileAliasingWarning)
+            pf.preflight(quiet, ["dynamic"])
+    with pytest.warns(pf.ProfileAliasingWarning, match=r"dynamic.modal_cutoff \(3000 Hz\)"):
+        pf.preflight(cfg.replace(**{"dynamic.sample_rate": 20000.0, "dynamic.modal_cutoff": 3000.0}), ["dynamic"])

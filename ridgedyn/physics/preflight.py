@@ -20,7 +20,8 @@ every stage
     ``dynamic.sample_rate``, the texture's highest line ``v / lambda`` below the samples' Nyquist frequency (and
     the modal cutoff), the scan's reversal times, the random surface's cut-offs, a readable
     measured profile (:func:`ridgedyn.physics.surfaces.from_file`) and its length against the scan
-    travel. The time-step check needs the assembled mesh (its stable step) and is
+    travel, and, warned only, a measured profile's height content above the frequency limit
+    (:func:`check_profile_frequency`). The time-step check needs the assembled mesh (its stable step) and is
     :func:`check_time_step`, called by :func:`ridgedyn.solvers.explicit.setup.build_setup` before
     anything is integrated.
 ``spectrum``
@@ -37,6 +38,7 @@ from dataclasses import dataclass
 from typing import Iterable
 
 import numpy as np
+import scipy.fft
 
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.config.inert import check_inert
@@ -55,6 +57,16 @@ MODAL_MAX_OVERSAMPLING = 10.0
 
 class ProfileLengthWarning(UserWarning):
     """A measured profile is shorter than the stretch of surface the contact nodes pass over."""
+
+
+class ProfileAliasingWarning(UserWarning):
+    """A measured profile has height content at wavelengths the scan maps above the samples' Nyquist frequency
+    (or the modal cutoff)."""
+
+
+#: a measured profile with more than this fraction of its height variance above the frequency limit of
+#: :func:`check_profile_frequency` is warned (:class:`ProfileAliasingWarning`)
+PROFILE_ALIASED_VARIANCE = 0.01
 
 
 @dataclass(frozen=True)
@@ -151,6 +163,7 @@ def check_surface(cfg: Config):
         raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
     surf = make_surface(s)
     if s.kind == "file":
+        check_profile_frequency(cfg, surf)
         g = RidgeGeometry.from_config(cfg.geometry)
         t = np.linspace(0.0, cfg.dynamic.duration, 2001)
         pos = np.asarray(scan_of(cfg).position(t))
@@ -238,6 +251,38 @@ def check_texture_frequency(cfg: Config) -> None:
     if dyn.solver == "modal" and dyn.modal_cutoff < f:
         raise ConfigError(f"dynamic.modal_cutoff must be at least {f:.6g} Hz ({what}: above the cutoff the modes miss "
                           f"the skin's dynamic response to it), got {dyn.modal_cutoff!r}")
+
+
+def variance_above(z, dx: float, k: float) -> float:
+    """Fraction of the height variance of a profile ``z`` (n,) (m), sampled every ``dx`` (m), at spatial
+    frequencies above ``k`` (1/m): one-sided periodogram of the mean-removed profile."""
+    z = np.asarray(z, float)
+    Z = np.abs(scipy.fft.rfft(z - z.mean())) ** 2
+    Z[1:(z.size + 1) // 2] *= 2.0            # one-sided: the bins that stand for two
+    kk = scipy.fft.rfftfreq(z.size, dx)
+    total = float(Z[1:].sum())
+    return float(Z[kk > k].sum()) / total if total > 0 else 0.0
+
+
+def check_profile_frequency(cfg: Config, surf) -> None:
+    """Warn when more than :data:`PROFILE_ALIASED_VARIANCE` of a measured profile's height variance lies at spatial
+    frequencies the scan maps above the output samples' Nyquist frequency (or, for the modal solver, its cutoff):
+    that part of the texture would be recorded aliased (or answered only statically). A measured profile's fine
+    content may be its instrument's noise, so this warns instead of refusing; :func:`check_texture_frequency` refuses
+    the synthetic surfaces, whose content is set by their keys."""
+    v, dyn = abs(cfg.scan.velocity), cfg.dynamic
+    if v == 0.0:
+        return
+    limit, name = 0.5 * dyn.sample_rate, f"the samples' Nyquist frequency ({0.5 * dyn.sample_rate:g} Hz)"
+    if dyn.solver == "modal" and dyn.modal_cutoff < limit:
+        limit, name = dyn.modal_cutoff, f"dynamic.modal_cutoff ({dyn.modal_cutoff:g} Hz)"
+    share = variance_above(surf.z, float(surf.dx), limit / v)
+    if share > PROFILE_ALIASED_VARIANCE:
+        warnings.warn(f"surface.file {cfg.surface.file!r}: {100 * share:.3g} % of the profile's height variance lies at "
+                      f"wavelengths below |scan.velocity| / {limit:g} Hz = {v / limit:.3g} m, which the scan maps above "
+                      f"{name}: that part of the texture is recorded aliased (or, above the cutoff, answered statically); "
+                      f"raise dynamic.sample_rate (and dynamic.modal_cutoff) or low-pass the profile",
+                      ProfileAliasingWarning, stacklevel=3)
 
 
 def check_time_step(cfg: Config, dt_stable: float) -> None:
