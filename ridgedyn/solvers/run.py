@@ -173,7 +173,8 @@ def make_runner(setup: DynamicSetup, progress: bool = False):
 
 def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool = True,
                 checkpoint_path: str | Path | None = None, resume: bool = False,
-                setup: DynamicSetup | None = None, initial_state: State | None = None) -> xr.Dataset:
+                setup: DynamicSetup | None = None, initial_state: State | None = None,
+                warn_stick: bool = True) -> xr.Dataset:
     """Run a dynamic sliding simulation.
 
     Parameters
@@ -189,6 +190,10 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         Continue from ``checkpoint_path``.
     setup, initial_state : optional
         A prebuilt :class:`DynamicSetup` and a start state (tests, free vibration).
+    warn_stick : bool
+        End with a :class:`ridgedyn.solvers.resolution.StickResolutionWarning` when the run's stick phases are
+        too short for its step (:func:`ridgedyn.solvers.resolution.unresolved`); a sweep passes False and
+        reports its points in one warning (:func:`ridgedyn.apps.sweep.warn_short_stick_phases`).
 
     Returns
     -------
@@ -280,7 +285,8 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         if bar is not None:
             bar.close()
     ds = to_dataset(setup, _concat(chunks, setup.n_samples, max(setup.field_every, 1)), True, state)
-    resolution.warn_unresolved_stick(summarize(ds), ds.attrs["solver"])
+    if warn_stick:
+        resolution.warn_unresolved_stick(summarize(ds), ds.attrs["solver"])
     return ds
 
 
@@ -304,7 +310,8 @@ def _batch_key(setup: DynamicSetup):
             setup.field_every, id(setup.model), setup.config.dynamic.chunk_samples)
 
 
-def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -> list[xr.Dataset]:
+def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
+              warn_stick: bool = True) -> list[xr.Dataset]:
     """Run many configurations, batching with :func:`jax.vmap` those that differ only in non-shape parameters.
 
     Configurations sharing the mesh (geometry, mesh and material sections), the contact node set, the
@@ -318,6 +325,8 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
     cfgs : sequence of Config
     model : SkinModel, optional
         Shared model, valid for every configuration (same geometry/mesh/material).
+    progress, warn_stick : bool
+        As :func:`run_dynamic`'s, for every run.
 
     Returns
     -------
@@ -352,7 +361,7 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
     for idx in groups.values():
         if len(idx) == 1:
             i = idx[0]
-            results[i] = run_dynamic(cfgs[i], setup=setups[i], progress=progress)
+            results[i] = run_dynamic(cfgs[i], setup=setups[i], progress=progress, warn_stick=warn_stick)
             continue
         sus = [setups[i] for i in idx]
         K = sus[0].system.K
@@ -376,7 +385,8 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False) -
             else:
                 results[i] = to_dataset(sus[j], _concat(own, sus[j].n_samples, max(sus[j].field_every, 1)), True,
                                         final)
-                resolution.warn_unresolved_stick(summarize(results[i]), results[i].attrs["solver"])
+                if warn_stick:
+                    resolution.warn_unresolved_stick(summarize(results[i]), results[i].attrs["solver"])
     return results
 
 

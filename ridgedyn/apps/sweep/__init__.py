@@ -219,17 +219,13 @@ def _run_batched(out: Path, todo: list, progress: bool) -> tuple[int, dict]:
     """Run dynamic points through ``run_batch`` (vmapped groups), saving each; a failing batch falls
     back to running its points one by one so that one bad point cannot sink the others."""
     import time
-    import warnings
 
     from ridgedyn.solvers import run as dynamics
-    from ridgedyn.solvers.resolution import StickResolutionWarning
 
     done, errors = 0, {}
     t0 = time.perf_counter()
-    try:
-        with warnings.catch_warnings():   # reported once for the sweep (warn_short_stick_phases)
-            warnings.simplefilter("ignore", StickResolutionWarning)
-            datasets = dynamics.run_batch([p.config for p in todo], progress=progress)
+    try:   # short stick phases are reported once for the sweep (warn_short_stick_phases)
+        datasets = dynamics.run_batch([p.config for p in todo], progress=progress, warn_stick=False)
     except Exception:
         datasets = None
     wall = (time.perf_counter() - t0) / len(todo)

@@ -47,17 +47,12 @@ def run_dynamic(cfg: Config):
     :class:`~ridgedyn.solvers.resolution.StickResolutionWarning` is left to the sweep's own one
     (:func:`ridgedyn.apps.sweep.warn_short_stick_phases`).
     """
-    import warnings
-
     from ridgedyn import enable_x64
     from ridgedyn.solvers import run as dynamics
-    from ridgedyn.solvers.resolution import StickResolutionWarning
 
     enable_x64()
-
-    with warnings.catch_warnings():   # the sweep reports the points with short stick phases at its end, in one line
-        warnings.simplefilter("ignore", StickResolutionWarning)
-        ds = dynamics.run_dynamic(cfg, progress=False)  # the sweep has its own progress bar
+    # the sweep has its own progress bar, and reports the points with short stick phases at its end, in one line
+    ds = dynamics.run_dynamic(cfg, progress=False, warn_stick=False)
     return ds, dynamics.summarize(ds)
 
 
