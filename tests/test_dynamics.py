@@ -167,7 +167,7 @@ def test_force_mode_carries_the_prescribed_load(small_model):
 
 
 def test_diffrax_driver_matches_scan_driver(small_model):
-    over = {"dynamic.duration": 2e-3, "friction.mu_static": 0.4}
+    over = {"dynamic.duration": 2e-3, "friction.mu_static": 0.4, "dynamic.sampling": "instant"}
     a = run_dynamic(_cfg(**over), model=small_model, progress=False)
     b = run_dynamic(_cfg(**over, **{"dynamic.driver": "diffrax"}), model=small_model, progress=False)
     for v in ("pressure", "contact_fn", "kinetic", "friction_dissipated"):
@@ -315,7 +315,7 @@ def test_blowup_stops_at_the_step_in_both_drivers(small_model, driver):
     from ridgedyn.solvers.run import make_runner
 
     cfg = _cfg(**{"dynamic.damping_ratio": 0.0, "dynamic.duration": 4e-3, "dynamic.chunk_samples": 80,
-                  "dynamic.driver": driver})
+                  "dynamic.driver": driver, "dynamic.sampling": "instant" if driver == "diffrax" else "mean"})
     su = build_setup(cfg, small_model)
     bad = su.with_system(dt=1.03 * 2.0 / su.omega_max)
     runner, S = make_runner(bad, progress=False)

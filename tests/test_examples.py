@@ -11,7 +11,10 @@ the explicit solver, the reference: the modal solver (the default) stops its con
 tolerance, so its summaries are reproducible to that tolerance, not to rounding (its agreement with
 the explicit solver is verified in tests/test_modal*.py).
 Pinned on x86-64, float64 (2026-12-13; dynamic ones re-pinned when the ``dynamic`` preset became
-flat-topped ridges in surface contact).
+flat-topped ridges in surface contact, and when the signals became interval means, ``dynamic.sampling =
+"mean"``: the mean normal force is now the time mean of the force over the steady window, within 0.04 % of the
+mean of a record taken at every step, where the mean of the 20 kHz instants was 1.2 % off on
+``dynamic_force.toml``).
 
 Tolerance (:data:`REL`). How far rounding alone moves these numbers was measured by rerunning every
 example with one-ulp changes of its inputs (Young's modulus up and down, the kinetic friction
@@ -43,12 +46,12 @@ QUASISTATIC = {
 }
 
 DYNAMIC = {
-    "dynamic_force.toml": dict(mean_normal_force=0.4732256122385762, stick_fraction=0.5972093023255814, slip_events=461),
-    "dynamic_grating.toml": dict(mean_normal_force=1.1542159983030096, stick_fraction=0.012688614540466393, slip_events=483),
-    "dynamic_random.toml": dict(mean_normal_force=1.0481150321171653, stick_fraction=0.1141834095882236, slip_events=1175),
-    "dynamic_reversal.toml": dict(mean_normal_force=1.0455860142937492, stick_fraction=0.0015057721264848587, slip_events=167),
-    "dynamic_smooth.toml": dict(mean_normal_force=1.3303878952759358, stick_fraction=0.0, slip_events=1029),
-    "dynamic_vshape.toml": dict(mean_normal_force=1.360947241775903, stick_fraction=0.18562681276184337, slip_events=594),
+    "dynamic_force.toml": dict(mean_normal_force=0.46729819285795965, stick_fraction=0.5972093023255814, slip_events=461),
+    "dynamic_grating.toml": dict(mean_normal_force=1.1551676102813162, stick_fraction=0.012688614540466393, slip_events=483),
+    "dynamic_random.toml": dict(mean_normal_force=1.0499854389011667, stick_fraction=0.1141834095882236, slip_events=1175),
+    "dynamic_reversal.toml": dict(mean_normal_force=1.045578240044797, stick_fraction=0.0015057721264848587, slip_events=167),
+    "dynamic_smooth.toml": dict(mean_normal_force=1.3292980151246105, stick_fraction=0.0, slip_events=1029),
+    "dynamic_vshape.toml": dict(mean_normal_force=1.3609389008934345, stick_fraction=0.18562681276184337, slip_events=594),
 }
 
 

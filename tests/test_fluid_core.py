@@ -115,8 +115,9 @@ def test_free_vibration_on_the_fluid_is_the_mode_of_ridgedyn_modes(model, bulk):
 
 @pytest.fixture(scope="module")
 def sliding():
+    # values at the sample times: the pressure is checked against the state's fluid energy at those times
     over = {"geometry.n_ridges": 4, "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.01,
-            "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3}
+            "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3, "dynamic.sampling": "instant"}
     return {mode: run_dynamic(_cfg(**over, **extra), progress=False) for mode, extra in
             (("displacement", {}), ("force", {"loading.mode": "force", "loading.normal_force": 0.1}))}
 

@@ -168,7 +168,8 @@ def test_basis_is_cached_under_a_key_of_what_it_depends_on(small_model, tmp_path
 # ------------------------------------------------------------------------------------------ limits
 def test_undamped_frictionless_free_vibration_is_exact(small_model):
     """No contact, no damping: each mode's coordinate is q0 cos(w t) to round-off, the energy is constant."""
-    cfg = _cfg(**{"dynamic.damping_ratio": 0.0, "dynamic.duration": 0.01, "dynamic.chunk_samples": 50})
+    cfg = _cfg(**{"dynamic.damping_ratio": 0.0, "dynamic.duration": 0.01, "dynamic.chunk_samples": 50,
+                  "dynamic.sampling": "instant"})   # values at the sample times (the means: tests/test_sampling.py)
     su = build_any_setup(cfg, small_model)
     su = su.with_system(apex_y=su.system.apex_y + 1.0)     # surface far above
     q0 = np.zeros(su.basis.n_modes)

@@ -172,10 +172,11 @@ CASES = {
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case):
     """Regression detector: ``material.model = 'elastic'`` gives the outputs of the solver before the Prony and
-    fluid-core terms existed (reference written by that version; bit-identical on the machine that wrote it,
-    compared to 1e-12 so that another BLAS/XLA build still passes)."""
+    fluid-core terms existed (reference written by that version, of values at the sample times; bit-identical on
+    the machine that wrote it, compared to 1e-12 so that another BLAS/XLA build still passes)."""
     ref = np.load(GOLDEN)
-    ds = run_dynamic(load_config(preset="dynamic", overrides={**CASES[case], "dynamic.solver": "explicit"}), progress=False)
+    ds = run_dynamic(load_config(preset="dynamic", overrides={**CASES[case], "dynamic.solver": "explicit",
+                                                              "dynamic.sampling": "instant"}), progress=False)
     renamed = {"base_patch_pressure": "base_sensor_pressure"}
     for key in ref.files:
         name, var = key.split("/")

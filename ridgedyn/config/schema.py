@@ -256,6 +256,10 @@ class DynamicConfig(_Section):
     _name = "dynamic"
     duration: float = _p(0.05, "s", "simulated time", lo=0, lo_open=True, hi=1e3)
     sample_rate: float = _p(20000.0, "Hz", "output / sensor sample rate", lo=0, lo_open=True, hi=1e9)
+    sampling: str = _p("mean", "-", "how the signals (pressure, base_sensor_pressure, normal_force, friction_force, "
+                       "core_position, probes) are recorded: mean (over each sample interval's steps, an anti-aliasing "
+                       "filter; see ridgedyn.solvers.sampling) or instant (the value at the sample time, which folds "
+                       "content above sample_rate / 2 back below it)", choices=("mean", "instant"))
     dt: float = _p(0.0, "s", "time step (0 = safety * stable limit)", lo=0, hi=1)
     safety: float = _p(0.9, "-", "fraction of the stable time step used", lo=0, lo_open=True, hi=1)
     damping_ratio: float = _p(0.05, "-", "Rayleigh damping ratio at damping_f1 and damping_f2", lo=0, hi=10)

@@ -212,6 +212,9 @@ def check_dynamic(cfg: Config) -> None:
             raise ConfigError(f"dynamic.sample_rate must be in (0, {top:g}] Hz with dynamic.solver = 'modal' (its "
                               f"Nyquist frequency at most {MODAL_MAX_OVERSAMPLING:g}x dynamic.modal_cutoff = "
                               f"{dyn.modal_cutoff:g} Hz, above which the modes resolve nothing), got {dyn.sample_rate!r}")
+    if dyn.driver == "diffrax" and dyn.sampling != "instant":
+        raise ConfigError(f"dynamic.sampling must be 'instant' with dynamic.driver = 'diffrax' (its SaveAt records the "
+                          f"state at the sample times; the interval means are the scan driver's), got {dyn.sampling!r}")
     check_texture_frequency(cfg)
     check_scan(cfg)
     check_surface(cfg)
@@ -233,8 +236,9 @@ def check_texture_frequency(cfg: Config) -> None:
     """The texture's highest line below the output samples' Nyquist frequency, and, for the modal solver, below
     its cutoff.
 
-    The samples are instantaneous values of the state (no anti-aliasing filter): a line above half the sample
-    rate would be recorded at ``|k fs - f|``, a plausible line at the wrong frequency. Above the modal cutoff
+    A line above half the sample rate would be recorded at ``|k fs - f|``, a plausible line at the wrong frequency:
+    in full by the instantaneous samples (``dynamic.sampling = "instant"``), and only attenuated by the interval
+    means (:func:`ridgedyn.solvers.sampling.interval_mean_response`: 0.63 at 0.5 fs, 0.29 at 0.75 fs). Above the modal cutoff
     the skin would answer the texture with the residual flexibility's static response, not its dynamics.
     """
     tf = texture_frequency(cfg)

@@ -133,7 +133,8 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  mass_scaled_elements=setup.mass_scaling.n_scaled if setup.mass_scaling else 0,
                  material_model=cfg.material.model, core_model=cfg.core.model,
                  prony_g_inf=setup.prony.g_inf if getattr(setup, "prony", None) is not None else 1.0,
-                 fluid_kappa=getattr(setup, "fluid_kappa", 0.0), solver=getattr(setup, "solver", "explicit"))
+                 fluid_kappa=getattr(setup, "fluid_kappa", 0.0), solver=getattr(setup, "solver", "explicit"),
+                 sampling=cfg.dynamic.sampling)
     if attrs["solver"] == "modal":
         attrs.update(n_modes=int(setup.basis.n_modes), modal_cutoff=float(cfg.dynamic.modal_cutoff),
                      contact_candidates=int(setup.candidates.size), modal_setup_seconds=float(setup.setup_seconds),
@@ -168,7 +169,12 @@ def make_runner(setup: DynamicSetup, progress: bool = False):
     S = min(setup.config.dynamic.chunk_samples, setup.n_samples)
     if setup.config.dynamic.driver == "diffrax":
         return make_diffrax_runner(setup.system, sampler, setup.n_sub, S, progress), S
-    return make_chunk_runner(setup.system, sampler, setup.n_sub, S), S
+    return make_chunk_runner(setup.system, sampler, setup.n_sub, S, _interval_means(setup)), S
+
+
+def _interval_means(setup: DynamicSetup) -> bool:
+    """Whether ``setup`` records its signals as interval means (:mod:`ridgedyn.solvers.sampling`)."""
+    return setup.config.dynamic.sampling == "mean"
 
 
 def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool = True,
@@ -307,7 +313,7 @@ def _batch_key(setup: DynamicSetup):
     rest = eqx.tree_at(lambda s: s.K, setup.system, None, is_leaf=lambda x: x is None)
     leaves, tree = jax.tree_util.tree_flatten(rest)
     return (tree, tuple((np.shape(x), np.asarray(x).dtype.str) for x in leaves), setup.n_sub, setup.n_samples,
-            setup.field_every, id(setup.model), setup.config.dynamic.chunk_samples)
+            setup.field_every, id(setup.model), setup.config.dynamic.chunk_samples, setup.config.dynamic.sampling)
 
 
 def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
@@ -372,7 +378,7 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
         S = min(sus[0].config.dynamic.chunk_samples, sus[0].n_samples)
         chunks = []
         for _ in range(math.ceil(sus[0].n_samples / S)):
-            states, out = run_chunk_batch(K, systems, sampler, states, sus[0].n_sub, S)
+            states, out = run_chunk_batch(K, systems, sampler, states, sus[0].n_sub, S, _interval_means(sus[0]))
             chunks.append(jax.device_get(out))
         bad = np.asarray(states.bad_step)
         for j, i in enumerate(idx):

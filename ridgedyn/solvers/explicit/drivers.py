@@ -22,32 +22,56 @@ from ridgedyn.solvers.explicit.integrator import ElementOperator, ExplicitSystem
 
 
 # ---------------------------------------------------------------- scan driver
-def _chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int):
+def _chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int, mean: bool = False):
+
+    def go_on(c):
+        return (c[0] < n_sub) & (c[1].bad_step < 0)
 
     def advance(s):  # up to n_sub steps, stopping at the step that flags a blow-up
-        return jax.lax.while_loop(lambda c: (c[0] < n_sub) & (c[1].bad_step < 0),
-                                  lambda c: (c[0] + 1, system.step(c[1])), (0, s))[1]
+        return jax.lax.while_loop(go_on, lambda c: (c[0] + 1, system.step(c[1])), (0, s))[1]
+
+    def advance_mean(s, first):  # the same steps, integrating the sampler's integrand over them
+        def body(c):
+            k, s, acc, _ = c
+            s = system.step(s)
+            x = sampler.integrand(system, s)
+            return k + 1, s, jax.tree_util.tree_map(jnp.add, acc, x), x
+
+        zero = jax.tree_util.tree_map(jnp.zeros_like, first)
+        return jax.lax.while_loop(go_on, body, (0, s, zero, first))
 
     def one(s, _):
         out = sampler(system, s)
-        return advance(s), out
+        if not mean:
+            return advance(s), out
+        first = sampler.integrand(system, s)
+        k, s1, acc, last = advance_mean(s, first)
+        # the trapezoidal rule over the steps taken: half the values at the interval's ends, the others whole; a
+        # blow-up can end the interval early (no step taken: the value at the sample time)
+        avg = jax.tree_util.tree_map(lambda a, a0, a1: jnp.where(k > 0, (a + 0.5 * (a0 - a1)) / jnp.maximum(k, 1), a0),
+                                     acc, first, last)
+        out.update(sampler.signals_of(system, s, avg))
+        return s1, out
 
     return jax.lax.scan(one, st, None, length=n_samples)
 
 
 @eqx.filter_jit
-def run_chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int):
+def run_chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int, mean: bool = False):
     """``(state, outputs)`` after ``n_samples`` samples of ``n_sub`` steps (jitted; cached per shapes).
 
     Each sample records ``sampler(system, state)`` at the start of its interval,
     then advances ``n_sub`` steps; the step that flags a blow-up is the last one
-    taken (the state stays frozen there: ``state.n == state.bad_step``).
+    taken (the state stays frozen there: ``state.n == state.bad_step``). ``mean``: the sampler's
+    signals are recorded as their mean over the interval instead, the trapezoidal rule over its steps of the
+    sampler's ``integrand`` turned into the signals by its ``signals_of`` (:mod:`ridgedyn.solvers.sampling`). The modal solver's system and sampler run through the same loop.
     """
-    return _chunk(system, sampler, st, n_sub, n_samples)
+    return _chunk(system, sampler, st, n_sub, n_samples, mean)
 
 
 @eqx.filter_jit
-def run_chunk_batch(K: ElementOperator, systems: ExplicitSystem, sampler, states: State, n_sub: int, n_samples: int):
+def run_chunk_batch(K: ElementOperator, systems: ExplicitSystem, sampler, states: State, n_sub: int, n_samples: int,
+                    mean: bool = False):
     """:func:`run_chunk` vmapped over a batch of systems that share the stiffness operator ``K``.
 
     ``systems`` holds the batched leaves (leading axis = batch) with ``K`` set to ``None``.
@@ -55,14 +79,14 @@ def run_chunk_batch(K: ElementOperator, systems: ExplicitSystem, sampler, states
 
     def one(sysb, st):
         sysm = eqx.tree_at(lambda s: s.K, sysb, K, is_leaf=lambda x: x is None)
-        return _chunk(sysm, sampler, st, n_sub, n_samples)
+        return _chunk(sysm, sampler, st, n_sub, n_samples, mean)
 
     return jax.vmap(one)(systems, states)
 
 
-def make_chunk_runner(system: ExplicitSystem, sampler, n_sub: int, n_samples: int):
+def make_chunk_runner(system: ExplicitSystem, sampler, n_sub: int, n_samples: int, mean: bool = False):
     """``run(state) -> (state, outputs)``: :func:`run_chunk` with everything else bound."""
-    return lambda st: run_chunk(system, sampler, st, n_sub, n_samples)
+    return lambda st: run_chunk(system, sampler, st, n_sub, n_samples, mean)
 
 
 # ------------------------------------------------------------- diffrax driver

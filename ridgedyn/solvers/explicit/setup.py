@@ -279,30 +279,43 @@ class Sampler(eqx.Module):
     probe_W: jnp.ndarray
     fields: bool = eqx.field(static=True)
 
-    def __call__(self, sys: ExplicitSystem, st: State) -> dict:
-        t = st.n * sys.dt
+    def signals(self, sys: ExplicitSystem, st: State) -> dict:
+        """The :data:`ridgedyn.solvers.sampling.SIGNALS` of ``st``: pressure, base-sensor pressure (Pa), normal and
+        friction force (N), core position (m), probe stresses (n_probe,) (Pa)."""
         r = sys.reaction(st)
-        kin, strain, _ = sys.energy(st)
-        x = sys.X0 + st.u[sys.cx]
-        y = sys.Y0 + st.u[sys.cy]
-        shift = sys.scan.position(t)
-        ys = sys.level(t) - sys.surface.height(x - shift)
         u_eff = st.u  # the displacement whose elastic stress is the stress: g_inf u + sum h_i when viscoelastic
         if sys.visco is not None:
             u_eff = sys.visco.g_inf * st.u + jnp.sum(st.h, axis=0)
         sig = (self.probe_W * u_eff[self.probe_dofs][:, None, :]).sum(-1)
         pressure = sys.pressure(st) if sys.fluid is not None else jnp.sum(r[self.base_y]) / self.area
         core_position = st.uc if sys.fluid is not None else st.u[self.base_y[0]]
+        return dict(pressure=pressure, base_sensor_pressure=jnp.sum(r[self.base_sensor]) / self.base_sensor_area,
+                    normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft), core_position=core_position,
+                    probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2])
+
+    def integrand(self, sys: ExplicitSystem, st: State) -> dict:
+        """What an interval mean integrates over the steps (:mod:`ridgedyn.solvers.sampling`): the signals
+        themselves (gathers from vectors the step keeps, such as ``K u``)."""
+        return self.signals(sys, st)
+
+    def signals_of(self, sys: ExplicitSystem, st: State, integral: dict) -> dict:
+        """The signals of an interval mean of :meth:`integrand`: that mean itself."""
+        return integral
+
+    def __call__(self, sys: ExplicitSystem, st: State) -> dict:
+        t = st.n * sys.dt
+        kin, strain, _ = sys.energy(st)
+        x = sys.X0 + st.u[sys.cx]
+        y = sys.Y0 + st.u[sys.cy]
+        shift = sys.scan.position(t)
+        ys = sys.level(t) - sys.surface.height(x - shift)
         out = dict(
-            pressure=pressure,
-            base_sensor_pressure=jnp.sum(r[self.base_sensor]) / self.base_sensor_area,
-            normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
+            **self.signals(sys, st),
             contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
             surface_position=shift, kinetic=kin, strain=strain,
             damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
             body_work=st.w_contact, impact_dissipated=st.w_impact,
-            penetration=jnp.maximum(jnp.max(y - ys), 0.0), core_position=core_position,
-            probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
+            penetration=jnp.maximum(jnp.max(y - ys), 0.0),
             stick_node_steps=st.n_stick, stick_onsets=st.n_onset)
         if sys.visco is not None:
             out.update(viscous_dissipated=st.visc_half, viscous_work=st.w_arm, viscous_stored=st.psi_half)

@@ -66,8 +66,8 @@ class ModalSampler(eqx.Module):
                    jnp.asarray(stress[tail]), jnp.asarray(area), jnp.asarray(patch_area), jnp.asarray(alpha),
                    jnp.asarray(beta), f(field_q), f(field_f), int(nc), int(n_probe))
 
-    def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
-        t = st.n * sys.dt
+    def _tail(self, sys: ModalSystem, st: ModalState):
+        """The tail rows' values (reactions, probes, core) and the four reaction rows' rates."""
         fE = sys.effective_load(st)
         ou = self.tail_q @ st.q + self.tail_f @ fE
         if sys.stepper.n_visc:
@@ -75,23 +75,50 @@ class ModalSampler(eqx.Module):
             ou = jnp.where(self.tail_stress, ou_s, ou)
         # velocities only of the four reaction rows (their damping terms)
         ov = self.tail_q[:4] @ st.v + self.tail_f[:4] @ st.dfE
-        x, y = sys.candidate_positions(st)
+        return ou, ov
+
+    def signals(self, sys: ModalSystem, st: ModalState) -> dict:
+        """The :data:`ridgedyn.solvers.sampling.SIGNALS` of ``st``: pressure, base-sensor pressure (Pa), normal and
+        friction force (N), core position (m), probe stresses (n_probe,) (Pa)."""
+        ou, ov = self._tail(sys, st)
         react = ou[0] + self.beta * ov[0] + self.alpha * ov[1]
         preact = ou[2] + self.beta * ov[2] + self.alpha * ov[3]
         sig = ou[4:4 + 3 * self.n_probe].reshape(self.n_probe, 3)
+        return dict(pressure=st.fL[-1] if sys.fluid is not None else react / self.area,
+                    base_sensor_pressure=preact / self.patch_area, normal_force=jnp.sum(st.fn),
+                    friction_force=jnp.sum(st.ft), core_position=ou[-1],
+                    probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2])
+
+    #: the state's fields the signals read, every one of them linearly
+    LINEAR_FIELDS = ("q", "v", "hm", "fL", "k", "dfE", "fn", "ft")
+
+    def integrand(self, sys: ModalSystem, st: ModalState) -> dict:
+        """What an interval mean integrates over the steps (:mod:`ridgedyn.solvers.sampling`): the state's fields
+        that the signals read (:data:`LINEAR_FIELDS`), all linearly, so that the signals of their mean are the mean
+        of the signals; summing them costs a few vector additions a step where the signals' rows would cost 8 %
+        of the step on the default mesh."""
+        return {name: getattr(st, name) for name in self.LINEAR_FIELDS}
+
+    def signals_of(self, sys: ModalSystem, st: ModalState, integral: dict) -> dict:
+        """The signals of an interval mean of :meth:`integrand`: :meth:`signals` of ``st`` with those fields."""
+        mean = eqx.tree_at(lambda a: tuple(getattr(a, n) for n in self.LINEAR_FIELDS), st,
+                           tuple(integral[n] for n in self.LINEAR_FIELDS))
+        return self.signals(sys, mean)
+
+    def __call__(self, sys: ModalSystem, st: ModalState) -> dict:
+        t = st.n * sys.dt
+        x, y = sys.candidate_positions(st)
         shift = sys.scan.position(t)
         ys = sys.level(t) - sys.surface.height(x - shift)
         kin, el, arms = sys.energy_parts(st)
         strain = el + arms
         out = dict(
-            pressure=st.fL[-1] if sys.fluid is not None else react / self.area, base_sensor_pressure=preact / self.patch_area,
-            normal_force=jnp.sum(st.fn), friction_force=jnp.sum(st.ft),
+            **self.signals(sys, st),
             contact_fn=st.fn, contact_ft=st.ft, contact_state=st.cstate.astype(jnp.int8),
             surface_position=shift, kinetic=kin, strain=strain,
             damping_dissipated=st.w_damp, friction_dissipated=st.w_fric, external_work=st.w_ext,
             body_work=st.w_contact, impact_dissipated=st.w_ext - st.w_fric - st.w_contact,
-            penetration=jnp.maximum(jnp.max(y - ys, initial=st.pen_other), 0.0), core_position=ou[-1],
-            probe_sxx=sig[:, 0], probe_syy=sig[:, 1], probe_sxy=sig[:, 2],
+            penetration=jnp.maximum(jnp.max(y - ys, initial=st.pen_other), 0.0),
             solver_residual=st.resid, solver_iterations=st.iters % 1000, solver_factorizations=st.iters // 1000,
             stick_node_steps=st.n_stick, stick_onsets=st.n_onset)
         if sys.fluid is not None:
@@ -99,6 +126,7 @@ class ModalSampler(eqx.Module):
         if sys.stepper.n_visc:
             out.update(viscous_dissipated=st.w_visc, viscous_work=arms - st.arms0 + st.w_visc, viscous_stored=arms)
         if self.field_q is not None:
+            fE = sys.effective_load(st)
             out.update(field_u=self.field_q @ st.q + self.field_f @ fE,
                        field_v=self.field_q @ st.v + self.field_f @ st.dfE)
         return out
