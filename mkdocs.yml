@@ -68,6 +68,7 @@ nav:
       - Event-driven cascade: theory/event-driven.md
       - Explicit dynamics and kinematic contact: theory/explicit-dynamics.md
       - Energy accounting: theory/energy.md
+      - Recording the signals: theory/sampling.md
       - Selective mass scaling: theory/mass-scaling.md
       - Reduced-order modal solver: theory/modal.md
       - Physical fingertip: theory/fingertip.md
