@@ -133,3 +133,33 @@ def test_the_diffrax_driver_refuses_interval_means():
 def test_sampling_is_validated(val):
     with pytest.raises(ConfigError, match="dynamic.sampling"):
         load_config(preset="dynamic", overrides={"dynamic.sampling": val})
+
+
+def test_a_spectrum_of_an_instantaneous_record_says_so(model, tmp_path):
+    """``ridgedyn spectrum`` and the comparison warn once, in one line, for a signal held at the sample times, and
+    record how each signal was recorded in ``spectrum.json``; interval means pass silently."""
+    from ridgedyn.apps.spectrum_report import InstantRecordWarning, compare_runs, recording, write_spectrum
+
+    over = {"dynamic.duration": 4e-3}
+    inst = _run(_cfg("modal", FS, "instant", **over), model)
+    mean = _run(_cfg("modal", FS, "mean", **over), model)
+    cfg = _cfg("modal", FS, "mean", **over)
+    with pytest.warns(InstantRecordWarning, match=r"^pressure holds values at the sample times") as rec:
+        res = write_spectrum(inst, "pressure", tmp_path / "a", cfg)
+    assert len(rec) == 1 and "\n" not in str(rec[0].message) and res["recording"] == "instant"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", InstantRecordWarning)
+        assert write_spectrum(mean, "pressure", tmp_path / "b", cfg)["recording"] == "mean"
+        assert write_spectrum(mean, "probe_sxx", tmp_path / "c", cfg, select={"probe": 0})["recording"] == "mean"
+    with pytest.warns(InstantRecordWarning, match="only pressure, base_sensor_pressure"):   # always an instant
+        write_spectrum(mean, "contact_fn", tmp_path / "d", cfg, select={"contact": 0})
+    old = inst.copy()
+    del old.attrs["sampling"]                    # a file written before the interval means
+    assert recording(old, "pressure") == "instant" and recording(old.drop_attrs(), "pressure") is None
+    paths = []
+    for label, ds in (("inst", inst), ("mean", mean)):
+        paths.append(tmp_path / f"{label}.nc")
+        ds.to_netcdf(paths[-1])
+    with pytest.warns(InstantRecordWarning) as rec:
+        rows = compare_runs(paths, "pressure", cfg)
+    assert [r["recording"] for r in rows] == ["instant", "mean"] and len(rec) == 1

@@ -180,3 +180,16 @@ def test_bad_inputs_raise():
         spectra.psd(np.array([1.0, np.nan] * 10), FS)
     with pytest.raises(UsageError, match="at least 8"):
         spectra.psd(np.ones(5), FS)
+
+
+def test_a_zero_psd_has_no_peaks_and_no_floating_point_warning():
+    """A signal that is identically zero (a contact node that never touches) has a zero PSD: no line, no log of 0."""
+    import warnings
+
+    from ridgedyn.analysis.spectra import find_peaks
+
+    f = np.linspace(0.0, 1e4, 101)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert find_peaks(f, np.zeros_like(f)) == []
+        assert [p["bin"] for p in find_peaks(f, np.where(np.arange(101) == 40, 1e-20, 0.0))] == [40]

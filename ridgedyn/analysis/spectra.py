@@ -209,7 +209,7 @@ def find_peaks(f, P, n: int = 8, prominence_db: float = 6.0, fmin: float = 0.0, 
     """
     f = np.asarray(f, dtype=float)
     P = np.asarray(P, dtype=float)
-    floor = max(np.max(P), 1e-300) * 1e-30
+    floor = max(np.max(P) * 1e-30, np.finfo(float).tiny)   # a normal number: a zero PSD (a node that never touches)
     logp = 10 * np.log10(np.maximum(P, floor))
     idx, props = scipy.signal.find_peaks(logp, prominence=prominence_db)
     top = np.max(logp[f >= fmin]) if np.any(f >= fmin) else np.max(logp)

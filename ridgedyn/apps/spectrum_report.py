@@ -25,6 +25,38 @@ def stored_config(ds) -> Config | None:
         return None
 
 
+class InstantRecordWarning(UserWarning):
+    """A dynamic run's signal holds values at the sample times: content above its Nyquist frequency is folded into
+    its spectrum (docs/theory/sampling.md)."""
+
+
+def recording(ds, name: str) -> str | None:
+    """How a dynamic run file recorded its variable ``name``: ``"mean"`` (interval means,
+    :mod:`ridgedyn.solvers.sampling`), ``"instant"`` (values at the sample times), or None for a file that is not
+    a dynamic run (no ``solver`` attribute)."""
+    if ds is None or "solver" not in ds.attrs:
+        return None
+    from ridgedyn.solvers.sampling import SIGNALS
+
+    if name not in SIGNALS:   # the contact fields, energies and positions: always the state at the sample times
+        return "instant"
+    return str(ds.attrs.get("sampling", "instant"))   # a file written before the interval means holds instants
+
+
+def warn_instant_record(ds, name: str, fs: float) -> str | None:
+    """:func:`recording` of ``name``, with an :class:`InstantRecordWarning` when it is ``"instant"``."""
+    how = recording(ds, name)
+    if how == "instant":
+        from ridgedyn.solvers.sampling import SIGNALS
+
+        fix = ("rerun with dynamic.sampling = 'mean', the default" if name in SIGNALS else
+               f"only {', '.join(SIGNALS)} are recorded as interval means; raise dynamic.sample_rate to see above it")
+        warnings.warn(InstantRecordWarning(
+            f"{name} holds values at the sample times, not interval means: its content above the Nyquist frequency "
+            f"{fs / 2:g} Hz is folded into this spectrum ({fix}; docs/theory/sampling.md)"), stacklevel=3)
+    return how
+
+
 def ridge_frequency(cfg: Config | None) -> float | None:
     """v / ridge_period (Hz) of a run's configuration; None without one or at zero speed."""
     if cfg is None or cfg.scan.velocity <= 0:
@@ -111,7 +143,8 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
     Returns
     -------
     dict
-        The contents of ``spectrum.json`` (see :func:`ridgedyn.analysis.spectra.analyze`).
+        The contents of ``spectrum.json`` (see :func:`ridgedyn.analysis.spectra.analyze`), with ``recording``
+        (:func:`recording`). A signal recorded at the sample times warns (:class:`InstantRecordWarning`).
     """
     from ridgedyn.files import ensure_output_dir
     from ridgedyn.analysis.signals import from_dataset
@@ -120,6 +153,7 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
     sig = from_dataset(ds, signal_name, select, source="run")
     rf = ridge_frequency(cfg)
     res = analyze_signal(sig, cfg, rf)
+    res["recording"] = warn_instant_record(ds, sig.name.split("[")[0], sig.fs)
     if explain:
         from ridgedyn.apps.line_report import explain_run_spectrum
 
@@ -143,6 +177,7 @@ def compare_runs(paths, signal_name: str, cfg: Config, select: dict | None = Non
         sig, ds = load_run_signal(str(p), signal_name, dict(select or {}))
         rf = ridge_frequency(stored_config(ds)) if ds is not None else None
         res = analyze_signal(sig, cfg, rf)
+        res["recording"] = warn_instant_record(ds, sig.name.split("[")[0], sig.fs)
         fn = mean_normal_force(ds, cfg, sig.fs)
         res["mean_normal_force"] = fn
         res["band_power_per_fn2"] = res["band_power"] / fn ** 2 if fn else None
