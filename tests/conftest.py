@@ -26,3 +26,19 @@ def modal_cache(tmp_path_factory, monkeypatch):
     """The modal solver's mode cache in the session's temporary directory (shared by the modal tests of one
     worker, never the user's ``~/.cache``)."""
     monkeypatch.setenv("RIDGEDYN_CACHE_DIR", str(tmp_path_factory.getbasetemp() / "modal-cache"))
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _release_compiled_programs():
+    """Release every compiled JAX program after each test module.
+
+    XLA keeps memory maps for each compiled executable, and jit caches keep every executable alive. One xdist
+    worker that held all of its modules' programs reached 64 322 maps, against the kernel's limit
+    (``vm.max_map_count``, 65 530 here). There it crashed with a segfault inside the next compilation.
+    ``jax.clear_caches()`` unmaps them; a module's tests still share their programs.
+    """
+    yield
+    import gc
+
+    jax.clear_caches()
+    gc.collect()
