@@ -32,7 +32,7 @@ from ridgedyn.solvers.explicit.setup import DynamicSetup, build_setup, element_o
 from ridgedyn.solvers.explicit.drivers import make_chunk_runner, make_diffrax_runner, run_chunk_batch
 from ridgedyn.solvers.explicit.integrator import State
 from ridgedyn.fem.model import SkinModel, build_model
-from ridgedyn.solvers import resolution
+from ridgedyn.solvers import compiled, resolution
 from ridgedyn.solvers.modal import slots
 
 
@@ -216,6 +216,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     NumericalBlowUp
         NaN or energy growth; carries the Dataset up to the last good sample.
     """
+    compiled.release_if_crowded()   # a long-lived process stays clear of the kernel's memory-map limit
     setup = setup or build_any_setup(cfg, model, progress=progress)
 
     def runner_of(su):
@@ -342,6 +343,7 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
         :func:`run_dynamic` would have raised in ``attrs["blowup"]``.
     """
     cfgs = list(cfgs)
+    compiled.release_if_crowded()
     models: dict = {}
 
     def model_for(c):
