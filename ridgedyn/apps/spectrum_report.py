@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ridgedyn.config import Config, ConfigError, from_dict
+from ridgedyn.solvers.sampling import SIGNALS
 
 
 def stored_config(ds) -> Config | None:
@@ -36,8 +37,6 @@ def recording(ds, name: str) -> str | None:
     a dynamic run (no ``solver`` attribute)."""
     if ds is None or "solver" not in ds.attrs:
         return None
-    from ridgedyn.solvers.sampling import SIGNALS
-
     if name not in SIGNALS:   # the contact fields, energies and positions: always the state at the sample times
         return "instant"
     return str(ds.attrs.get("sampling", "instant"))   # a file written before the interval means holds instants
@@ -47,8 +46,6 @@ def warn_instant_record(ds, name: str, fs: float) -> str | None:
     """:func:`recording` of ``name``, with an :class:`InstantRecordWarning` when it is ``"instant"``."""
     how = recording(ds, name)
     if how == "instant":
-        from ridgedyn.solvers.sampling import SIGNALS
-
         fix = ("rerun with dynamic.sampling = 'mean', the default" if name in SIGNALS else
                f"only {', '.join(SIGNALS)} are recorded as interval means; raise dynamic.sample_rate to see above it")
         warnings.warn(InstantRecordWarning(

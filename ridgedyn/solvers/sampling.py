@@ -27,14 +27,12 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SIGNALS", "SAMPLING_MODES", "interval_mean_response", "interval_mean_offset"]
+__all__ = ["SIGNALS", "interval_mean_response", "interval_mean_offset"]
 
 #: the scalar and probe signals a run records as interval means under ``dynamic.sampling = "mean"``: the
 #: sensor-like time series the spectral tools read
 SIGNALS = ("pressure", "base_sensor_pressure", "normal_force", "friction_force", "core_position",
            "probe_sxx", "probe_syy", "probe_sxy")
-#: the values of ``dynamic.sampling``
-SAMPLING_MODES = ("mean", "instant")
 
 
 def interval_mean_response(f, dt: float, n_sub: int):
