@@ -35,10 +35,9 @@ def _release_compiled_programs():
     XLA keeps memory maps for each compiled executable, and jit caches keep every executable alive. One xdist
     worker that held all of its modules' programs reached 64 322 maps, against the kernel's limit
     (``vm.max_map_count``, 65 530 here). There it crashed with a segfault inside the next compilation.
-    ``jax.clear_caches()`` unmaps them; a module's tests still share their programs.
+    ``ridgedyn.solvers.compiled.release`` unmaps them; a module's tests still share their programs.
     """
     yield
-    import gc
+    from ridgedyn.solvers.compiled import release
 
-    jax.clear_caches()
-    gc.collect()
+    release()

@@ -42,8 +42,10 @@ def recording(ds, name: str) -> str | None:
     return str(ds.attrs.get("sampling", "instant"))   # a file written before the interval means holds instants
 
 
-def warn_instant_record(ds, name: str, fs: float) -> str | None:
-    """:func:`recording` of ``name``, with an :class:`InstantRecordWarning` when it is ``"instant"``."""
+def warn_instant_record(ds, sig) -> str | None:
+    """:func:`recording` of the signal ``sig`` (:class:`ridgedyn.analysis.signals.Signal`, taken from ``ds``), with an
+    :class:`InstantRecordWarning` when it is ``"instant"``."""
+    name, fs = sig.name.split("[")[0], sig.fs   # the variable's name, without the "[probe=0]" of its selection
     how = recording(ds, name)
     if how == "instant":
         fix = ("rerun with dynamic.sampling = 'mean', the default" if name in SIGNALS else
@@ -150,7 +152,7 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
     sig = from_dataset(ds, signal_name, select, source="run")
     rf = ridge_frequency(cfg)
     res = analyze_signal(sig, cfg, rf)
-    res["recording"] = warn_instant_record(ds, sig.name.split("[")[0], sig.fs)
+    res["recording"] = warn_instant_record(ds, sig)
     if explain:
         from ridgedyn.apps.line_report import explain_run_spectrum
 
@@ -174,7 +176,7 @@ def compare_runs(paths, signal_name: str, cfg: Config, select: dict | None = Non
         sig, ds = load_run_signal(str(p), signal_name, dict(select or {}))
         rf = ridge_frequency(stored_config(ds)) if ds is not None else None
         res = analyze_signal(sig, cfg, rf)
-        res["recording"] = warn_instant_record(ds, sig.name.split("[")[0], sig.fs)
+        res["recording"] = warn_instant_record(ds, sig)
         fn = mean_normal_force(ds, cfg, sig.fs)
         res["mean_normal_force"] = fn
         res["band_power_per_fn2"] = res["band_power"] / fn ** 2 if fn else None

@@ -17,7 +17,7 @@ from __future__ import annotations
 import gc
 from pathlib import Path
 
-__all__ = ["MAP_FRACTION", "map_usage", "release_if_crowded"]
+__all__ = ["MAP_FRACTION", "map_usage", "release", "release_if_crowded"]
 
 #: the share of ``vm.max_map_count`` above which :func:`release_if_crowded` releases the compiled programs: half,
 #: so that the programs of one large run (a few thousand maps) always fit after it
@@ -46,8 +46,13 @@ def release_if_crowded(fraction: float = MAP_FRACTION) -> bool:
     usage = map_usage()
     if usage is None or usage[0] <= fraction * usage[1]:
         return False
+    release()
+    return True
+
+
+def release() -> None:
+    """Drop every compiled JAX program (``jax.clear_caches``) and collect what held them, unmapping their memory."""
     import jax
 
     jax.clear_caches()
     gc.collect()
-    return True
