@@ -42,6 +42,15 @@ def test_mesh_quality_sets_and_exact_symmetry(profile, min_angle):
     assert sk.mesh.boundaries["base"].size > 0 and sk.mesh.boundaries["top"].size > 0
 
 
+def test_building_a_mesh_logs_nothing(caplog):
+    """The builder hands skfem C-contiguous arrays: skfem otherwise copies them and logs a warning to
+    stderr ("Transforming over 1000 elements to C_CONTIGUOUS"), which reached the output of ``--quiet`` runs."""
+    import logging
+    with caplog.at_level(logging.WARNING, logger="skfem"):
+        build_model(load_config(preset="thesis", overrides={"geometry.n_ridges": 60}))   # 1020 coarse triangles
+    assert [r.getMessage() for r in caplog.records if r.name.startswith("skfem")] == []
+
+
 def test_rounded_profile_geometry():
     g = RidgeGeometry(profile="rounded", tip_radius=40e-6)
     xt, _, drop = fillet_drop(g.ridge_period, g.ridge_height, g.tip_radius)

@@ -122,7 +122,7 @@ def _coarse_half(g: RidgeGeometry) -> MeshTri:
             else:
                 tris.append((idx(top, j), idx(top, j + 1), ap))
     p = np.hstack(pts)
-    return MeshTri(p, np.array(tris, dtype=np.int64).T)
+    return MeshTri(p, np.ascontiguousarray(np.array(tris, dtype=np.int64).T))   # skfem copies (and logs) otherwise
 
 
 def _mirror_join(m: MeshTri) -> MeshTri:
