@@ -25,6 +25,14 @@ def test_slip_frequency():
     assert V.slip_frequency(None, 900, thesis).startswith("differs")
 
 
+def test_round_off_is_printed_as_round_off_so_the_committed_table_does_not_depend_on_the_platform():
+    # 0.0 on one machine and 1.2e-16 on another print alike; anything above the threshold keeps its digits
+    assert V.relative_error_text(0.0) == V.relative_error_text(1.2e-16) == V.relative_error_text(V.ROUND_OFF)
+    assert "round-off" in V.relative_error_text(9.2e-15)
+    assert V.relative_error_text(2 * V.ROUND_OFF) == "2.0e-10"
+    assert V.relative_error_text(3.456e-3) == "3.5e-03"
+
+
 def test_proportional_and_overlap():
     assert V.proportional(0.0) == "agrees (linear elasticity, exact)"
     assert V.proportional(3e-3).startswith("differs")

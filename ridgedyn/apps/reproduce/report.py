@@ -100,10 +100,11 @@ def rows_b(B: dict) -> list[Row]:
     sums = B["sums"]
     return [
         ("B. tip normal force proportional to indentation (Fig. 10)", "proportional",
-         f"max deviation from a line through 0: {B['linearity_error']:.1e} (relative)",
+         f"max relative deviation from a line through 0: {V.relative_error_text(B['linearity_error'])}",
          V.proportional(B["linearity_error"])),
         ("B. tip 1 and tip 20 overlap (Fig. 10)", "overlap",
-         f"max |Fn1 - Fn20| / max|Fn| = {B['symmetry_error']:.1e} flat, {B['symmetry_error_curved']:.1e} curved",
+         f"max |Fn1 - Fn20| / max|Fn| = {V.relative_error_text(B['symmetry_error'])} flat, "
+         f"{V.relative_error_text(B['symmetry_error_curved'])} curved",
          V.tips_overlap(B["symmetry_error"], B["symmetry_error_curved"])),
         ("B. sum of 20 tip normal forces at 6 um (Fig. 11)", "about 1.8 N pressing (the thesis's sign: -1.8 N)",
          f"{sums[-1]:.3f} N (at 2 um: {sums[2]:.3f} N)", V.force_scale(sums[-1])),

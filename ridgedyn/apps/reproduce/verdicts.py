@@ -69,6 +69,12 @@ def slip_frequency(f_stepping: float, f_event: float, f_thesis: float, band_high
     return f"{head}: {tail}"
 
 
+def relative_error_text(err: float) -> str:
+    """A relative deviation as the table prints it: ``"1.2e-03"``, or ``"round-off (< 1e-10)"`` at or below
+    :data:`ROUND_OFF`, whose digits depend on the platform's floating-point summation order and say nothing."""
+    return f"round-off (< {ROUND_OFF:.0e})" if err <= ROUND_OFF else f"{err:.1e}"
+
+
 def proportional(linearity_error: float) -> str:
     """Row B1: tip normal force proportional to indentation (deviation from the line through 0 at round-off)."""
     if linearity_error <= ROUND_OFF:
