@@ -1,4 +1,5 @@
-"""The full verification studies of the dynamic solver: benchmarks, not CI (``pytest -m slow``, 1-2 h on 2 cores).
+"""The full verification studies of the dynamic solver: benchmarks, not CI (``pytest -m slow``; this file
+about 20 min serially on 2 cores, 10 min with ``-n 2``, 2026-12-24).
 
 Time-step convergence, mesh convergence of the band of interest, and what selective mass scaling does
 to the band of interest, at the sizes the documentation quotes. (The slow-speed limit against the
@@ -31,9 +32,14 @@ def _band(ds, lo=60.0, hi=500.0, t0=None):
     return power, np.sort(f[top]), f, P
 
 
+#: These are studies of the explicit solver (central difference: its step, its mesh, its mass scaling), recorded
+#: as instantaneous samples, the way the documented numbers were measured (docs/convergence.md). Without the pin
+#: they ran the default modal solver, which refuses the explicit solver's dt and mass-scaling keys.
+EXPLICIT = {"dynamic.solver": "explicit", "dynamic.sampling": "instant"}
+
 GRATING = {"surface.kind": "sine", "surface.amplitude": 1e-6, "surface.wavelength": 0.2e-3,
            "friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.125,
-           "loading.ramp_time": 3e-3, "scan.ramp_time": 2e-3}
+           "loading.ramp_time": 3e-3, "scan.ramp_time": 2e-3, **EXPLICIT}
 
 
 #: A grating at the ridge period (v / wavelength = 100.8 Hz): every ridge sees the same phase and each
