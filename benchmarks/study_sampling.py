@@ -7,8 +7,11 @@ The table gives, per signal, the 60-500 Hz power (Welch, ``ridgedyn.analysis.spe
 over the steady window) of the two 20 kHz records relative to the reference's, and the strongest peak of each.
 
     python benchmarks/study_sampling.py [--duration 0.1] [--cases dynamic,dynamic-explicit,main]
+    python benchmarks/study_sampling.py --duration 0.06 --cases fingertip
 
-About 2 min on a 2-core machine (the explicit case is the longest).
+About 2 min on a 2-core machine for the first three cases (the explicit case is the longest); the whole fingertip
+preset over 60 ms takes about 2 min more. The last column is the strongest peak above 2 kHz: a line that the 20 kHz
+records show at ``fs - f`` is content at ``f`` above their Nyquist frequency, folded.
 """
 from __future__ import annotations
 
@@ -29,7 +32,7 @@ from ridgedyn.solvers.run import run_dynamic  # noqa: E402
 FS = 20000.0
 #: (preset, solver, steps per 20 kHz sample)
 CASES = {"dynamic": ("dynamic", "modal", 8), "dynamic-explicit": ("dynamic", "explicit", 32),
-         "main": ("fingertip_section", "modal", 8)}
+         "main": ("fingertip_section", "modal", 8), "fingertip": ("fingertip", "modal", 8)}
 SIGNALS = ("normal_force", "friction_force", "pressure", "base_sensor_pressure")
 
 
@@ -67,15 +70,17 @@ def main(argv=None) -> None:
         print(f"\n{case}: preset {preset}, {solver} solver, dt {1 / FS / n * 1e6:.4g} us, "
               f"{runs['mean'].sizes['time'] / FS:.3g} s from {t0 * 1e3:.3g} ms ({time.perf_counter() - t:.0f} s)")
         print("| signal | 60-500 Hz, every step | instant / every step | mean / every step | strongest peak (Hz): "
-              "every step, instant, mean |")
-        print("|---|---|---|---|---|")
+              "every step, instant, mean | above 2 kHz (Hz): every step, instant, mean |")
+        print("|---|---|---|---|---|---|")
         for name in SIGNALS:
             spec = {k: _spectrum(ds, name, t0) for k, ds in runs.items()}
             band = {k: band_power(f, P, 60.0, 500.0) for k, (f, P) in spec.items()}
             ref = band["every step"]
             peak = {k: f[1:][np.argmax(P[1:][f[1:] <= FS / 2])] for k, (f, P) in spec.items()}
+            high = {k: f[np.argmax(np.where(f > 2000.0, P, 0.0))] for k, (f, P) in spec.items()}
             print(f"| {name} | {ref:.4g} | {band['instant'] / ref:.3f} | {band['mean'] / ref:.4f} | "
-                  f"{peak['every step']:.0f}, {peak['instant']:.0f}, {peak['mean']:.0f} |")
+                  f"{peak['every step']:.0f}, {peak['instant']:.0f}, {peak['mean']:.0f} | "
+                  f"{high['every step']:.0f}, {high['instant']:.0f}, {high['mean']:.0f} |")
 
 
 if __name__ == "__main__":
