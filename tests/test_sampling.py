@@ -6,6 +6,7 @@
   stick-slip harmonics; the interval means give the every-step record's band power.
 """
 import dataclasses
+import json
 import warnings
 
 import numpy as np
@@ -163,3 +164,11 @@ def test_a_spectrum_of_an_instantaneous_record_says_so(model, tmp_path):
     with pytest.warns(InstantRecordWarning) as rec:
         rows = compare_runs(paths, "pressure", cfg)
     assert [r["recording"] for r in rows] == ["instant", "mean"] and len(rec) == 1
+    # the command itself, on the files
+    from cli_capture import run_cli
+    for label, path in zip(("instant", "mean"), paths):
+        rc, out, err = run_cli(["spectrum", str(path), "-o", str(tmp_path / f"cli-{label}"), "--set",
+                                "output.figures=false"])
+        assert rc == 0, err
+        assert err.count("holds values at the sample times") == (label == "instant")
+        assert json.loads((tmp_path / f"cli-{label}" / "spectrum.json").read_text())["recording"] == label
