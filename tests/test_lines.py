@@ -101,3 +101,26 @@ def test_held_nodes_hold_both_directions_where_the_contact_mostly_sticks():
     nodes, hold = held_nodes(ds(sliding), 5e-3)
     assert nodes.tolist() == [0, 1] and hold == "normal"
     assert held_nodes(ds(state), 1.0)[0].size == 0
+
+
+def test_a_line_that_a_component_above_the_nyquist_frequency_could_fold_onto_is_flagged():
+    """With the record's response, each line says which frequency above the Nyquist frequency folds onto it and how
+    much of that component the record keeps; the report flags it from :data:`FOLD_FLAG` on."""
+    from ridgedyn.analysis.lines import FOLD_FLAG
+    from ridgedyn.apps.line_report import format_lines
+    from ridgedyn.solvers.sampling import interval_mean_response
+
+    f, P = _spectrum([(400.0, 1.0), (9679.0, 0.5)])
+    pk = find_peaks(f, P, fmin=f[1])
+    means = (FS, lambda x: np.abs(interval_mean_response(x, 6.25e-6, 8)))
+    by_f = {round(r["frequency"] / 10) * 10: r for r in explain_peaks(f, P, pk, [], n=2, fold=means)}
+    low, high = by_f[400], by_f[9680]
+    assert low["fold_from"] == pytest.approx(FS - low["frequency"]) and high["fold_from"] == pytest.approx(10321, abs=10)
+    # the means keep 0.02 of what lies at 19.6 kHz and 0.6 of what lies at 10.3 kHz
+    assert low["fold_gain"] < 0.05 < FOLD_FLAG < 0.55 < high["fold_gain"] < 0.65
+    text = dict(zip((r["frequency"] for r in by_f.values()), format_lines({"lines": list(by_f.values())})))
+    assert "folded" not in text[low["frequency"]] and "or folded from 103" in text[high["frequency"]]
+    # instantaneous samples keep all of it: every line could be a fold
+    inst = explain_peaks(f, P, pk, [], n=2, fold=(FS, lambda x: np.ones(np.shape(x))))
+    assert [r["fold_gain"] for r in inst] == [1.0, 1.0]
+    assert "fold_from" not in explain_peaks(f, P, pk, [], n=2)[0]

@@ -172,3 +172,29 @@ def test_a_spectrum_of_an_instantaneous_record_says_so(model, tmp_path):
         assert rc == 0, err
         assert err.count("holds values at the sample times") == (label == "instant")
         assert json.loads((tmp_path / f"cli-{label}" / "spectrum.json").read_text())["recording"] == label
+
+
+def test_a_folded_stick_slip_line_is_reported_with_the_frequency_it_comes_from(model, tmp_path):
+    """The stick-slip line of the 4-ridge ``dynamic`` preset (2.8 kHz at every step) recorded as means at 5 kHz shows
+    at ``fs - f`` (2.19 kHz); the line report says it may be folded from the frequency at which the record taken at
+    every step puts it. Measured: 2190 Hz, 85 % of the power, "or folded from 2810 Hz, which the record keeps at 0.56
+    of its amplitude". Without the flag the report matched the line to a held-contact mode at 2164 Hz only."""
+    from ridgedyn.analysis.lines import FOLD_FLAG
+    from ridgedyn.apps.line_report import format_lines
+    from ridgedyn.apps.spectrum_report import write_spectrum
+
+    over = {"dynamic.duration": 0.05}
+    fine = _run(_cfg("modal", FS * N_SUB["modal"], "instant", **over), model)
+    cfg = _cfg("modal", 5000.0, "mean", **over)
+    slow = _run(cfg, model)
+    keep = fine["time"].values >= float(fine.attrs["steady_from"])
+    x = fine["normal_force"].values[keep]
+    f, P = ss.welch(x - x.mean(), fs=FS * N_SUB["modal"], nperseg=int(0.02 * FS * N_SUB["modal"]))
+    true = float(f[np.argmax(np.where(f > 2500.0, P, 0.0))])      # above the 5 kHz record's Nyquist frequency
+    assert 2600.0 < true < 3400.0
+    res = write_spectrum(slow, "normal_force", tmp_path, cfg, explain=True, model=model)
+    line = min(res["lines"], key=lambda r: abs(r["frequency"] - (5000.0 - true)))
+    assert abs(line["frequency"] - (5000.0 - true)) <= 2 * res["df"]           # it shows folded ...
+    assert abs(line["fold_from"] - true) <= 2 * res["df"] + (f[1] - f[0])    # ... and says from where
+    assert FOLD_FLAG < line["fold_gain"] < 0.65                                 # the means keep 0.56 of it
+    assert any(f"or folded from {line['fold_from']:.0f} Hz" in t for t in format_lines(res))

@@ -21,7 +21,7 @@ import numpy as np
 from ridgedyn.analysis.spectra import band_power
 
 __all__ = ["LineSource", "harmonic_sources", "band_source", "mode_sources", "texture_sources", "explain_peaks",
-           "ridge_array_gain", "KINEMATIC_TOLERANCE", "MODE_TOLERANCE", "LINE_HALF_WIDTH_BINS"]
+           "ridge_array_gain", "KINEMATIC_TOLERANCE", "MODE_TOLERANCE", "LINE_HALF_WIDTH_BINS", "FOLD_FLAG"]
 
 #: Half-width, as a fraction of the fundamental ``v / L``, within which a peak belongs to a kinematic
 #: line ``k v / L`` (the convention of :func:`ridgedyn.analysis.spectra.analyze`'s ridge line).
@@ -32,6 +32,13 @@ KINEMATIC_TOLERANCE = 0.1
 MODE_TOLERANCE = 0.05
 #: A line's power is integrated over this many PSD bins on each side of its peak.
 LINE_HALF_WIDTH_BINS = 1.5
+#: A line at ``f`` is flagged as possibly folded when its record passes at least this fraction of the amplitude
+#: of a component at ``fs - f``, the frequency above the Nyquist frequency that folds onto it (about -10 dB).
+#: Instantaneous samples pass all of it. The interval means (:func:`ridgedyn.solvers.sampling.interval_mean_response`)
+#: pass 0.63 just above the Nyquist frequency and 0.29 at 0.75 fs, so at 20 kHz they flag the lines above
+#: about 5 kHz: the record alone cannot tell those from a fold (the whole fingertip's 9679 Hz friction line is its
+#: 10 321 Hz stick-slip cycle, docs/theory/sampling.md).
+FOLD_FLAG = 0.3
 
 
 @dataclass(frozen=True)
@@ -121,7 +128,7 @@ def ridge_array_gain(f, n_ridges: int, delay: float):
 
 
 def explain_peaks(f: np.ndarray, P: np.ndarray, peaks: list[dict], sources: list[LineSource],
-                  n: int = 8, ridges: tuple[int, float] | None = None) -> list[dict]:
+                  n: int = 8, ridges: tuple[int, float] | None = None, fold=None) -> list[dict]:
     """The ``n`` strongest of ``peaks``, each with the sources it falls on and its share of the power.
 
     Parameters
@@ -135,13 +142,18 @@ def explain_peaks(f: np.ndarray, P: np.ndarray, peaks: list[dict], sources: list
         How many peaks, strongest (highest PSD) first.
     ridges : (int, float), optional
         ``(n_ridges, P / v)`` of a ridged skin (s): each line then has ``ridge_array_gain``.
+    fold : (float, callable), optional
+        ``(fs, gain)`` of the record the PSD was taken from: its sample rate (Hz) and ``gain(f)``, the amplitude
+        fraction it keeps of a component at ``f`` (Hz; 1 for instantaneous samples). Each line then has
+        ``fold_from = fs - f`` (Hz) and ``fold_gain = gain(fs - f)``: a component there would show at ``f``.
 
     Returns
     -------
     list of dict
         ``frequency`` (Hz), ``psd``, ``power`` (unit^2, within ``LINE_HALF_WIDTH_BINS`` bins of the
         peak), ``share`` of the total power, ``sources`` (labels, the nearest first) and ``explained``
-        (bool: at least one source), and ``ridge_array_gain`` with ``ridges``.
+        (bool: at least one source), ``ridge_array_gain`` with ``ridges``, ``fold_from`` and ``fold_gain``
+        with ``fold``.
     """
     f = np.asarray(f, float)
     P = np.asarray(P, float)
@@ -159,4 +171,8 @@ def explain_peaks(f: np.ndarray, P: np.ndarray, peaks: list[dict], sources: list
                     "sources": [s.label for s in hits], "explained": bool(hits)})
         if ridges is not None:
             out[-1]["ridge_array_gain"] = float(ridge_array_gain(fp, *ridges))
+        if fold is not None:
+            fs, gain = fold
+            out[-1]["fold_from"] = float(fs - fp)
+            out[-1]["fold_gain"] = float(np.asarray(gain(np.asarray([fs - fp])))[0])
     return out

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ridgedyn.analysis.lines import explain_peaks, harmonic_sources, mode_sources, texture_sources
+from ridgedyn.analysis.lines import FOLD_FLAG, explain_peaks, harmonic_sources, mode_sources, texture_sources
 from ridgedyn.physics.contact import SEPARATED, STICK
+from ridgedyn.solvers.sampling import interval_mean_response
 
-__all__ = ["held_nodes", "explain_run_spectrum", "format_lines", "TOUCH_SHARE", "N_MODES"]
+__all__ = ["held_nodes", "record_fold", "explain_run_spectrum", "format_lines", "TOUCH_SHARE", "N_MODES"]
 
 #: A contact node is held in the modes if it touches in more than this share of the analysed samples.
 TOUCH_SHARE = 0.5
@@ -33,6 +34,26 @@ def held_nodes(ds, start_time: float) -> tuple[np.ndarray, str]:
     touching = st[:, nodes]
     stick = float((touching == STICK).sum()) / max(float((touching != SEPARATED).sum()), 1.0)
     return nodes.astype(np.int64), ("both" if stick > 0.5 else "normal")
+
+
+def record_fold(ds, res: dict):
+    """``(fs, gain)`` of the record a spectrum ``res`` was taken from, for :func:`ridgedyn.analysis.lines.explain_peaks`,
+    or None when the spectrum is not of a run's own record.
+
+    ``res["recording"]`` (:func:`ridgedyn.apps.spectrum_report.recording`) says how the signal was recorded:
+    interval means keep ``|H(f)|`` of a component at ``f`` (:func:`ridgedyn.solvers.sampling.interval_mean_response`,
+    from the run's ``dt`` and ``steps_per_sample``), instantaneous samples all of it. A spectrum analysed at another
+    rate than the run's ``sample_rate`` (a sensor channel, resampled and filtered) gives None, as does one of unknown
+    recording.
+    """
+    how = res.get("recording")
+    fs = float(ds.attrs.get("sample_rate", 0.0)) if ds is not None else 0.0
+    if how not in ("mean", "instant") or not fs > 0 or abs(float(res.get("fs", 0.0)) - fs) > 1e-9 * fs:
+        return None
+    if how == "instant":
+        return fs, lambda f: np.ones(np.shape(f))
+    dt, n_sub = float(ds.attrs["dt"]), int(ds.attrs["steps_per_sample"])
+    return fs, lambda f: np.abs(interval_mean_response(f, dt, n_sub))
 
 
 def explain_run_spectrum(ds, cfg, res: dict, n_peaks: int = 8, n_modes: int = N_MODES, model=None) -> dict:
@@ -56,7 +77,8 @@ def explain_run_spectrum(ds, cfg, res: dict, n_peaks: int = 8, n_modes: int = N_
     -------
     dict
         ``held_contact_modes`` (Hz), ``held_nodes`` (count), ``hold`` (``"normal"`` or ``"both"``),
-        ``ridge_frequency`` (Hz), ``lines`` (:func:`ridgedyn.analysis.lines.explain_peaks`).
+        ``ridge_frequency`` (Hz), ``lines`` (:func:`ridgedyn.analysis.lines.explain_peaks`, with ``fold_from`` and
+        ``fold_gain`` when the spectrum is of the run's own record: :func:`record_fold`).
     """
     from ridgedyn.fem.model import build_model
     from ridgedyn.physics.held_modes import held_contact_frequencies
@@ -81,7 +103,8 @@ def explain_run_spectrum(ds, cfg, res: dict, n_peaks: int = 8, n_modes: int = N_
     return {"held_contact_modes": [float(x) for x in modes], "held_nodes": int(nodes.size), "hold": hold,
             "ridge_frequency": fr,
             "lines": explain_peaks(f, P, res["peaks"], sources, n_peaks,
-                                   ridges=(cfg.geometry.n_ridges, 1.0 / fr) if fr > 0 else None)}
+                                   ridges=(cfg.geometry.n_ridges, 1.0 / fr) if fr > 0 else None,
+                                   fold=record_fold(ds, res))}
 
 
 def format_lines(report: dict, unit: str = "Pa") -> list[str]:
@@ -90,6 +113,8 @@ def format_lines(report: dict, unit: str = "Pa") -> list[str]:
     for r in report["lines"]:
         src = ", ".join(r["sources"]) if r["sources"] else "unexplained"
         gain = f", ridge array gain {r['ridge_array_gain']:.2f}" if "ridge_array_gain" in r else ""
+        fold = (f"; or folded from {r['fold_from']:.0f} Hz, which the record keeps at {r['fold_gain']:.2f} of its "
+                f"amplitude" if r.get("fold_gain", 0.0) >= FOLD_FLAG else "")
         rows.append(f"{r['frequency']:8.1f} Hz  {r['share'] * 100:5.1f} % of the power ({r['power']:.3g} {unit}^2{gain}): "
-                    f"{src}")
+                    f"{src}{fold}")
     return rows
