@@ -120,7 +120,12 @@ def test_a_line_that_a_component_above_the_nyquist_frequency_could_fold_onto_is_
     assert low["fold_gain"] < 0.05 < FOLD_FLAG < 0.55 < high["fold_gain"] < 0.65
     text = dict(zip((r["frequency"] for r in by_f.values()), format_lines({"lines": list(by_f.values())})))
     assert "folded" not in text[low["frequency"]] and "or folded from 103" in text[high["frequency"]]
+    # the line's own power: the means keep |H(f)|^2 of it, 0.9986 at 400 Hz and 0.42 at 9679 Hz, said from 0.95 down
+    assert low["kept_power"] == pytest.approx(abs(interval_mean_response(low["frequency"], 6.25e-6, 8)) ** 2)
+    assert low["kept_power"] > 0.998 and 0.35 < high["kept_power"] < 0.45
+    assert "of the signal's" not in text[low["frequency"]]
+    assert f"{high['kept_power']:.2f} of the signal's" in text[high["frequency"]]
     # instantaneous samples keep all of it: every line could be a fold
     inst = explain_peaks(f, P, pk, [], n=2, fold=(FS, lambda x: np.ones(np.shape(x))))
-    assert [r["fold_gain"] for r in inst] == [1.0, 1.0]
+    assert [r["fold_gain"] for r in inst] == [1.0, 1.0] and [r["kept_power"] for r in inst] == [1.0, 1.0]
     assert "fold_from" not in explain_peaks(f, P, pk, [], n=2)[0]

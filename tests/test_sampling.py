@@ -177,8 +177,8 @@ def test_a_spectrum_of_an_instantaneous_record_says_so(model, tmp_path):
 def test_a_folded_stick_slip_line_is_reported_with_the_frequency_it_comes_from(model, tmp_path):
     """The stick-slip line of the 4-ridge ``dynamic`` preset (2.8 kHz at every step) recorded as means at 5 kHz shows
     at ``fs - f`` (2.19 kHz); the line report says it may be folded from the frequency at which the record taken at
-    every step puts it. Measured: 2190 Hz, 85 % of the power, "or folded from 2810 Hz, which the record keeps at 0.56
-    of its amplitude". Without the flag the report matched the line to a held-contact mode at 2164 Hz only."""
+    every step puts it. Measured: 2190 Hz, 85 % of the power, "or folded from 2810 Hz (the record keeps 0.31 of the
+    power there)". Without the flag the report matched the line to a held-contact mode at 2164 Hz only."""
     from ridgedyn.analysis.lines import FOLD_FLAG
     from ridgedyn.apps.line_report import format_lines
     from ridgedyn.apps.spectrum_report import write_spectrum

@@ -21,7 +21,8 @@ import numpy as np
 from ridgedyn.analysis.spectra import band_power
 
 __all__ = ["LineSource", "harmonic_sources", "band_source", "mode_sources", "texture_sources", "explain_peaks",
-           "ridge_array_gain", "KINEMATIC_TOLERANCE", "MODE_TOLERANCE", "LINE_HALF_WIDTH_BINS", "FOLD_FLAG"]
+           "ridge_array_gain", "KINEMATIC_TOLERANCE", "MODE_TOLERANCE", "LINE_HALF_WIDTH_BINS", "FOLD_FLAG",
+           "KEPT_POWER_FLAG"]
 
 #: Half-width, as a fraction of the fundamental ``v / L``, within which a peak belongs to a kinematic
 #: line ``k v / L`` (the convention of :func:`ridgedyn.analysis.spectra.analyze`'s ridge line).
@@ -39,6 +40,9 @@ LINE_HALF_WIDTH_BINS = 1.5
 #: about 5 kHz: the record alone cannot tell those from a fold (the whole fingertip's 9679 Hz friction line is its
 #: 10 321 Hz stick-slip cycle, docs/theory/sampling.md).
 FOLD_FLAG = 0.3
+#: A line whose record keeps less than this fraction of its power (the interval means' passband: 0.998 at 500 Hz,
+#: 0.97 at 2 kHz, 0.87 at 4 kHz at 20 kHz sampling) says so in the report.
+KEPT_POWER_FLAG = 0.95
 
 
 @dataclass(frozen=True)
@@ -145,15 +149,17 @@ def explain_peaks(f: np.ndarray, P: np.ndarray, peaks: list[dict], sources: list
     fold : (float, callable), optional
         ``(fs, gain)`` of the record the PSD was taken from: its sample rate (Hz) and ``gain(f)``, the amplitude
         fraction it keeps of a component at ``f`` (Hz; 1 for instantaneous samples). Each line then has
-        ``fold_from = fs - f`` (Hz) and ``fold_gain = gain(fs - f)``: a component there would show at ``f``.
+        ``fold_from = fs - f`` (Hz) and ``fold_gain = gain(fs - f)``: a component there would show at ``f``;
+        and ``kept_power = gain(f)^2``, the fraction of the line's own power the record keeps (its ``power``
+        divided by this is the signal's).
 
     Returns
     -------
     list of dict
         ``frequency`` (Hz), ``psd``, ``power`` (unit^2, within ``LINE_HALF_WIDTH_BINS`` bins of the
         peak), ``share`` of the total power, ``sources`` (labels, the nearest first) and ``explained``
-        (bool: at least one source), ``ridge_array_gain`` with ``ridges``, ``fold_from`` and ``fold_gain``
-        with ``fold``.
+        (bool: at least one source), ``ridge_array_gain`` with ``ridges``, ``fold_from``, ``fold_gain`` and
+        ``kept_power`` with ``fold``.
     """
     f = np.asarray(f, float)
     P = np.asarray(P, float)
@@ -173,6 +179,6 @@ def explain_peaks(f: np.ndarray, P: np.ndarray, peaks: list[dict], sources: list
             out[-1]["ridge_array_gain"] = float(ridge_array_gain(fp, *ridges))
         if fold is not None:
             fs, gain = fold
-            out[-1]["fold_from"] = float(fs - fp)
-            out[-1]["fold_gain"] = float(np.asarray(gain(np.asarray([fs - fp])))[0])
+            g_own, g_fold = np.asarray(gain(np.asarray([fp, fs - fp])), float)
+            out[-1].update(fold_from=float(fs - fp), fold_gain=float(g_fold), kept_power=float(g_own ** 2))
     return out

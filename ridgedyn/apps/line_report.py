@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ridgedyn.analysis.lines import FOLD_FLAG, explain_peaks, harmonic_sources, mode_sources, texture_sources
+from ridgedyn.analysis.lines import (FOLD_FLAG, KEPT_POWER_FLAG, explain_peaks, harmonic_sources, mode_sources,
+                                     texture_sources)
 from ridgedyn.physics.contact import SEPARATED, STICK
 from ridgedyn.solvers.sampling import interval_mean_response
 
@@ -113,8 +114,9 @@ def format_lines(report: dict, unit: str = "Pa") -> list[str]:
     for r in report["lines"]:
         src = ", ".join(r["sources"]) if r["sources"] else "unexplained"
         gain = f", ridge array gain {r['ridge_array_gain']:.2f}" if "ridge_array_gain" in r else ""
-        fold = (f"; or folded from {r['fold_from']:.0f} Hz, which the record keeps at {r['fold_gain']:.2f} of its "
-                f"amplitude" if r.get("fold_gain", 0.0) >= FOLD_FLAG else "")
-        rows.append(f"{r['frequency']:8.1f} Hz  {r['share'] * 100:5.1f} % of the power ({r['power']:.3g} {unit}^2{gain}): "
-                    f"{src}{fold}")
+        kept = f", {r['kept_power']:.2f} of the signal's" if r.get("kept_power", 1.0) < KEPT_POWER_FLAG else ""
+        fold = (f"; or folded from {r['fold_from']:.0f} Hz (the record keeps {r['fold_gain'] ** 2:.2f} of the power "
+                f"there)" if r.get("fold_gain", 0.0) >= FOLD_FLAG else "")
+        rows.append(f"{r['frequency']:8.1f} Hz  {r['share'] * 100:5.1f} % of the power "
+                    f"({r['power']:.3g} {unit}^2{kept}{gain}): {src}{fold}")
     return rows
