@@ -78,8 +78,8 @@ def explain_run_spectrum(ds, cfg, res: dict, n_peaks: int = 8, n_modes: int = N_
     -------
     dict
         ``held_contact_modes`` (Hz), ``held_nodes`` (count), ``hold`` (``"normal"`` or ``"both"``),
-        ``ridge_frequency`` (Hz), ``lines`` (:func:`ridgedyn.analysis.lines.explain_peaks`, with ``fold_from`` and
-        ``fold_gain`` when the spectrum is of the run's own record: :func:`record_fold`).
+        ``ridge_frequency`` (Hz), ``lines`` (:func:`ridgedyn.analysis.lines.explain_peaks`, with ``fold_from``,
+        ``fold_gain`` and ``kept_power`` when the spectrum is of the run's own record: :func:`record_fold`).
     """
     from ridgedyn.fem.model import build_model
     from ridgedyn.physics.held_modes import held_contact_frequencies
