@@ -137,6 +137,22 @@ def test_a_run_on_slots_is_the_run_on_every_candidate(every_candidate):
     assert np.array_equal(np.asarray(full["contact_state"]), np.asarray(part["contact_state"]))
 
 
+def test_the_sub_linear_law_on_slots_is_the_law_on_every_candidate():
+    """The sub-linear law's reference force is per candidate (``p0`` times each node's area); on slots it must be
+    taken at the slots' candidates. It was not, and a slotted run with ``friction.pressure_exponent < 1`` stopped
+    with a shape error (the fingerprint study's sub-linear rows)."""
+    over = {"friction.pressure_exponent": 0.6, "dynamic.duration": 4e-3}
+    cfg = _section(**over)
+    su = build_any_setup(cfg)
+    assert su.system.slotted and np.ndim(su.system.law.reference_force) == 1
+    part = run_dynamic(cfg, setup=su, progress=False)
+    full = run_dynamic(_section(**over, **{"dynamic.modal_contact_slots": 1.0}), progress=False)
+    assert float(np.max(full["normal_force"])) > 0.05
+    for key, atol in (("normal_force", 1e-9), ("friction_force", 1e-9), ("pressure", 1e-4)):
+        a, b = np.asarray(full[key]), np.asarray(part[key])
+        assert np.max(np.abs(a - b)) < atol, (key, np.max(np.abs(a - b)))
+
+
 def test_grown_slots_carry_the_inverse_exactly():
     """Slots grown mid-run (12 -> 15, the added ones empty): the carried ``W_PP`` and inverse are exactly those of
     the grown slots, and the next steps give the every-candidate forces on them."""

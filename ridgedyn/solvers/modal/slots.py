@@ -203,13 +203,21 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         """``a`` (per candidate or per unknown) at ``index``, 0 where it names an empty slot."""
         return jnp.take(a, index, mode="fill", fill_value=0.0)
 
+    def law_at(slot):
+        """The friction law on the slots: a per-candidate reference force (the sub-linear law's ``p0`` times each
+        node's area) taken at them, 1 N on an empty slot, which carries no force."""
+        if jnp.ndim(law.reference_force) == 0:
+            return law
+        f0 = jnp.take(law.reference_force, slot, mode="fill", fill_value=1.0)
+        return eqx.tree_at(lambda a: a.reference_force, law, f0)
+
     def pass_(c):
         k, slot, (Wpp, rows), (Ji, pat, slope), ftP, fnP, _, _, it, nlu, _ = c
         idx = _unknowns(slot, n)
         real = slot < n
         ftP, fnP, _, _, stP, resP, itP, luP, (Ji, pat, slope) = contact.solve(
             Wpp, at(u_free, idx), at(X0, slot), jnp.where(real, at(Y0, slot), far), at(x_prev, slot), level, shift, dshift, height,
-            law, at(mu, slot), ftP, fnP, (Ji, pat, slope), tol, max_iter)
+            law_at(slot), at(mu, slot), ftP, fnP, (Ji, pat, slope), tol, max_iter)
         # every candidate's displacement: one product with W of the slots' forces (Ft, -Fn)
         du, aux = apply_W(jnp.concatenate([ftP, -fnP]), idx, rows)
         u = u_free + du
