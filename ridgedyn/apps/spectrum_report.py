@@ -42,9 +42,9 @@ def recording(ds, name: str) -> str | None:
     return str(ds.attrs.get("sampling", "instant"))   # a file written before the interval means holds instants
 
 
-def warn_instant_record(ds, sig) -> str | None:
+def warn_instant_record(ds, sig, stacklevel: int = 3) -> str | None:
     """:func:`recording` of the signal ``sig`` (:class:`ridgedyn.analysis.signals.Signal`, taken from ``ds``), with an
-    :class:`InstantRecordWarning` when it is ``"instant"``."""
+    :class:`InstantRecordWarning` when it is ``"instant"`` (attributed ``stacklevel`` frames up)."""
     name, fs = sig.name.split("[")[0], sig.fs   # the variable's name, without the "[probe=0]" of its selection
     how = recording(ds, name)
     if how == "instant":
@@ -52,7 +52,7 @@ def warn_instant_record(ds, sig) -> str | None:
                f"only {', '.join(SIGNALS)} are recorded as interval means; raise dynamic.sample_rate to see above it")
         warnings.warn(InstantRecordWarning(
             f"{name} holds values at the sample times, not interval means: its content above the Nyquist frequency "
-            f"{fs / 2:g} Hz is folded into this spectrum ({fix}; docs/theory/sampling.md)"), stacklevel=3)
+            f"{fs / 2:g} Hz is folded into this spectrum ({fix}; docs/theory/sampling.md)"), stacklevel=stacklevel)
     return how
 
 
@@ -77,12 +77,15 @@ def _unit(sig) -> str:
     return sig.unit if sig.unit not in ("?", "") else "unit"
 
 
-def analyze_signal(sig, cfg: Config, ridge_f: float | None, return_psd: bool = True) -> dict:
+def analyze_signal(sig, cfg: Config, ridge_f: float | None, ds=None, return_psd: bool = True) -> dict:
+    """:func:`ridgedyn.analysis.spectra.analyze` of the signal ``sig``, with its ``signal``, ``source`` and
+    ``recording`` (:func:`warn_instant_record` of ``ds``, the run file it was taken from; None for a CSV)."""
     from ridgedyn.analysis.spectra import analyze
 
     res = analyze(sig.values, sig.fs, cfg.spectrum, unit=_unit(sig), return_psd=return_psd, ridge_frequency=ridge_f)
     res["signal"] = sig.name
     res["source"] = sig.source
+    res["recording"] = warn_instant_record(ds, sig, stacklevel=4)
     return res
 
 
@@ -151,8 +154,7 @@ def write_spectrum(ds, signal_name: str, out_dir, cfg: Config, select: dict | No
     out = ensure_output_dir(out_dir)
     sig = from_dataset(ds, signal_name, select, source="run")
     rf = ridge_frequency(cfg)
-    res = analyze_signal(sig, cfg, rf)
-    res["recording"] = warn_instant_record(ds, sig)
+    res = analyze_signal(sig, cfg, rf, ds)
     if explain:
         from ridgedyn.apps.line_report import explain_run_spectrum
 
@@ -175,8 +177,7 @@ def compare_runs(paths, signal_name: str, cfg: Config, select: dict | None = Non
     for p in paths:
         sig, ds = load_run_signal(str(p), signal_name, dict(select or {}))
         rf = ridge_frequency(stored_config(ds)) if ds is not None else None
-        res = analyze_signal(sig, cfg, rf)
-        res["recording"] = warn_instant_record(ds, sig)
+        res = analyze_signal(sig, cfg, rf, ds)
         fn = mean_normal_force(ds, cfg, sig.fs)
         res["mean_normal_force"] = fn
         res["band_power_per_fn2"] = res["band_power"] / fn ** 2 if fn else None

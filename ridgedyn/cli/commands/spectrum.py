@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ridgedyn.apps.spectrum_report import (compare_runs, load_run_signal, analyze_signal, ridge_frequency, stored_config,
-                                           warn_instant_record, write_spectrum_outputs)
+                                           write_spectrum_outputs)
 from ridgedyn.config import PRESETS, Config, load_config, parse_overrides
 
 
@@ -87,8 +87,7 @@ def run(args) -> int:
     cfg = _resolve_config(args, ds)
     out = ensure_output_dir(args.output)
     rf = ridge_frequency(stored_config(ds)) if ds is not None else None
-    res = analyze_signal(sig, cfg, rf)
-    res["recording"] = warn_instant_record(ds, sig)   # None for a CSV
+    res = analyze_signal(sig, cfg, rf, ds)
     report = None
     if args.lines:
         report = _line_report(ds, cfg, res)
