@@ -48,9 +48,25 @@ GRATING = {"surface.kind": "sine", "surface.amplitude": 1e-6, "surface.wavelengt
 COHERENT = {**GRATING, "surface.wavelength": INCH / 64, "scan.velocity": 0.04}
 
 
+def step_config():
+    """The time-step study's configuration: 10 ridges over the coherent grating."""
+    return load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": 10})
+
+
+def thesis_config():
+    """The mass-scaling study's unscaled configuration: the thesis mesh over the coherent grating."""
+    return load_config(preset="thesis", overrides={**COHERENT, "geometry.n_ridges": 10})
+
+
+def mesh_configs(variant: dict):
+    """The mesh study's ``(configuration, its uniform refinement)`` for one of :data:`MESH_VARIANTS`' overrides."""
+    cfg = load_config(preset="dynamic", overrides=variant)
+    return cfg, cfg.replace(**{"mesh.size": cfg.mesh.size / 2})
+
+
 def test_time_step_convergence():
     """Stick-slip over a grating at dt and dt/2: statistics and the 60-500 Hz spectrum agree."""
-    cfg = load_config(preset="dynamic", overrides={**COHERENT, "geometry.n_ridges": 10})
+    cfg = step_config()
     su = build_setup(cfg)
     a = run_dynamic(cfg, setup=su, progress=False)
     b = run_dynamic(cfg.replace(**{"dynamic.dt": su.dt / 2}), progress=False)
@@ -98,8 +114,7 @@ MESH_VARIANTS = [
 def test_mesh_convergence_of_the_band_of_interest(variant, documented, band):
     """Dynamic preset mesh vs one uniform refinement: peak frequencies within 10 %; the 60-500 Hz band
     power within 10 % where the configuration is mesh-converged, else its documented change within the band."""
-    cfg = load_config(preset="dynamic", overrides=variant)
-    fine = cfg.replace(**{"mesh.size": cfg.mesh.size / 2})
+    cfg, fine = mesh_configs(variant)
     a = run_dynamic(cfg, progress=False)
     b = run_dynamic(fine, progress=False)
     pa, fa, *_ = _band(a)
@@ -116,7 +131,7 @@ def test_mesh_convergence_of_the_band_of_interest(variant, documented, band):
 
 @functools.lru_cache(maxsize=1)
 def _thesis_mesh_reference():
-    cfg = load_config(preset="thesis", overrides={**COHERENT, "geometry.n_ridges": 10})
+    cfg = thesis_config()
     su = build_setup(cfg)
     ds = run_dynamic(cfg, setup=su, progress=False)
     return cfg, su.dt, _band(ds)[:2], summarize(ds)

@@ -9,7 +9,6 @@ under a second, so a change of defaults that would break them fails in CI.
 import pytest
 
 import test_dynamics_slow as slow
-from ridgedyn.config import load_config
 from ridgedyn.physics.preflight import check_dynamic
 
 
@@ -20,13 +19,11 @@ def _mass_scaling_targets():
 
 
 def _configs():
-    step = load_config(preset="dynamic", overrides={**slow.COHERENT, "geometry.n_ridges": 10})
+    step = slow.step_config()
     out = {"time step": step, "time step halved": step.replace(**{"dynamic.dt": 1.5625e-6 / 2})}
     for p in slow.MESH_VARIANTS:
-        cfg = load_config(preset="dynamic", overrides=p.values[0])
-        out[p.id] = cfg
-        out[p.id + ", refined"] = cfg.replace(**{"mesh.size": cfg.mesh.size / 2})
-    thesis = load_config(preset="thesis", overrides={**slow.COHERENT, "geometry.n_ridges": 10})
+        out[p.id], out[p.id + ", refined"] = slow.mesh_configs(p.values[0])
+    thesis = slow.thesis_config()
     out["thesis mesh"] = thesis
     for target in _mass_scaling_targets():
         out[f"thesis mesh, mass-scaled to {target:g} s"] = thesis.replace(**{"dynamic.mass_scaling_dt": target})
