@@ -288,6 +288,41 @@ def test_sticking_node_follows_the_surface_to_round_off(stick_slip):
     assert n_stick > 0
 
 
+# ------------------------------------------------------------------------------------------ the default step
+@pytest.mark.parametrize("rate,n_sub", [(20000.0, 8), (40000.0, 8), (2000.0, 80), (2200.0, 73), (1.0, 160000)])
+def test_the_default_step_is_the_converged_step_at_any_sample_rate(rate, n_sub):
+    """``modal_dt = 0``: at most 6.25 us and at least 8 steps a sample (8 a sample alone was 62.5 us at 2 kHz)."""
+    from ridgedyn.solvers.modal.setup import DEFAULT_DT, substeps
+
+    assert substeps(rate, 0.0) == n_sub
+    assert 1.0 / rate / n_sub <= DEFAULT_DT * (1 + 1e-12)
+    assert substeps(rate, 1.0 / rate) == 1 and substeps(20000.0, 5e-6) == 10    # an explicit modal_dt: rounded down
+
+
+def test_a_slower_record_is_the_block_mean_of_the_faster_one(small_model):
+    """At 2 kHz the default step stays 6.25 us, so its interval means are the 20 kHz record's 10-sample block means.
+
+    With 8 steps a sample (62.5 us) the 60-500 Hz band power of the default preset was 32 % low against them.
+    """
+    ov = {"dynamic.duration": 0.01}
+    fast = run_dynamic(_cfg(**ov), setup=build_any_setup(_cfg(**ov), small_model), progress=False)
+    slow_cfg = _cfg(**ov, **{"dynamic.sample_rate": 2000.0})
+    slow = run_dynamic(slow_cfg, setup=build_any_setup(slow_cfg, small_model), progress=False)
+    assert float(slow.attrs["dt"]) == pytest.approx(6.25e-6, rel=1e-12)
+    for name in ("pressure", "normal_force", "friction_force"):
+        x = fast[name].values
+        blocks = x[:x.size // 10 * 10].reshape(-1, 10).mean(axis=1)
+        np.testing.assert_allclose(slow[name].values, blocks, rtol=1e-9, atol=1e-12 * np.abs(x).max())
+
+
+def test_the_progress_bar_counts_the_duration_rounded_to_whole_samples(small_model, capsys):
+    """10 ms at 350 Hz runs 4 samples (11.4 ms): the bar's total is that span (a 10 ms total broke tqdm's format)."""
+    cfg = _cfg(**{"dynamic.duration": 0.01, "dynamic.sample_rate": 350.0})
+    ds = run_dynamic(cfg, setup=build_any_setup(cfg, small_model), progress=True)
+    assert ds.sizes["time"] == 4
+    assert "11.43/11.43 ms" in capsys.readouterr().err
+
+
 # ------------------------------------------------------------------------------------------ inputs
 @pytest.mark.parametrize("over,match", [
     ({"dynamic.modal_dt": 1e-4}, r"dynamic\.modal_dt must be in \[0, 5e-05\]"),

@@ -115,6 +115,16 @@ def test_absurd_sample_rate_refused_naming_both_steps(tmp_path):
     assert "dynamic.modal_cutoff" in line and wall < 10.0 and not (tmp_path / "o").exists()
 
 
+def test_a_sample_period_longer_than_the_run_is_refused(tmp_path):
+    """At 1 Hz a 50 ms run had run one whole 1 s sample (at a modal step of 0.125 s) and then crashed in tqdm."""
+    rc, out, err, wall = _run(["dynamic", "--set", "geometry.n_ridges=3", "--set", "dynamic.sample_rate=1",
+                               "-o", str(tmp_path / "o"), "--no-progress"])
+    assert rc == 2 and err.strip() == ("config error: dynamic.sample_rate must be at least 40 Hz (2 samples in "
+                                       "dynamic.duration = 0.05 s), got 1.0")
+    assert wall < 10.0 and not (tmp_path / "o").exists()
+    preflight(load_config(overrides={"dynamic.sample_rate": 40.0}), ["dynamic"])          # the boundary passes
+
+
 def test_time_step_rule_boundary():
     cfg = load_config()
     dt_stable = 1e-6

@@ -285,8 +285,8 @@ class DynamicConfig(_Section):
     modal_cutoff: float = _p(20000.0, "Hz", "modal solver: keep every mode up to this frequency (the rest enters as "
                              "residual static flexibility; 20 kHz from the cutoff-convergence study)", lo=0, lo_open=True,
                              hi=1e7)
-    modal_dt: float = _p(0.0, "s", "modal solver: time step, at most the sample period (0 = 1/8 of the sample period, "
-                         "6.25 us at 20 kHz, from the dt-convergence study; else rounded down to divide it)", lo=0, hi=1)
+    modal_dt: float = _p(0.0, "s", "modal solver: time step, at most the sample period (0 = at most 6.25 us, the "
+                         "dt-convergence study's step, and at most 1/8 of the sample period; rounded down to divide it)", lo=0, hi=1)
     modal_reach: float = _p(50e-6, "m", "modal solver: contact nodes within this height of the apex level enter the "
                             "contact solve (the others are checked to stay clear; 0 = every contact node)", lo=0, hi=1)
     modal_tol: float = _p(1e-10, "-", "modal solver: contact residual tolerance, relative to the total normal force",

@@ -50,6 +50,9 @@ STAGES = ("mesh", "quasistatic", "dynamic", "spectrum")
 
 #: A requested output sample period forcing the step more than this factor below the stable step is refused.
 MAX_STEP_REDUCTION = 10.0
+#: A dynamic run records at least this many samples: the duration is rounded to whole sample periods, so a sample
+#: period longer than the duration ran a whole period (1 s of sliding asked for 50 ms at 1 Hz).
+MIN_SAMPLES = 2
 #: The modal solver's output Nyquist frequency may be at most this many times its cutoff: its modes
 #: resolve nothing above the cutoff, and a faster sampling only multiplies steps and output.
 MODAL_MAX_OVERSAMPLING = 10.0
@@ -187,6 +190,9 @@ def check_dynamic(cfg: Config) -> None:
     if not dyn.probe_depth < g.skin_thickness:
         raise ConfigError(f"dynamic.probe_depth must be in [0, {g.skin_thickness:g}) (inside the slab: "
                           f"geometry.skin_thickness), got {dyn.probe_depth!r}")
+    if dyn.duration * dyn.sample_rate < MIN_SAMPLES * (1 - 1e-9):
+        raise ConfigError(f"dynamic.sample_rate must be at least {MIN_SAMPLES / dyn.duration:.6g} Hz ({MIN_SAMPLES} "
+                          f"samples in dynamic.duration = {dyn.duration:g} s), got {dyn.sample_rate!r}")
     fr = cfg.output.field_rate
     if fr > 0:
         k = int(round(dyn.sample_rate / fr))

@@ -242,7 +242,8 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
     bar = None
     if progress and cfg.dynamic.driver == "scan":
         from tqdm import tqdm
-        bar = tqdm(total=round(cfg.dynamic.duration * 1e3, 6), unit="ms", desc="simulated", leave=False,
+        # the span simulated: the duration rounded to whole samples (a total below the bar's count breaks its format)
+        bar = tqdm(total=round(setup.n_samples * setup.sample_period * 1e3, 6), unit="ms", desc="simulated", leave=False,
                    bar_format="{desc}: {n:.2f}/{total:.2f} ms |{bar}| [{elapsed}<{remaining}, {rate_fmt}]")
         bar.update(min(start * S, setup.n_samples) * setup.sample_period * 1e3)
     last_ckpt = time.monotonic()

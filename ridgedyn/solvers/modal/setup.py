@@ -38,8 +38,23 @@ from ridgedyn.solvers.setup_base import SolverSetup
 #: force (h^2/3 against h^2/6), so enforcing the constraint gives f_{n+1} ~ -2 f_n.
 HOLD = "constant"
 
-#: modal steps per output sample when ``dynamic.modal_dt = 0`` (the dt-convergence study in docs/theory/modal.md)
+#: the modal step when ``dynamic.modal_dt = 0`` is at most :data:`DEFAULT_DT` (s), the step the dt-convergence study in
+#: docs/theory/modal.md found converged (halving it moves the band power by 0.2-1.5 %), and at least
+#: :data:`DEFAULT_SUBSTEPS` steps a sample, rounded to divide the sample period. At the default 20 kHz both give
+#: 6.25 us. Eight steps a sample alone gave 62.5 us at a 2 kHz sample rate and lost 32 % of the 60-500 Hz band
+#: power of the default preset (against the 20 kHz record's 2 kHz block means, which the capped step reproduces to
+#: 2e-15); the step is an accuracy limit of the contact events, not of the output.
+DEFAULT_DT = 6.25e-6
 DEFAULT_SUBSTEPS = 8
+
+
+def substeps(sample_rate: float, modal_dt: float) -> int:
+    """Modal steps per output sample: the step ``dynamic.modal_dt`` rounded down to divide the sample period
+    ``1 / sample_rate`` (Hz), or for ``modal_dt = 0`` the default (:data:`DEFAULT_DT`, :data:`DEFAULT_SUBSTEPS`)."""
+    Ts = 1.0 / sample_rate
+    if modal_dt == 0:
+        return max(DEFAULT_SUBSTEPS, int(math.ceil(Ts / DEFAULT_DT * (1 - 1e-12))))
+    return max(1, int(math.ceil(Ts / modal_dt * (1 - 1e-12))))
 
 
 @dataclass(frozen=True, eq=False)
@@ -182,7 +197,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None, progress: boo
     basis = build_basis(fe.K, ma, T, load, obs, dyn.modal_cutoff, shift=shift, fields=field_every > 0,
                         cache_dir=cache, version=__version__, progress=progress)
     alpha, beta = rayleigh_coefficients(dyn.damping_ratio, dyn.damping_f1, dyn.damping_f2)
-    n_sub = DEFAULT_SUBSTEPS if dyn.modal_dt == 0 else max(1, int(math.ceil(Ts / dyn.modal_dt * (1 - 1e-12))))
+    n_sub = substeps(dyn.sample_rate, dyn.modal_dt)
     dt = Ts / n_sub
     omega = basis.omega
     series = from_material(cfg.material)
