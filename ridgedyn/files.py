@@ -187,12 +187,15 @@ class CSVTable:
         Cells of the last non-numeric line before the first numeric row (empty when there is none).
     empty : ndarray of bool, shape (n_rows, n_columns)
         Where a cell was empty.
+    width : int
+        The most cells a numeric row has (its columns beyond ``n_columns`` are not read).
     """
 
     data: np.ndarray
     lines: np.ndarray
     header: tuple
     empty: np.ndarray
+    width: int = 0
 
     def first_nonfinite(self, column: int) -> tuple[int, str] | None:
         """``(line, text)`` of the first row whose ``column`` is NaN/inf/empty, or None."""
@@ -235,6 +238,7 @@ def read_csv(path: str | Path, columns: int, error: type[Exception], label: str)
     except OSError as exc:
         raise error(f"{label} cannot be read: {exc.strerror or exc}") from None
     rows, lines, empty = [], [], []
+    width = 0
     header: tuple = ()
     for no, line in enumerate(text.splitlines(), 1):
         s = line.strip()
@@ -259,7 +263,8 @@ def read_csv(path: str | Path, columns: int, error: type[Exception], label: str)
         rows.append(vals)
         lines.append(no)
         empty.append(gaps)
+        width = max(width, len(cells))
     if not rows:
         raise error(f"{label} holds no numeric rows of {columns} columns")
     return CSVTable(np.asarray(rows, dtype=float), np.asarray(lines, dtype=np.int64), header,
-                    np.asarray(empty, dtype=bool))
+                    np.asarray(empty, dtype=bool), width)

@@ -132,6 +132,29 @@ def test_one_csv_reader_for_surfaces_and_signals(tmp_path):
         signals.load_csv(p)
 
 
+def test_a_csv_of_several_signals_is_read_by_column_name(tmp_path):
+    """``--signal normal_force`` of a time,pressure,normal_force file had been the pressure column, labelled
+    normal_force; a name the header lacks, or a header-less file of three columns, is now refused."""
+    from ridgedyn.analysis import signals
+
+    t = np.arange(64) / 1000.0
+    rows = "\n".join(f"{float(a)!r},{float(np.sin(a))!r},{float(np.cos(a))!r}" for a in t) + "\n"
+    p = tmp_path / "three.csv"
+    p.write_text("time (s),pressure (Pa),normal_force (N)\n" + rows)
+    sig = signals.load_csv(p, name="normal_force")
+    np.testing.assert_array_equal(sig.values, np.cos(t))
+    assert sig.unit == "N" and sig.name == "normal_force"
+    np.testing.assert_array_equal(signals.load_csv(p, name="pressure").values, np.sin(t))
+    with pytest.raises(UsageError, match=r"has no column 'friction_force'; its value columns are pressure, "
+                                         r"normal_force \(choose one with --signal\)"):
+        signals.load_csv(p, name="friction_force")
+    p.write_text(rows)
+    with pytest.raises(UsageError, match="has 3 columns and no header naming them"):
+        signals.load_csv(p, name="pressure")
+    p.write_text("time,x\n" + "\n".join(f"{float(a)!r},{float(np.sin(a))!r}" for a in t) + "\n")    # one value column: read
+    np.testing.assert_array_equal(signals.load_csv(p, name="pressure").values, np.sin(t))
+
+
 # ------------------------------------------------------------------ presets
 
 

@@ -151,10 +151,18 @@ def load_dataset(path: str | Path):
         raise _usage(f"{str(p)!r} is not a readable netCDF file ({type(exc).__name__})") from None
 
 
-def load_csv(path: str | Path, name: str = "value") -> Signal:
-    """Read a CSV of ``time`` (s), value; header/comment lines are skipped (:func:`ridgedyn.files.read_csv`).
+def _column_name(cell: str) -> str:
+    """``"pressure (Pa)"`` -> ``"pressure"``."""
+    return cell.split("(", 1)[0].strip()
 
-    A header cell ``name (unit)`` in the second column gives the unit.
+
+def load_csv(path: str | Path, name: str = "value") -> Signal:
+    """Read a CSV of ``time`` (s) and one or more value columns (:func:`ridgedyn.files.read_csv`; header and
+    comment lines are skipped).
+
+    The value column is the one whose header cell is ``name`` (or ``name (unit)``, which gives the unit); a file of
+    one value column is read whatever its header says. A file of several value columns needs a header that names
+    ``name``: otherwise it is refused, since taking the first column would analyse another signal under ``name``.
     """
     from ridgedyn.errors import UsageError
     from ridgedyn.files import read_csv
@@ -162,13 +170,26 @@ def load_csv(path: str | Path, name: str = "value") -> Signal:
     p = Path(path)
     label = f"signal file {str(path)!r}"
     t = read_csv(p, 2, UsageError, label)
+    names = [_column_name(c) for c in t.header]
+    col = 1
+    if name in names[1:]:
+        col = names.index(name, 1)
+        if col > 1:
+            t = read_csv(p, col + 1, UsageError, label)
+    elif len(names) > 2:
+        raise _usage(f"{label} has no column {name!r}; its value columns are {', '.join(names[1:])} "
+                     f"(choose one with --signal)")
+    elif t.width > 2:
+        raise _usage(f"{label} has {t.width} columns and no header naming them: name them in a header line "
+                     f"(time, then the signals) to choose one with --signal, or keep two columns")
     unit = "?"
-    if len(t.header) >= 2 and "(" in t.header[1] and t.header[1].endswith(")"):
-        unit = t.header[1][t.header[1].index("(") + 1:-1]
-    bad = t.first_nonfinite(1)
+    cell = t.header[col] if len(t.header) > col else ""
+    if "(" in cell and cell.endswith(")"):
+        unit = cell[cell.index("(") + 1:-1]
+    bad = t.first_nonfinite(col)
     if bad is not None:
         raise _usage(f"{label}: line {bad[0]} has value {bad[1]}; the values must be finite numbers")
-    x, fs, t0 = _uniform(t.data[:, 0], t.data[:, 1], str(p))
+    x, fs, t0 = _uniform(t.data[:, 0], t.data[:, col], str(p))
     return Signal(values=x, fs=fs, t0=t0, name=name, unit=unit, source=str(p))
 
 
