@@ -68,3 +68,11 @@ def test_file_errors(tmp_path):
     bad.write_text("1.0\n")
     with pytest.raises(ConfigError, match="surface.file"):
         from_file(bad)
+
+
+def test_a_profile_of_three_columns_is_refused(tmp_path):
+    """x, y, z (or x, z, intensity) read as its first two columns would have been a different profile."""
+    p = tmp_path / "xyz.csv"
+    p.write_text("x,y,z\n" + "\n".join(f"{i * 1e-5!r},{0.0!r},{1e-6 * (i % 3)!r}" for i in range(50)) + "\n")
+    with pytest.raises(ConfigError, match=r"has rows of 3 columns; a profile has two, x and z \(m\)"):
+        from_file(p)

@@ -141,8 +141,8 @@ def from_file(path: str | Path, fill: str = "none") -> Surface:
     The rows must be in increasing x. Outside the measured range the height is held at the end
     values. Refused with :class:`ConfigError` naming the file and the line: a NaN, infinite or empty
     value (unless ``fill = "interpolate"``, which fills missing heights linearly from their
-    neighbours and warns with the count), x not increasing, fewer than two rows, numbers implausible
-    in metres (a peak-to-valley height above :data:`MAX_PROFILE_HEIGHT` or an x span above
+    neighbours and warns with the count), rows of more than two columns, x not increasing, fewer than two rows,
+    numbers implausible in metres (a peak-to-valley height above :data:`MAX_PROFILE_HEIGHT` or an x span above
     :data:`MAX_PROFILE_SPAN`), or a sample spacing so fine that the uniform table would exceed
     :data:`MAX_TABLE_POINTS` points.
 
@@ -156,6 +156,8 @@ def from_file(path: str | Path, fill: str = "none") -> Surface:
 
     label = f"surface.file {str(path)!r}"
     t = read_csv(path, 2, ConfigError, label)
+    if t.width > 2:   # x, y, z or x, z, intensity: reading the first two as x, z would be another profile
+        raise ConfigError(f"{label} has rows of {t.width} columns; a profile has two, x and z (m): keep those")
     x, z = t.data[:, 0].copy(), t.data[:, 1].copy()
     bad_x = t.first_nonfinite(0)
     if bad_x is not None:
