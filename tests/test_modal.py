@@ -347,7 +347,9 @@ def test_a_contact_node_outside_the_reach_that_touches_stops_the_run(small_model
     cfg = _cfg(**{"dynamic.modal_reach": 1e-9, "geometry.ridge_profile": "rounded", "contact.nodes": "surface",
                   "geometry.tip_radius": 40e-6, "loading.indentation": 150e-6, "dynamic.duration": 0.006,
                   "loading.ramp_time": 2e-3})
-    with pytest.raises(NumericalBlowUp, match="modal_reach"):
+    from ridgedyn.physics.preflight import LargeStrainWarning
+
+    with pytest.raises(NumericalBlowUp, match="modal_reach"), pytest.warns(LargeStrainWarning):   # 8.4 % of the slab
         run_dynamic(cfg, progress=False)
 
 

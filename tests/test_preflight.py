@@ -4,6 +4,7 @@ import itertools
 import subprocess
 import sys
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from ridgedyn.config import ConfigError, load_config
 from ridgedyn.fem.assembly import assemble_elasticity
 from ridgedyn.fem.geometry import RidgeGeometry
 from ridgedyn.fem.mesh import build_mesh, estimate_dofs
-from ridgedyn.physics.preflight import check_time_step, preflight
+from ridgedyn.physics.preflight import check_dynamic, check_time_step, preflight
 
 #: the DOF estimate is within this factor of the real count (measured: 0.75 .. 1.12 on these meshes)
 DOF_FACTOR = 1.5
@@ -125,6 +126,26 @@ def test_a_sample_period_longer_than_the_run_is_refused(tmp_path):
     preflight(load_config(overrides={"dynamic.sample_rate": 40.0}), ["dynamic"])          # the boundary passes
 
 
+def test_an_indentation_past_small_strain_is_refused_and_a_large_one_warned(tmp_path):
+    """The slab is 1.786 mm high (1/16 + 1/128 in): 1 mm (56 %) had run as if linear elasticity held."""
+    from ridgedyn.physics.preflight import LargeStrainWarning, check_strain
+
+    rc, out, err, wall = _run(["dynamic", "--set", "loading.indentation=1e-3", "-o", str(tmp_path / "o"),
+                               "--no-progress"])
+    assert rc == 2 and err.strip() == ("config error: loading.indentation must be in [0, 0.000357188] m (20% of the "
+                                       "slab's height geometry.skin_thickness + geometry.ridge_height = 0.00178594 m: "
+                                       "the skin is linear elastic, small strain), got 0.001 (56%)")
+    assert wall < 10.0 and not (tmp_path / "o").exists()
+    with pytest.raises(ConfigError, match=r"loading\.indentation must be in"):
+        preflight(load_config(overrides={"loading.indentation": 4e-4}), ["quasistatic"])      # 22 %: the cascade too
+    with pytest.warns(LargeStrainWarning, match=r"compresses the slab by 11\.2% of its height"):
+        check_strain(load_config(overrides={"loading.indentation": 2e-4}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", LargeStrainWarning)
+        check_strain(load_config(overrides={"loading.indentation": 8e-5}))                 # 4.5 %: quiet
+        check_dynamic(load_config(preset="fingertip", overrides={"loading.indentation": 1e-3}))   # force control
+
+
 def test_time_step_rule_boundary():
     cfg = load_config()
     dt_stable = 1e-6
@@ -199,7 +220,6 @@ def test_large_mesh_is_announced_before_meshing(capsys):
 def test_modal_sampling_far_above_its_cutoff_is_refused_before_meshing():
     """The modal solver has no stability limit to refuse a huge sample rate (1e9 Hz would run 6e7 samples
     of the main job); it refuses a Nyquist frequency above 10x its cutoff, naming the range."""
-    from ridgedyn.physics.preflight import check_dynamic
 
     cfg = load_config(preset="fingertip_section")
     top = 20 * cfg.dynamic.modal_cutoff

@@ -13,7 +13,8 @@ every stage
     the profile can be meshed at ``mesh.size`` (trapezoid summits); the DOF count estimated without
     meshing (:func:`ridgedyn.fem.mesh.estimate_dofs`) is at most ``mesh.max_dofs``.
 ``quasistatic``
-    tip contact on a ridged profile, an elastic skin on a rigid core, rate-independent Coulomb
+    ``loading.indentation`` within small strain of the slab (:func:`check_strain`; also ``dynamic`` in
+    displacement control), tip contact on a ridged profile, an elastic skin on a rigid core, rate-independent Coulomb
     friction, a finger radius wider than the half-section for the curved indentation rules.
 ``dynamic``
     surface contact for flat skin, the stress probes inside the slab, ``output.field_rate`` dividing
@@ -58,6 +59,18 @@ MIN_SAMPLES = 2
 MODAL_MAX_OVERSAMPLING = 10.0
 
 
+#: The skin is linear elastic (small strain). An indentation of more than :data:`MAX_NOMINAL_STRAIN` of the ridged
+#: slab's height (``geometry.skin_thickness + geometry.ridge_height``) is refused, one of more than
+#: :data:`WARN_NOMINAL_STRAIN` warned: a 1 mm indentation of the 1.79 mm default slab (56 %) had run, at 579 N, with
+#: every contact node touching, as if linear elasticity held there.
+MAX_NOMINAL_STRAIN = 0.2
+WARN_NOMINAL_STRAIN = 0.05
+
+
+class LargeStrainWarning(UserWarning):
+    """The prescribed indentation compresses the slab beyond a few per cent, where a small-strain model loses accuracy."""
+
+
 class ProfileLengthWarning(UserWarning):
     """A measured profile is shorter than the stretch of surface the contact nodes pass over."""
 
@@ -98,8 +111,25 @@ def check_mesh(cfg: Config) -> float:
     return check_mesh_size(RidgeGeometry.from_config(cfg.geometry), cfg.mesh)
 
 
+def check_strain(cfg: Config) -> None:
+    """``loading.indentation`` against the ridged slab's height: refused above :data:`MAX_NOMINAL_STRAIN` of it,
+    warned (:class:`LargeStrainWarning`) above :data:`WARN_NOMINAL_STRAIN`."""
+    g = cfg.geometry
+    h = g.skin_thickness + g.ridge_height
+    strain = cfg.loading.indentation / h
+    if strain > MAX_NOMINAL_STRAIN:
+        raise ConfigError(f"loading.indentation must be in [0, {MAX_NOMINAL_STRAIN * h:.6g}] m ({MAX_NOMINAL_STRAIN:.0%} "
+                          f"of the slab's height geometry.skin_thickness + geometry.ridge_height = {h:.6g} m: the skin "
+                          f"is linear elastic, small strain), got {cfg.loading.indentation!r} ({strain:.0%})")
+    if strain > WARN_NOMINAL_STRAIN:
+        warnings.warn(f"loading.indentation = {cfg.loading.indentation:g} m compresses the slab by {strain:.1%} of its "
+                      f"height ({h:.4g} m); the skin is linear elastic (small strain), accurate to a few per cent of "
+                      f"strain", LargeStrainWarning, stacklevel=2)
+
+
 def check_quasistatic(cfg: Config) -> None:
     """What the quasi-static cascade needs: tip contact, ridge tips, rate-independent Coulomb friction."""
+    check_strain(cfg)
     if cfg.contact.nodes != "tips":
         raise ConfigError(f"contact.nodes must be 'tips' for the quasi-static cascade, got {cfg.contact.nodes!r}")
     if cfg.geometry.ridge_profile not in ("triangle", "rounded"):
@@ -186,6 +216,8 @@ def check_dynamic(cfg: Config) -> None:
     if g.ridge_profile == "flat" and cfg.contact.nodes == "tips":
         raise ConfigError("contact.nodes must be 'surface' for geometry.ridge_profile = 'flat' (smooth skin has no "
                           "tips), got 'tips'")
+    if cfg.loading.mode == "displacement":
+        check_strain(cfg)
     dyn = cfg.dynamic
     if not dyn.probe_depth < g.skin_thickness:
         raise ConfigError(f"dynamic.probe_depth must be in [0, {g.skin_thickness:g}) (inside the slab: "
