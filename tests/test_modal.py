@@ -1,4 +1,6 @@
 """Reduced-order (modal + contact) solver: step, basis, limits, contact solve, run-loop integration."""
+import re
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -349,8 +351,11 @@ def test_a_contact_node_outside_the_reach_that_touches_stops_the_run(small_model
                   "loading.ramp_time": 2e-3})
     from ridgedyn.physics.preflight import LargeStrainWarning
 
-    with pytest.raises(NumericalBlowUp, match="modal_reach"), pytest.warns(LargeStrainWarning):   # 8.4 % of the slab
+    with pytest.raises(NumericalBlowUp, match="modal_reach") as err, pytest.warns(LargeStrainWarning):   # 8.4 % of slab
         run_dynamic(cfg, progress=False)
+    msg = str(err.value)     # the cause found, alone (the message had listed all three possible ones)
+    assert re.search(r"outside dynamic\.modal_reach = 1e-09 m touched the surface \([0-9.e-]+ m into it\)", msg)
+    assert "modal_max_iter" not in msg and "kinetic energy" not in msg
 
 
 def test_a_contact_solve_left_unconverged_stops_the_run(small_model):
@@ -360,8 +365,12 @@ def test_a_contact_solve_left_unconverged_stops_the_run(small_model):
 
     cfg = _cfg(**{"friction.mu_static": 0.4, "friction.mu_kinetic": 0.2, "dynamic.duration": 0.01,
                   "loading.ramp_time": 3e-3, "scan.ramp_time": 1e-3, "dynamic.modal_max_iter": 1})
-    with pytest.raises(NumericalBlowUp, match="modal_max_iter"):
+    with pytest.raises(NumericalBlowUp, match="modal_max_iter") as err:
         run_dynamic(cfg, setup=build_any_setup(cfg, small_model), progress=False)
+    msg = str(err.value)
+    assert re.search(r"the contact solve left [0-9.e+-]+ N of [0-9.e+-]+ N unresolved after dynamic\.modal_max_iter = 1 "
+                     r"iterations\.", msg)
+    assert "modal_reach" not in msg and "kinetic energy" not in msg
 
 
 def test_the_sub_linear_friction_law_converges_and_matches_the_explicit_solver(small_model):

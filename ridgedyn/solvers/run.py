@@ -275,7 +275,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                     allouts = outputs_so_far()
                     partial = {k: v[:keep + 1] for k, v in allouts.items()}
                     ds = to_dataset(setup, _concat([partial], keep + 1, max(setup.field_every, 1)), False)
-                    raise NumericalBlowUp(blowup_message(setup, bad), ds)
+                    raise NumericalBlowUp(blowup_message(setup, bad, state), ds)
                 if bar is not None:
                     bar.update(min(S, setup.n_samples - c * S) * setup.sample_period * 1e3)
                 if hook is not None and c + 1 == hook[0]:
@@ -390,7 +390,7 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
             if bad[j] >= 0:
                 keep = max(0, (int(bad[j]) - 1) // sus[j].n_sub) + 1
                 results[i] = to_dataset(sus[j], _concat(own, keep, max(sus[j].field_every, 1)), False)
-                results[i].attrs["blowup"] = blowup_message(sus[j], int(bad[j]))  # a failed run, not a result
+                results[i].attrs["blowup"] = blowup_message(sus[j], int(bad[j]), final)  # a failed run, not a result
             else:
                 results[i] = to_dataset(sus[j], _concat(own, sus[j].n_samples, max(sus[j].field_every, 1)), True,
                                         final)
@@ -399,15 +399,32 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
     return results
 
 
-def blowup_message(setup: DynamicSetup, bad_step: int) -> str:
+def _modal_causes(setup: DynamicSetup, state) -> list[str]:
+    """The failures :meth:`ModalSystem.failure` reads off the frozen ``state``, as clauses; all three possible ones
+    when there is no state to read."""
+    dyn = setup.config.dynamic
+    why = setup.system.failure(state) if state is not None else dict.fromkeys(("energy", "reach", "unconverged"), True)
+    causes = []
+    if why["reach"]:
+        depth = f" ({why['pen_other']:.3g} m into it)" if state is not None else ""
+        causes.append(f"a contact node outside dynamic.modal_reach = {dyn.modal_reach:g} m touched the surface{depth}: "
+                      f"raise dynamic.modal_reach, or 0 for every contact node")
+    if why["unconverged"]:
+        left = f" left {why['resid']:.3g} N of {why['load']:.3g} N unresolved" if state is not None else " did not converge"
+        causes.append(f"the contact solve{left} after dynamic.modal_max_iter = {dyn.modal_max_iter} iterations")
+    if why["energy"] or not causes:
+        causes.append(f"the kinetic energy became NaN/inf or exceeded {dyn.blowup_factor:g} x the energy put in")
+    return causes
+
+
+def blowup_message(setup: DynamicSetup, bad_step: int, state=None) -> str:
+    """One line on why a run stopped at ``bad_step``; with the ``state`` frozen there, the modal solver's names only
+    the causes that hold (else every possible one)."""
     if getattr(setup, "solver", "explicit") == "modal":
-        return (f"numerical failure detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s) of the modal solver: the "
-                f"kinetic energy became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in, "
-                f"or a contact node outside dynamic.modal_reach = {setup.config.dynamic.modal_reach:g} m touched the "
-                f"surface (raise dynamic.modal_reach, or 0 for every contact node), or the contact solve did not "
-                f"converge within dynamic.modal_max_iter = {setup.config.dynamic.modal_max_iter} iterations. "
-                f"Results up to t = "
-                f"{max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
+        joined = ("; or " if state is None else "; and ").join(_modal_causes(setup, state))
+        return (f"numerical failure detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s) of the modal solver: "
+                f"{joined}. "
+                f"Results up to t = {max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
     return (f"numerical blow-up detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s): the kinetic energy "
             f"became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in. Likely cause: "
             f"the time step (dt = {setup.dt:.4g} s, stable limit {setup.dt_stable:.4g} s: lower dynamic.dt or "

@@ -21,6 +21,8 @@ constraint (end-force work against the linear-in-time force of the step), so
 """
 from __future__ import annotations
 
+import math
+
 import equinox as eqx
 import jax.numpy as jnp
 
@@ -331,6 +333,19 @@ class ModalSystem(eqx.Module):
         bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid) | unconverged
         return eqx.tree_at(lambda a: (a.bad_step, a.pen_other), new,
                            (jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step), jnp.where(sampled, pen_o, st.pen_other)))
+
+    def failure(self, st: ModalState) -> dict:
+        """What stopped a run at its bad step, read off the state frozen there (the chunk runner stops stepping):
+        ``energy`` (kinetic energy NaN/inf or above the bound), ``reach`` (a node outside the candidates touched;
+        ``pen_other`` (m) by how much), ``unconverged`` (the contact residual ``resid`` (N) above
+        :data:`NONCONVERGED` of the load), each a bool, with the numbers behind them."""
+        ke = 0.5 * float(jnp.dot(st.v, st.v))
+        bound = float(self.blowup_factor) * (float(st.e0) + abs(float(st.w_ext)))
+        resid, load = float(st.resid), max(float(jnp.sum(st.fn)), self.force_scale)
+        pen = float(st.pen_other)
+        return {"energy": not math.isfinite(ke) or ke > bound, "reach": pen > 0, "pen_other": pen,
+                "unconverged": not math.isfinite(resid) or resid > NONCONVERGED * max(load, 1e-30),
+                "resid": resid, "load": load}
 
     @property
     def slot_row_width(self) -> int:
