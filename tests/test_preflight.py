@@ -220,7 +220,6 @@ def test_large_mesh_is_announced_before_meshing(capsys):
 def test_modal_sampling_far_above_its_cutoff_is_refused_before_meshing():
     """The modal solver has no stability limit to refuse a huge sample rate (1e9 Hz would run 6e7 samples
     of the main job); it refuses a Nyquist frequency above 10x its cutoff, naming the range."""
-
     cfg = load_config(preset="fingertip_section")
     top = 20 * cfg.dynamic.modal_cutoff
     check_dynamic(cfg.replace(**{"dynamic.sample_rate": top}))
