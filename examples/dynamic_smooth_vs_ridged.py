@@ -9,25 +9,23 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-from scipy.signal import welch
-
+from ridgedyn.analysis import spectra
 from ridgedyn.config import load_config
 from ridgedyn.solvers.run import run_dynamic, summarize
 
 import ridgedyn  # noqa: E402
 
-ridgedyn.enable_x64()  # the explicit dynamics needs 64-bit JAX
+ridgedyn.enable_x64()  # the dynamics compute in float64
 
 HERE = Path(__file__).parent
 
 
 def band_power(ds, lo=60.0, hi=500.0):
+    """Power of the pressure in [lo, hi] Hz (Pa^2) over the steady window: the package's Welch PSD and band."""
     t = ds["time"].values
     p = ds["pressure"].values[t >= ds.attrs["steady_from"]]
-    f, P = welch(p - p.mean(), fs=ds.attrs["sample_rate"], nperseg=min(p.size, 800))
-    m = (f >= lo) & (f <= hi)
-    return float(np.trapezoid(P[m], f[m]))
+    f, P = spectra.psd(p - p.mean(), float(ds.attrs["sample_rate"]))
+    return spectra.band_power(f, P, lo, hi)
 
 
 def main():

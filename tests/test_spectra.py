@@ -193,3 +193,21 @@ def test_a_zero_psd_has_no_peaks_and_no_floating_point_warning():
         warnings.simplefilter("error")
         assert find_peaks(f, np.zeros_like(f)) == []
         assert [p["bin"] for p in find_peaks(f, np.where(np.arange(101) == 40, 1e-20, 0.0))] == [40]
+
+
+def test_a_band_above_the_spectrum_is_refused_not_counted_as_zero():
+    """600-900 Hz of a 1 kHz record had a power of 0, and 60-500 Hz of an 800 Hz one that of 60-400 Hz."""
+    f, P = spectra.psd(tone(100.0, 1.0, dur=2.0, fs=1000.0), 1000.0)
+    assert f[-1] == 500.0
+    assert spectra.band_power(f, P, 60, 500) == pytest.approx(0.5, rel=0.01)            # up to Nyquist: fine
+    with pytest.raises(ConfigError, match=r"band high edge must be in \(600, 50[0-9.]*\] Hz .*got 900"):
+        spectra.band_power(f, P, 600, 900)
+    f8, P8 = spectra.psd(tone(100.0, 1.0, dur=2.0, fs=800.0), 800.0)
+    assert f8[-1] < 400.0                                        # an odd segment: the last cell's top is Nyquist
+    with pytest.raises(ConfigError, match=r"band high edge must be in \(60, 400\] Hz"):
+        spectra.band_power(f8, P8, 60, 500)
+    assert spectra.band_power(f8, P8, 60, 400) == pytest.approx(0.5, rel=0.01)
+    with pytest.raises(ConfigError, match=r"band low edge must be in \[0, 50\) Hz, got -5"):
+        spectra.band_power(f, P, -5, 50)
+    h = spectra.harmonics(f, P, 100.0, n_max=5)                  # the 5th harmonic's window ends at Nyquist
+    assert [e["order"] for e in h] == [1, 2, 3, 4, 5] and h[0]["power"] == pytest.approx(0.5, rel=0.02)

@@ -153,11 +153,26 @@ def _cell_weights(f: np.ndarray, lo: float, hi: float) -> np.ndarray:
 
 
 def band_power(f, P, lo: float, hi: float) -> float:
-    """Integral of the PSD over [lo, hi] Hz (U^2; Pa^2 for pressure), edge cells counted fractionally."""
+    """Integral of the PSD over [lo, hi] Hz (U^2; Pa^2 for pressure), edge cells counted fractionally.
+
+    Raises
+    ------
+    ConfigError
+        ``lo >= hi``, ``lo < 0``, or ``hi`` above the top of the spectrum's last cell, ``f[-1] + df / 2`` (the
+        Nyquist frequency of its samples for an odd segment, half a cell above it for an even one): the power
+        there was never recorded, and counting it as zero gave a band of 600-900 Hz of a 1 kHz record a
+        power of 0, and 60-500 Hz of an 800 Hz one the power of 60-400 Hz.
+    """
     f = np.asarray(f, dtype=float)
     P = np.asarray(P, dtype=float)
     if not lo < hi:
         raise ConfigError(f"band low edge must be below its high edge, got [{lo!r}, {hi!r}]")
+    if lo < 0:
+        raise ConfigError(f"band low edge must be in [0, {hi!r}) Hz, got {lo!r}")
+    top = f[-1] + 0.5 * (f[1] - f[0]) if f.size > 1 else np.inf
+    if hi > top * (1 + 1e-12):
+        raise ConfigError(f"band high edge must be in ({lo!r}, {top:.6g}] Hz (the top of the spectrum's last cell: "
+                          f"the Nyquist frequency of its samples), got {hi!r}")
     df = f[1] - f[0] if f.size > 1 else 1.0
     return float(np.sum(P * _cell_weights(f, lo, hi)) * df)
 
@@ -251,7 +266,7 @@ def harmonics(f, P, f0: float, n_max: int = 10, rel_tol: float = 0.03) -> list[d
         around = (np.abs(f - fk) <= 5 * hw) & ~(np.abs(f - fk) <= hw) & (f > 0)
         bg = float(np.median(P[around])) if np.any(around) else float("nan")
         out.append({"order": k, "expected": fk, "frequency": fj, "psd": float(P[j]),
-                    "power": band_power(f, P, max(fk - hw, 0.0), fk + hw),
+                    "power": band_power(f, P, max(fk - hw, 0.0), min(fk + hw, float(f[-1]))),
                     "contrast": float(P[j] / bg) if bg > 0 else float("nan"),
                     "is_peak": bool(0 < j < f.size - 1 and P[j] >= P[j - 1] and P[j] >= P[j + 1])})
     return out
