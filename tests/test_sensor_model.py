@@ -71,3 +71,18 @@ def test_analyze_with_sensor():
     bad = load_config(overrides={"spectrum.sensor": "biotac", "spectrum.band_high": 2000.0}).spectrum
     with pytest.raises(ConfigError, match="Nyquist"):
         spectra.analyze(x, FS, bad)
+
+
+def test_a_signal_sampled_below_the_channel_band_warns():
+    """A 1 kHz record upsampled to 2.2 kHz has nothing in 500-1000 Hz: said, not shown as a silent channel."""
+    from ridgedyn.analysis.sensor_model import SensorBandWarning
+
+    t = np.arange(2000) / 1000.0
+    with pytest.warns(SensorBandWarning, match=r"Nyquist frequency \(500 Hz, sampled at 1000 Hz\) is below"):
+        y, rate = apply_sensor(np.sin(2 * np.pi * 100 * t), 1000.0, SensorSpec())
+    assert rate == pytest.approx(2200.0)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SensorBandWarning)
+        apply_sensor(np.sin(2 * np.pi * 100 * t), 2000.0, SensorSpec())        # Nyquist 1000 Hz: the whole band

@@ -17,6 +17,7 @@ analogue/digital channel is; its start-up transient lasts about
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -72,6 +73,10 @@ class SensorSpec:
         return np.abs(h)
 
 
+class SensorBandWarning(UserWarning):
+    """The signal was sampled too slowly to hold the channel's whole pass band."""
+
+
 def resample(x: np.ndarray, fs: float, rate: float, max_denominator: int = 1000) -> tuple[np.ndarray, float]:
     """Polyphase resampling of ``x`` (n,) from ``fs`` to (about) ``rate`` Hz.
 
@@ -110,6 +115,10 @@ def apply_sensor(x: np.ndarray, fs: float, spec: SensorSpec) -> tuple[np.ndarray
         The achieved output rate (Hz), ``spec.rate`` up to the rational approximation.
     """
     x = np.asarray(x, dtype=float)
+    if fs / 2 < spec.band_high:
+        warnings.warn(f"the signal's Nyquist frequency ({fs / 2:g} Hz, sampled at {fs:g} Hz) is below the channel's "
+                      f"pass band top (spectrum.sensor_band_high = {spec.band_high:g} Hz): resampled to {spec.rate:g} Hz, "
+                      f"the channel's output holds nothing above {fs / 2:g} Hz", SensorBandWarning, stacklevel=2)
     mean = float(np.mean(x)) if x.size else 0.0
     y, rate = resample(x - mean, fs, spec.rate)  # the mean is outside the pass band anyway; removing it shortens the transient
     sensor = spec if abs(rate - spec.rate) < 1e-9 * spec.rate else SensorSpec(rate, spec.band_low, spec.band_high, spec.order)
