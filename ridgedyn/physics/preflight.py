@@ -62,7 +62,8 @@ MODAL_MAX_OVERSAMPLING = 10.0
 #: The skin is linear elastic (small strain). An indentation of more than :data:`MAX_NOMINAL_STRAIN` of the ridged
 #: slab's height (``geometry.skin_thickness + geometry.ridge_height``) is refused, one of more than
 #: :data:`WARN_NOMINAL_STRAIN` warned: a 1 mm indentation of the 1.79 mm default slab (56 %) had run, at 579 N, with
-#: every contact node touching, as if linear elasticity held there.
+#: every contact node touching, as if linear elasticity held there. For scale, an incompressible neo-Hookean solid in
+#: uniaxial compression carries 5.3 % more nominal stress than the linear law at 5 % strain, 27 % more at 20 %.
 MAX_NOMINAL_STRAIN = 0.2
 WARN_NOMINAL_STRAIN = 0.05
 
