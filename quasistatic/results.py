@@ -1,6 +1,8 @@
 """``quasistatic.run``: configuration -> cascade -> ``xarray.Dataset`` with provenance."""
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import xarray as xr
 
@@ -139,6 +141,16 @@ def _config_of(ds: xr.Dataset) -> dict:
         return {}
 
 
+#: a stepping run whose slip wavelength spans at most this many steps of ``quasistatic.step`` warns
+#: (:class:`StepQuantizationWarning`): the events fall on whole steps, so such a wavelength is set by the step. A 1 mm
+#: step reported 2000 um, and a contact spring of 1e-30 N/m (no normal force: every tip slips every step) 0.8 um.
+QUANTIZED_STEPS = 2
+
+
+class StepQuantizationWarning(UserWarning):
+    """The stepping cascade's slip wavelength is a step or two: the step, not the skin, sets it."""
+
+
 def summary(ds: xr.Dataset) -> dict:
     """Scalar results of a run (SI), the content of ``summary.json``.
 
@@ -146,6 +158,9 @@ def summary(ds: xr.Dataset) -> dict:
     ----
     slip_wavelength, slip_wavelength_spread, slip_wavelength_min, slip_wavelength_max (m)
         Robust steady-state per-ridge slip wavelength (:func:`quasistatic.metrics.slip_wavelength`).
+    slip_wavelength_steps (float or None)
+        ``slip_wavelength / quasistatic.step`` for the stepping method (None for events): at most
+        :data:`QUANTIZED_STEPS` warns (:class:`StepQuantizationWarning`).
     slip_pattern_period (m or None)
         Period after which the whole steady slip pattern repeats.
     cascade_wavelength (m or None)
@@ -184,11 +199,17 @@ def summary(ds: xr.Dataset) -> dict:
         return None if x is None or not np.isfinite(x) else float(x)
 
     lam = num(w.value)
+    steps = lam / quantum if (lam is not None and quantum > 0) else None
+    if steps is not None and steps <= QUANTIZED_STEPS * (1 + 1e-9):
+        warnings.warn(f"the slip wavelength ({lam * 1e6:.4g} um) spans {steps:.3g} steps of quasistatic.step = "
+                      f"{quantum:g} m: stepping puts every slip on a whole step, so the step sets it; lower "
+                      f"quasistatic.step or use quasistatic.method = 'event'", StepQuantizationWarning, stacklevel=2)
     return {
         "slip_wavelength": lam,
         "slip_wavelength_spread": num(w.spread),
         "slip_wavelength_min": num(w.minimum),
         "slip_wavelength_max": num(w.maximum),
+        "slip_wavelength_steps": steps,
         "slip_pattern_period": num(w.period),
         "cascade_wavelength": num(cw),
         "cascade_count": int(cpos.size),

@@ -66,3 +66,22 @@ def test_run_api_honours_coulomb_and_event_method():
     sl = ds["slipped"].values.astype(bool)
     assert sl.any() and np.allclose(np.abs(ds["force_ratio"].values[sl]), 0.12)
     assert qs.summary(ds)["method"] == "event"
+
+
+def test_a_wavelength_set_by_the_step_warns(tmp_path):
+    """A 1 mm step reported a slip wavelength of 2000 um (two steps) as a result; the default's 5 steps are quiet."""
+    import warnings
+
+    import quasistatic as qs
+    from ridgedyn.config import load_config
+
+    base = {"geometry.n_ridges": 4, "mesh.tip_refinement": 0, "quasistatic.iterations": 40}
+    with pytest.warns(qs.StepQuantizationWarning, match=r"spans 2 steps of quasistatic\.step = 0\.001 m"):
+        s = qs.summary(qs.run(load_config(overrides={**base, "quasistatic.step": 1e-3})))
+    assert s["slip_wavelength_steps"] == pytest.approx(2.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", qs.StepQuantizationWarning)
+        s = qs.summary(qs.run(load_config(overrides=base)))
+        assert s["slip_wavelength_steps"] > 2.5
+        assert qs.summary(qs.run(load_config(overrides={**base, "quasistatic.method": "event"})))[
+            "slip_wavelength_steps"] is None
