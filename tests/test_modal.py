@@ -320,7 +320,13 @@ def test_a_slower_record_is_the_block_mean_of_the_faster_one(small_model):
 def test_the_progress_bar_counts_the_duration_rounded_to_whole_samples(small_model, capsys):
     """10 ms at 350 Hz runs 4 samples (11.4 ms): the bar's total is that span (a 10 ms total broke tqdm's format)."""
     cfg = _cfg(**{"dynamic.duration": 0.01, "dynamic.sample_rate": 350.0})
-    ds = run_dynamic(cfg, setup=build_any_setup(cfg, small_model), progress=True)
+    import warnings
+
+    from tqdm import TqdmWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", TqdmWarning)       # the bar's count never passes its total
+        ds = run_dynamic(cfg, setup=build_any_setup(cfg, small_model), progress=True)
     assert ds.sizes["time"] == 4
     assert "11.43/11.43 ms" in capsys.readouterr().err
 

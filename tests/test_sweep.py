@@ -61,6 +61,12 @@ def test_parse_param_ranges_and_lists():
                 "friction.mu_static=nan:1:3", "friction.mu_static="]:
         with pytest.raises(ConfigError, match="--param"):
             parse_param(bad)
+    import warnings
+
+    with warnings.catch_warnings():   # ends whose distance overflows: refused, without numpy's overflow warning
+        warnings.simplefilter("error")
+        with pytest.raises(ConfigError, match="a finite distance apart"):
+            parse_param("friction.mu_static=-1.7e308:1.7e308:3")
 
 
 def test_points_are_validated_before_anything_runs(tmp_path):

@@ -276,8 +276,8 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                     partial = {k: v[:keep + 1] for k, v in allouts.items()}
                     ds = to_dataset(setup, _concat([partial], keep + 1, max(setup.field_every, 1)), False)
                     raise NumericalBlowUp(blowup_message(setup, bad, state), ds)
-                if bar is not None:
-                    bar.update(min(S, setup.n_samples - c * S) * setup.sample_period * 1e3)
+                if bar is not None:   # never past the total: a float sum one ulp over it made tqdm warn
+                    bar.update(min(min(S, setup.n_samples - c * S) * setup.sample_period * 1e3, bar.total - bar.n))
                 if hook is not None and c + 1 == hook[0]:
                     signal.raise_signal(hook[1])       # the testing hook (TEST_SIGNAL_ENV)
                 if interrupts.received() is not None:

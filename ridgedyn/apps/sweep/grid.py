@@ -128,8 +128,8 @@ def parse_param(text: str) -> tuple[str, list]:
         except ValueError:
             raise ConfigError(f"--param {key}: a range is start:stop:count with numbers and an integer count, "
                               f"got {rhs!r}") from None
-        if not (math.isfinite(start) and math.isfinite(stop)):
-            raise ConfigError(f"--param {key}: range ends must be finite numbers, got {rhs!r}")
+        if not (math.isfinite(start) and math.isfinite(stop) and math.isfinite(stop - start)):
+            raise ConfigError(f"--param {key}: range ends must be finite numbers a finite distance apart, got {rhs!r}")
         if not 1 <= count <= MAX_POINTS:
             raise ConfigError(f"--param {key}: count must be in [1, {MAX_POINTS}], got {count}")
         values = [float(v) for v in np.linspace(start, stop, count)]
