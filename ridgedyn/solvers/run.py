@@ -245,7 +245,12 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         # the span simulated: the duration rounded to whole samples (a total below the bar's count breaks its format)
         bar = tqdm(total=round(setup.n_samples * setup.sample_period * 1e3, 6), unit="ms", desc="simulated", leave=False,
                    bar_format="{desc}: {n:.2f}/{total:.2f} ms |{bar}| [{elapsed}<{remaining}, {rate_fmt}]")
-        bar.update(min(start * S, setup.n_samples) * setup.sample_period * 1e3)
+
+    def advance(samples_done):   # to the samples done, never past the total (a float sum one ulp over made tqdm warn)
+        if bar is not None:
+            bar.update(min(samples_done * setup.sample_period * 1e3, bar.total) - bar.n)
+
+    advance(min(start * S, setup.n_samples))
     last_ckpt = time.monotonic()
     hook = _test_signal_hook()
 
@@ -276,8 +281,7 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                     partial = {k: v[:keep + 1] for k, v in allouts.items()}
                     ds = to_dataset(setup, _concat([partial], keep + 1, max(setup.field_every, 1)), False)
                     raise NumericalBlowUp(blowup_message(setup, bad, state), ds)
-                if bar is not None:   # never past the total: a float sum one ulp over it made tqdm warn
-                    bar.update(min(min(S, setup.n_samples - c * S) * setup.sample_period * 1e3, bar.total - bar.n))
+                advance(min((c + 1) * S, setup.n_samples))
                 if hook is not None and c + 1 == hook[0]:
                     signal.raise_signal(hook[1])       # the testing hook (TEST_SIGNAL_ENV)
                 if interrupts.received() is not None:
@@ -400,30 +404,27 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
 
 
 def _modal_causes(setup: DynamicSetup, state) -> list[str]:
-    """The failures :meth:`ModalSystem.failure` reads off the frozen ``state``, as clauses; all three possible ones
-    when there is no state to read."""
+    """The failures :meth:`ModalSystem.failure` reads off the frozen ``state``, as clauses."""
     dyn = setup.config.dynamic
-    why = setup.system.failure(state) if state is not None else dict.fromkeys(("energy", "reach", "unconverged"), True)
+    why = setup.system.failure(state)
     causes = []
     if why["reach"]:
-        depth = f" ({why['pen_other']:.3g} m into it)" if state is not None else ""
-        causes.append(f"a contact node outside dynamic.modal_reach = {dyn.modal_reach:g} m touched the surface{depth}: "
-                      f"raise dynamic.modal_reach, or 0 for every contact node")
+        causes.append(f"a contact node outside dynamic.modal_reach = {dyn.modal_reach:g} m touched the surface "
+                      f"({why['pen_other']:.3g} m into it): raise dynamic.modal_reach, or 0 for every contact node")
     if why["unconverged"]:
-        left = f" left {why['resid']:.3g} N of {why['load']:.3g} N unresolved" if state is not None else " did not converge"
-        causes.append(f"the contact solve{left} after dynamic.modal_max_iter = {dyn.modal_max_iter} iterations")
+        causes.append(f"the contact solve left {why['resid']:.3g} N of {why['load']:.3g} N unresolved after "
+                      f"dynamic.modal_max_iter = {dyn.modal_max_iter} iterations")
     if why["energy"] or not causes:
         causes.append(f"the kinetic energy became NaN/inf or exceeded {dyn.blowup_factor:g} x the energy put in")
     return causes
 
 
-def blowup_message(setup: DynamicSetup, bad_step: int, state=None) -> str:
-    """One line on why a run stopped at ``bad_step``; with the ``state`` frozen there, the modal solver's names only
-    the causes that hold (else every possible one)."""
+def blowup_message(setup: DynamicSetup, bad_step: int, state) -> str:
+    """One line on why a run stopped at ``bad_step``, ``state`` the state frozen there (the modal solver names the
+    causes it finds in it)."""
     if getattr(setup, "solver", "explicit") == "modal":
-        joined = ("; or " if state is None else "; and ").join(_modal_causes(setup, state))
         return (f"numerical failure detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s) of the modal solver: "
-                f"{joined}. "
+                f"{'; and '.join(_modal_causes(setup, state))}. "
                 f"Results up to t = {max(0, (bad_step - 1) // setup.n_sub) * setup.sample_period:.6g} s were kept.")
     return (f"numerical blow-up detected at step {bad_step} (t = {bad_step * setup.dt:.6g} s): the kinetic energy "
             f"became NaN/inf or exceeded {setup.config.dynamic.blowup_factor:g} x the energy put in. Likely cause: "

@@ -21,8 +21,6 @@ constraint (end-force work against the linear-in-time force of the step), so
 """
 from __future__ import annotations
 
-import math
-
 import equinox as eqx
 import jax.numpy as jnp
 
@@ -325,27 +323,33 @@ class ModalSystem(eqx.Module):
 
         sampled = (st.n + 1) % self.reach_every == 0
         pen_o = dense.when(sampled, reach, jnp.asarray(-1.0))
-        ke = 0.5 * jnp.dot(v1, v1)
-        bound = self.blowup_factor * (st.e0 + jnp.abs(w_ext)) + 1e-300
-        # a contact solve left unconverged (dynamic.modal_max_iter reached far from the tolerance) at an
-        # output sample is a failure, not a result
-        unconverged = sampled & (resid > NONCONVERGED * jnp.maximum(jnp.sum(fn), self.force_scale + 1e-30))
-        bad = ~jnp.isfinite(ke) | (ke > bound) | (pen_o > 0) | ~jnp.isfinite(resid) | unconverged
+        faults = self._faults(st.n + 1, v1, st.e0, w_ext, pen_o, resid, jnp.sum(fn))
+        bad = faults[0] | faults[1] | faults[2]
         return eqx.tree_at(lambda a: (a.bad_step, a.pen_other), new,
                            (jnp.where((st.bad_step < 0) & bad, st.n + 1, st.bad_step), jnp.where(sampled, pen_o, st.pen_other)))
 
+    def _faults(self, n, v, e0, w_ext, pen_o, resid, load):
+        """``(energy, reach, unconverged)`` of step ``n`` (bools): the kinetic energy of ``v`` NaN/inf or above
+        ``blowup_factor`` times the energy put in; a node outside the candidates into the surface (``pen_o > 0``, m);
+        the contact residual ``resid`` (N) NaN/inf, or, at an output sample, above :data:`NONCONVERGED` of the
+        ``load`` (N) or of the run's force scale (dynamic.modal_max_iter reached far from the tolerance: a failure,
+        not a result)."""
+        ke = 0.5 * jnp.dot(v, v)
+        bound = self.blowup_factor * (e0 + jnp.abs(w_ext)) + 1e-300
+        sampled = n % self.reach_every == 0
+        unconverged = ~jnp.isfinite(resid) | (sampled & (resid > NONCONVERGED * jnp.maximum(load, self.force_scale + 1e-30)))
+        return ~jnp.isfinite(ke) | (ke > bound), pen_o > 0, unconverged
+
     def failure(self, st: ModalState) -> dict:
         """What stopped a run at its bad step, read off the state frozen there (the chunk runner stops stepping):
-        ``energy`` (kinetic energy NaN/inf or above the bound), ``reach`` (a node outside the candidates touched;
-        ``pen_other`` (m) by how much), ``unconverged`` (the contact residual ``resid`` (N) above
-        :data:`NONCONVERGED` of the load), each a bool, with the numbers behind them."""
-        ke = 0.5 * float(jnp.dot(st.v, st.v))
-        bound = float(self.blowup_factor) * (float(st.e0) + abs(float(st.w_ext)))
-        resid, load = float(st.resid), max(float(jnp.sum(st.fn)), self.force_scale)
-        pen = float(st.pen_other)
-        return {"energy": not math.isfinite(ke) or ke > bound, "reach": pen > 0, "pen_other": pen,
-                "unconverged": not math.isfinite(resid) or resid > NONCONVERGED * max(load, 1e-30),
-                "resid": resid, "load": load}
+        ``energy``, ``reach`` and ``unconverged`` (bools, the tests of the step itself, :meth:`_faults`), with the
+        numbers behind them: ``pen_other`` (m, how far the node outside the candidates went into the surface),
+        ``resid`` (N, the contact residual) and ``load`` (N, the contact load or the run's force scale)."""
+        load = jnp.sum(st.fn)
+        energy, reach, unconverged = (bool(a) for a in self._faults(st.n, st.v, st.e0, st.w_ext, st.pen_other,
+                                                                    st.resid, load))
+        return {"energy": energy, "reach": reach, "unconverged": unconverged, "pen_other": float(st.pen_other),
+                "resid": float(st.resid), "load": max(float(load), self.force_scale)}
 
     @property
     def slot_row_width(self) -> int:
