@@ -19,12 +19,13 @@ from quasistatic.cascade import FrictionRule, History, run_stepping
 from quasistatic.events import crossing_travel, run_events
 from quasistatic.loading import indentation_profile
 from quasistatic.metrics import cascade_wavelength, pattern_period, slip_events, slip_wavelength
-from quasistatic.results import (StepQuantizationWarning, friction_rule, run, simulate, summary, tip_indentation,
+from quasistatic.results import (SoftSpringWarning, StepQuantizationWarning, check_spring, friction_rule, run, simulate, summary, tip_indentation,
                                  tip_system, to_dataset)
 from quasistatic.tipsystem import TipSystem, build_tip_system, patch_transformation
 
 __all__ = [
     "run", "summary", "simulate", "to_dataset", "tip_system", "tip_indentation", "friction_rule", "StepQuantizationWarning",
+    "SoftSpringWarning", "check_spring",
     "FrictionRule", "History", "run_stepping", "run_events", "crossing_travel",
     "indentation_profile", "slip_events", "slip_wavelength", "pattern_period", "cascade_wavelength",
     "TipSystem", "build_tip_system", "patch_transformation",

@@ -17,6 +17,27 @@ from quasistatic.loading import indentation_profile
 from quasistatic.tipsystem import TipSystem, build_tip_system
 
 
+#: a contact spring whose compliance is more than this share of the tips' own (:attr:`TipSystem.spring_share`)
+#: warns (:class:`SoftSpringWarning`). On the thesis mesh (tip stiffness up to 1.95e4 N/m) the initial
+#: normal force is -0.13 % at 1e7 N/m, -1.5 % at 1e6 N/m, -13 % at 1e5 N/m, and the slip wavelength 2.0 -> 1.6 um at 2e5 N/m.
+SOFT_SPRING_SHARE = 0.01
+
+
+class SoftSpringWarning(UserWarning):
+    """The thesis's contact spring (kstiff) is soft enough to take up part of the prescribed indentation."""
+
+
+def check_spring(cfg: Config, system: TipSystem) -> None:
+    """Warn (:class:`SoftSpringWarning`) when ``quasistatic.spring_stiffness`` does not impose the tips' displacement."""
+    share = system.spring_share
+    if share > SOFT_SPRING_SHARE:
+        k = cfg.quasistatic.spring_stiffness
+        warnings.warn(f"quasistatic.spring_stiffness = {k:g} N/m is within {1 / share:.3g}x of the tips' own stiffness "
+                      f"(up to {share * k:.4g} N/m): a held tip falls short of its prescribed displacement "
+                      f"by up to about {100 * share / (1 + share):.2g} %; set it above {k * share / SOFT_SPRING_SHARE:.3g} N/m or use "
+                      f"quasistatic.tip_load = 'constraint'", SoftSpringWarning, stacklevel=3)
+
+
 def friction_rule(cfg: Config) -> FrictionRule:
     """The tip friction of ``cfg.friction`` (``law``, ``mu_static``, ``mu_kinetic``)."""
     fr = cfg.friction
@@ -50,6 +71,7 @@ def simulate(cfg: Config, model=None, system: TipSystem | None = None) -> Histor
         model = build_model(cfg)
     if system is None:
         system = tip_system(cfg, model)
+    check_spring(cfg, system)
     disp_v, contact = tip_indentation(cfg, model)
     rule = friction_rule(cfg)
     q = cfg.quasistatic

@@ -111,6 +111,17 @@ class TipSystem:
     def n(self) -> int:
         return self.S.shape[0] // 2
 
+    @property
+    def spring_share(self) -> float:
+        """The contact spring's share of the held tips' compliance: ``max(diag S) / spring_stiffness``.
+
+        A held tip, loaded through the spring, moves about ``1 / (1 + spring_share)`` of its
+        prescribed displacement (0 with ``tip_load = "constraint"``, which imposes it exactly).
+        """
+        if self.tip_load != "spring":
+            return 0.0
+        return float(np.abs(np.diag(self.S)).max() / self.spring_stiffness)
+
     def solve(self, target: np.ndarray, state: np.ndarray, c: np.ndarray | None = None
               ) -> tuple[np.ndarray, np.ndarray]:
         """Tip displacements and forces for one loading state.

@@ -85,3 +85,34 @@ def test_a_wavelength_set_by_the_step_warns(tmp_path):
         assert s["slip_wavelength_steps"] > 2.5
         assert qs.summary(qs.run(load_config(overrides={**base, "quasistatic.method": "event"})))[
             "slip_wavelength_steps"] is None
+
+
+def test_a_contact_spring_softer_than_the_tips_warns():
+    """A kstiff near the tips' own stiffness takes up part of the indentation: at 1e5 N/m the thesis mesh's initial
+    normal force is 13 % low and its slip wavelength 1.6 um instead of 2.0 um, and nothing said so. The warning
+    names the bound; the thesis's 1e10 N/m and an exact constraint are quiet."""
+    import warnings
+
+    import quasistatic as qs
+    from ridgedyn.config import load_config
+    from ridgedyn.fem.model import build_model
+
+    base = {"geometry.n_ridges": 4, "mesh.tip_refinement": 0, "quasistatic.iterations": 10}
+    cfg = load_config(overrides=base)
+    model = build_model(cfg)
+    stiff = qs.tip_system(cfg, model)
+    tip_k = float(np.abs(np.diag(stiff.S)).max())
+    assert stiff.spring_share == pytest.approx(tip_k / 1e10)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", qs.SoftSpringWarning)
+        fn_stiff = qs.run(cfg, model)["tip_fn"].values[0].sum()
+        exact = qs.run(cfg.replace(**{"quasistatic.tip_load": "constraint",
+                                      "quasistatic.spring_stiffness": 1.0}), model)["tip_fn"].values[0].sum()
+        # just inside the bound: 1 % of the tips' compliance is quiet
+        qs.run(cfg.replace(**{"quasistatic.spring_stiffness": 1.01 * tip_k / qs.results.SOFT_SPRING_SHARE}), model)
+    assert fn_stiff == pytest.approx(exact, rel=1e-5)
+    soft = cfg.replace(**{"quasistatic.spring_stiffness": 5 * tip_k})
+    with pytest.warns(qs.SoftSpringWarning, match=r"quasistatic\.spring_stiffness = .* N/m is within 5x .*set it above "
+                                                     r".* N/m or use quasistatic\.tip_load = 'constraint'"):
+        fn_soft = qs.run(soft, model)["tip_fn"].values[0].sum()
+    assert fn_soft < 0.95 * exact  # what the warning is about: the indentation is not imposed

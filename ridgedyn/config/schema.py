@@ -248,7 +248,7 @@ class QuasistaticConfig(_Section):
                       choices=("condensed", "full"))
     method: str = _p("stepping", "-", "stepping (thesis) or event (exact event-driven)", choices=("stepping", "event"))
     tip_load: str = _p("spring", "-", "tip loading: spring (kstiff, thesis) or constraint (exact)", choices=("spring", "constraint"))
-    spring_stiffness: float = _p(1e10, "N/m", "thesis kstiff", lo=0, lo_open=True, hi=1e20)
+    spring_stiffness: float = _p(1e10, "N/m", "thesis kstiff; warns (SoftSpringWarning) within 100x of the tips' own stiffness", lo=0, lo_open=True, hi=1e20)
 
 
 @dataclass(frozen=True)
