@@ -16,10 +16,14 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 SMALL = ["--set", "geometry.n_ridges=3", "--no-progress"]
 
 
-def test_cli_writes_dataset_summary_and_figures(tmp_path):
+def test_cli_writes_dataset_summary_and_figures(tmp_path, capsys):
     rc = main(["dynamic", *SMALL, "--set", "dynamic.duration=2e-3", "--set", "loading.ramp_time=1e-3",
                "-o", str(tmp_path)])
     assert rc == 0
+    line = [ln for ln in capsys.readouterr().out.splitlines() if "steps/s" in ln][0]
+    phases = json.loads((tmp_path / "summary.json").read_text())["stick_phase_steps"]
+    # a run with no stick phase had printed "phases of nan steps"
+    assert "nan" not in line and (("no stick phase" in line) if phases is None else (f"phases of {phases:.3g}" in line))
     for f in ("dynamic.nc", "summary.json", "forces.png", "contact_states.png", "energies.png"):
         assert (tmp_path / f).is_file(), f
     s = json.loads((tmp_path / "summary.json").read_text())

@@ -159,6 +159,9 @@ def test_time_step_rule_boundary():
     ({"dynamic.probe_depth": 0.002}, "dynamic.probe_depth"),
     ({"output.field_rate": 3000.0}, "output.field_rate"),
     ({"scan.profile": "reverse", "scan.reverse_time": 1e-3}, "scan.reverse_time"),
+    # a reversal after the end of the run never happens (it had run as a constant scan)
+    ({"scan.profile": "reverse", "scan.reverse_time": 1.0}, r"scan.reverse_time must be 0 or in \[0.007, 0.05\) s"),
+    ({"scan.profile": "vshape", "scan.reverse_time": 0.046}, r"scan.reverse_time must be 0 or in \(0, 0.045\) s"),
     ({"surface.kind": "random", "surface.lambda_min": 3e-3}, "surface.lambda_min"),
     ({"surface.kind": "random", "surface.lambda_max": 0.05}, "surface.lambda_max"),
     ({"surface.kind": "random", "surface.lambda_min": 1e-9, "surface.lambda_max": 2e-9}, "surface.lambda_min"),
@@ -167,7 +170,7 @@ def test_time_step_rule_boundary():
     ({"geometry.ridge_profile": "trapezoid", "geometry.top_width": 1e-5}, "geometry.top_width"),
 ])
 def test_dynamic_stage_checks_before_meshing(ov, key):
-    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+    with pytest.raises(ConfigError, match=key if "\\" in key else key.replace(".", r"\.")):
         preflight(load_config(overrides={"contact.nodes": "surface", **ov} if "contact.nodes" not in key
                               else ov), ["mesh", "dynamic"])
 

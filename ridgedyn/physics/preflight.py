@@ -161,12 +161,17 @@ def check_quasistatic(cfg: Config) -> None:
 def check_scan(cfg: Config) -> None:
     """Reversal times of the ``reverse`` and ``vshape`` scan profiles."""
     sc, t0, T = cfg.scan, cfg.loading.ramp_time, cfg.dynamic.duration
-    if sc.profile == "reverse" and sc.reverse_time and sc.reverse_time < t0 + sc.ramp_time:
-        raise ConfigError(f"scan.reverse_time must be 0 or in [{t0 + sc.ramp_time:g}, inf) (after the load and "
-                          f"velocity ramps), got {sc.reverse_time!r}")
+    if sc.profile == "reverse" and sc.reverse_time and not t0 + sc.ramp_time <= sc.reverse_time < T:
+        # after the run, the reversal never happens: the record is a constant scan's under the reversal's name
+        raise ConfigError(f"scan.reverse_time must be 0 or in [{t0 + sc.ramp_time:g}, {T:g}) s (after the load and "
+                          f"velocity ramps, inside dynamic.duration), got {sc.reverse_time!r}")
     if sc.profile == "vshape" and not sc.reverse_time and T <= t0:
         raise ConfigError(f"scan.reverse_time must be > 0 for profile 'vshape' when the load ramp fills the run, "
                           f"got {sc.reverse_time!r}")
+    if sc.profile == "vshape" and sc.reverse_time and t0 + sc.reverse_time >= T:
+        # a half period that outlasts the run never turns back: a one-way pulse, not a to-and-fro scan
+        raise ConfigError(f"scan.reverse_time must be 0 or in (0, {T - t0:g}) s for profile 'vshape' (the first "
+                          f"turn-back, loading.ramp_time + reverse_time, inside dynamic.duration), got {sc.reverse_time!r}")
 
 
 def check_surface(cfg: Config):

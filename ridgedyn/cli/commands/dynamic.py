@@ -2,6 +2,7 @@
 summary.json, figures."""
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -63,9 +64,11 @@ def run(args) -> int:
     s = write_outputs(out, ds, cfg, wall)
     if ckpt.exists():
         ckpt.unlink()
+    phases = s['stick_phase_steps']
+    phases = "no stick phase" if phases is None or not math.isfinite(phases) else f"phases of {phases:.3g} steps"
     print(f"{s['steps']} steps in {wall:.1f} s ({s['steps'] / wall:.0f} steps/s); mean normal force "
-          f"{s['mean_normal_force']:.4g} N, stick fraction {s['stick_fraction']:.3f} (phases of "
-          f"{s['stick_phase_steps']:.3g} steps), {s['slip_events']} slip events, "
+          f"{s['mean_normal_force']:.4g} N, stick fraction {s['stick_fraction']:.3f} ({phases}), "
+          f"{s['slip_events']} slip events, "
           f"energy balance error {s['energy_balance_error']:.2e}")
     print(f"results in {out}/ (dynamic.nc, summary.json" + (", forces.png, contact_states.png, energies.png)"
                                                           if cfg.output.figures else ")"))
