@@ -159,9 +159,6 @@ def test_time_step_rule_boundary():
     ({"dynamic.probe_depth": 0.002}, "dynamic.probe_depth"),
     ({"output.field_rate": 3000.0}, "output.field_rate"),
     ({"scan.profile": "reverse", "scan.reverse_time": 1e-3}, "scan.reverse_time"),
-    # a reversal after the end of the run never happens (it had run as a constant scan)
-    ({"scan.profile": "reverse", "scan.reverse_time": 1.0}, r"scan.reverse_time must be 0 or in \[0.007, 0.05\) s"),
-    ({"scan.profile": "vshape", "scan.reverse_time": 0.046}, r"scan.reverse_time must be 0 or in \(0, 0.045\) s"),
     ({"surface.kind": "random", "surface.lambda_min": 3e-3}, "surface.lambda_min"),
     ({"surface.kind": "random", "surface.lambda_max": 0.05}, "surface.lambda_max"),
     ({"surface.kind": "random", "surface.lambda_min": 1e-9, "surface.lambda_max": 2e-9}, "surface.lambda_min"),
@@ -170,7 +167,7 @@ def test_time_step_rule_boundary():
     ({"geometry.ridge_profile": "trapezoid", "geometry.top_width": 1e-5}, "geometry.top_width"),
 ])
 def test_dynamic_stage_checks_before_meshing(ov, key):
-    with pytest.raises(ConfigError, match=key if "\\" in key else key.replace(".", r"\.")):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
         preflight(load_config(overrides={"contact.nodes": "surface", **ov} if "contact.nodes" not in key
                               else ov), ["mesh", "dynamic"])
 
@@ -229,3 +226,22 @@ def test_modal_sampling_far_above_its_cutoff_is_refused_before_meshing():
     with pytest.raises(ConfigError, match=r"dynamic.sample_rate must be in \(0, 400000\] Hz with dynamic.solver"):
         check_dynamic(cfg.replace(**{"dynamic.sample_rate": top * 1.01}))
     check_dynamic(cfg.replace(**{"dynamic.sample_rate": 1e6, "dynamic.solver": "explicit"}))   # its own rule
+
+
+@pytest.mark.parametrize("profile,turn,says", [("reverse", 0.06, "reversal at 0.06 s"),
+                                               ("vshape", 0.046, r"first turn-back \(loading.ramp_time \+ reverse_time\) at 0.051 s")])
+def test_a_scan_that_turns_back_after_the_run_says_so(profile, turn, says):
+    """A reversal after the end of the run never happens: the run had recorded a constant (or one-way) scan under the
+    profile's name without a word. It stays allowed (the first part of a longer protocol, as the examples' 10 ms
+    regression runs are) and warns; a turn inside the run, and the automatic one, are quiet."""
+    import warnings
+
+    from ridgedyn.physics.preflight import ScanTurnWarning
+
+    cfg = load_config(overrides={"scan.profile": profile, "scan.reverse_time": turn})
+    with pytest.warns(ScanTurnWarning, match=says + r" is after the end of the run \(dynamic.duration = 0.05 s\)"):
+        preflight(cfg, ["dynamic"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ScanTurnWarning)
+        preflight(cfg.replace(**{"dynamic.duration": turn + 0.01}), ["dynamic"])
+        preflight(cfg.replace(**{"scan.reverse_time": 0.0}), ["dynamic"])

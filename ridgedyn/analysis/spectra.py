@@ -20,6 +20,7 @@ weighting is :mod:`ridgedyn.analysis.pacinian`.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import scipy.signal
@@ -38,6 +39,19 @@ BANDS: dict[str, tuple[float, float, str]] = {
 }
 
 WINDOWS = ("hann", "hamming", "blackman", "boxcar")
+
+
+class BandResolutionWarning(UserWarning):
+    """The band of interest is narrower than two cells of the spectrum, or starts inside its first cell."""
+
+
+def band_resolved(lo: float, hi: float, df: float) -> bool:
+    """Whether a spectrum of resolution ``df`` (Hz) resolves the band [``lo``, ``hi``] (Hz).
+
+    It needs two cells across the band, and a low edge of 0 or at least one cell above 0: the first
+    cell holds the leakage of each segment's trend, which a band starting inside it collects.
+    """
+    return (hi - lo) >= 2 * df * (1 - 1e-12) and (lo == 0 or lo >= df * (1 - 1e-12))
 
 
 def check_band(band_low: float, band_high: float, fs: float, what: str = "spectrum.band") -> None:
@@ -319,7 +333,8 @@ def analyze(signal, fs: float, cfg_spectrum, *, unit: str = "Pa", return_psd: bo
     -------
     dict
         ``peak_frequency`` (Hz, strongest line; NaN if none), ``peak_psd``,
-        ``band_power``, ``total_power`` (unit^2), ``band_fraction``,
+        ``band_power``, ``total_power`` (unit^2), ``band_fraction``, ``band_resolved``
+        (:func:`band_resolved`; False warns, :class:`BandResolutionWarning`),
         ``spectral_centroid`` (Hz, whole spectrum), ``band_centroid``,
         ``pacinian_weighted_power`` (unit^2) with bounds, ``receptor_bands``,
         ``peaks``, ``harmonics`` (of the peak), ``rms``/``mean`` (unit),
@@ -341,6 +356,13 @@ def analyze(signal, fs: float, cfg_spectrum, *, unit: str = "Pa", return_psd: bo
     wlo, whi = pacinian.weight_bounds(f)
     nper = welch_segment(x.size, fs_used, cfg_spectrum.segment_duration, lo)
     receptor = {}
+    if not band_resolved(lo, hi, df):
+        need = min(0.5 * (hi - lo), lo if lo > 0 else math.inf)
+        warnings.warn(f"the band {lo:g}-{hi:g} Hz is not resolved by a spectrum of df = {df:.4g} Hz ({nper} samples "
+                      f"a segment of the {x.size}): it needs two cells across the band and its low edge at least one "
+                      f"cell up, df <= {need:.4g} Hz, i.e. segments (spectrum.segment_duration) and a record of at "
+                      f"least {1 / need:.4g} s; its power is reported but mixes in the neighbouring cells",
+                      BandResolutionWarning, stacklevel=2)
     for name, (blo, bhi, _src) in BANDS.items():
         resolved = blo >= df and (bhi - blo) >= 2 * df and bhi <= fs_used / 2
         receptor[name] = {"band": [blo, bhi], "power": band_power(f, P, blo, min(bhi, f[-1])) if resolved else None,
@@ -350,6 +372,7 @@ def analyze(signal, fs: float, cfg_spectrum, *, unit: str = "Pa", return_psd: bo
         "peak_psd": peaks[0]["psd"] if peaks else float("nan"),
         "band": [lo, hi],
         "band_power": bp,
+        "band_resolved": band_resolved(lo, hi, df),
         "total_power": tot,
         "band_fraction": bp / tot if tot > 0 else float("nan"),
         "spectral_centroid": spectral_centroid(f, P),

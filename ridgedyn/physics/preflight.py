@@ -72,6 +72,10 @@ class LargeStrainWarning(UserWarning):
     """The prescribed indentation compresses the slab beyond a few per cent, where a small-strain model loses accuracy."""
 
 
+class ScanTurnWarning(UserWarning):
+    """A ``reverse`` or ``vshape`` scan turns back only after the end of the run."""
+
+
 class ProfileLengthWarning(UserWarning):
     """A measured profile is shorter than the stretch of surface the contact nodes pass over."""
 
@@ -161,17 +165,19 @@ def check_quasistatic(cfg: Config) -> None:
 def check_scan(cfg: Config) -> None:
     """Reversal times of the ``reverse`` and ``vshape`` scan profiles."""
     sc, t0, T = cfg.scan, cfg.loading.ramp_time, cfg.dynamic.duration
-    if sc.profile == "reverse" and sc.reverse_time and not t0 + sc.ramp_time <= sc.reverse_time < T:
-        # after the run, the reversal never happens: the record is a constant scan's under the reversal's name
-        raise ConfigError(f"scan.reverse_time must be 0 or in [{t0 + sc.ramp_time:g}, {T:g}) s (after the load and "
-                          f"velocity ramps, inside dynamic.duration), got {sc.reverse_time!r}")
+    if sc.profile == "reverse" and sc.reverse_time and sc.reverse_time < t0 + sc.ramp_time:
+        raise ConfigError(f"scan.reverse_time must be 0 or in [{t0 + sc.ramp_time:g}, inf) (after the load and "
+                          f"velocity ramps), got {sc.reverse_time!r}")
     if sc.profile == "vshape" and not sc.reverse_time and T <= t0:
         raise ConfigError(f"scan.reverse_time must be > 0 for profile 'vshape' when the load ramp fills the run, "
                           f"got {sc.reverse_time!r}")
-    if sc.profile == "vshape" and sc.reverse_time and t0 + sc.reverse_time >= T:
-        # a half period that outlasts the run never turns back: a one-way pulse, not a to-and-fro scan
-        raise ConfigError(f"scan.reverse_time must be 0 or in (0, {T - t0:g}) s for profile 'vshape' (the first "
-                          f"turn-back, loading.ramp_time + reverse_time, inside dynamic.duration), got {sc.reverse_time!r}")
+    # a turn after the end of the run is allowed (the first part of a longer protocol), but said
+    turn = sc.reverse_time if sc.profile == "reverse" else t0 + sc.reverse_time
+    if sc.profile in ("reverse", "vshape") and sc.reverse_time and turn >= T:
+        what = "reversal" if sc.profile == "reverse" else "first turn-back (loading.ramp_time + reverse_time)"
+        warnings.warn(f"scan.profile = {sc.profile!r}: its {what} at {turn:g} s is after the end of the run "
+                      f"(dynamic.duration = {T:g} s), so the scan never turns back; this run is the first part of "
+                      f"the protocol only", ScanTurnWarning, stacklevel=3)
 
 
 def check_surface(cfg: Config):
