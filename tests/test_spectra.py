@@ -211,3 +211,30 @@ def test_a_band_above_the_spectrum_is_refused_not_counted_as_zero():
         spectra.band_power(f, P, -5, 50)
     h = spectra.harmonics(f, P, 100.0, n_max=5)                  # the 5th harmonic's window ends at Nyquist
     assert [e["order"] for e in h] == [1, 2, 3, 4, 5] and h[0]["power"] == pytest.approx(0.5, rel=0.02)
+
+
+def test_a_band_the_spectrum_does_not_resolve_warns():
+    """A 300 Hz line of power 0.5 beside a 20 Hz one of power 12.5. From 12 ms (df = 83 Hz, the band's 60 Hz edge
+    inside the first cell) the 60-500 Hz power came out 0.98, twice the line's, with nothing said: the first cell
+    collects the 20 Hz leakage. It warns and reports ``band_resolved`` False; from 0.1 s (df = 15 Hz) it is 0.5014,
+    resolved and quiet."""
+    import warnings
+
+    fs = 20000.0
+    cfg = load_config().spectrum
+
+    def line(T):
+        t = np.arange(int(round(T * fs))) / fs
+        return np.sin(2 * np.pi * 300 * t) + 5 * np.sin(2 * np.pi * 20 * t)
+
+    with pytest.warns(spectra.BandResolutionWarning, match=r"the band 60-500 Hz is not resolved by a spectrum of "
+                                                            r"df = 83.33 Hz .* df <= 60 Hz"):
+        short = spectra.analyze(line(0.012), fs, cfg)
+    assert not short["band_resolved"] and short["band_power"] > 1.5 * 0.5
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", spectra.BandResolutionWarning)
+        long = spectra.analyze(line(0.1), fs, cfg)
+    assert long["band_resolved"] and long["band_power"] == pytest.approx(0.5, rel=0.01)
+    # two cells across the band are needed, a low edge of 0 is allowed
+    assert spectra.band_resolved(0.0, 30.0, 15.0) and not spectra.band_resolved(0.0, 29.0, 15.0)
+    assert spectra.band_resolved(15.0, 45.0, 15.0) and not spectra.band_resolved(14.0, 60.0, 15.0)
