@@ -79,8 +79,9 @@ def test_fill_interpolate_fills_and_warns_with_the_count(tmp_path):
 @pytest.mark.parametrize("rows,line", [(["0,0", "1e-3,0", "1e-3,1e-6", "2e-3,0"], "line 4"),
                                        (["0,0", "2e-3,0", "1e-3,1e-6"], "line 4")])
 def test_non_increasing_or_duplicate_x_refused(tmp_path, rows, line):
-    with pytest.raises(ConfigError, match=f"x must increase.*{line}"):
+    with pytest.raises(ConfigError, match=f"x must increase.*{line}") as err:
         from_file(_profile(tmp_path, rows))
+    assert "np." not in str(err.value)  # plain numbers ("x = 0.001 after 0.002"), not numpy reprs
 
 
 @pytest.mark.parametrize("scale,what", [(1e6, "um"), (1e3, "mm")])
@@ -353,3 +354,34 @@ def test_study_cache_key_covers_every_source_file(monkeypatch, tmp_path):
     assert study_common.solver_version() == key   # the process's key stays that of the code it loaded
     monkeypatch.setattr(ridgedyn, "__version__", "999.0")
     assert study_common.source_key().startswith("999.0-")
+
+
+def test_a_surface_steeper_than_the_small_slope_model_is_refused_or_warned(tmp_path):
+    """The contact forces act along -y and x. A 2 mm amplitude read from a file in mm as metres (slope 25) had run;
+    now each kind names the key that sets the slope and its bound, a 50 um, 1 um grating (slope 0.126) warns, and
+    the shipped fingertip texture (0.049) is quiet."""
+    import warnings
+
+    from ridgedyn.physics.surfaces import MAX_SLOPE, SurfaceSlopeWarning, check_slope, steepest_slope
+
+    def check(**kw):
+        cfg = SurfaceConfig(**kw)
+        return check_slope(cfg, make_surface(cfg))
+
+    # the sine's slope is 2 pi A / wavelength; the bound on the amplitude follows from it
+    bound = MAX_SLOPE * 5e-4 / (2 * np.pi)
+    with pytest.raises(ConfigError, match=rf"surface\.amplitude must be in \[0, {bound:.4g}\] m for surface\.wavelength"):
+        check(kind="sine", amplitude=2e-3, wavelength=5e-4)
+    with pytest.raises(ConfigError, match=r"surface\.rms must be in \[0, .*\] m for this spectrum"):
+        check(kind="random", rms=5e-5)
+    x = np.linspace(0, 0.03, 3001)
+    p = _profile(tmp_path, [f"{float(a)!r},{float(b)!r}" for a, b in zip(x, 2e-3 * np.sin(2 * np.pi * x / 5e-4))])
+    with pytest.raises(ConfigError, match=r"surface\.file .*steepest slope \|dz/dx\| is 25\.1"):
+        check(kind="file", file=str(p))
+    with pytest.warns(SurfaceSlopeWarning, match=r"steepest slope \|dz/dx\| is 0\.126"):
+        assert check(kind="sine", amplitude=1e-6, wavelength=5e-5) == pytest.approx(2 * np.pi * 1e-6 / 5e-5, rel=1e-4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SurfaceSlopeWarning)
+        fingertip = load_config(preset="fingertip").surface
+        assert 0.04 < check_slope(fingertip, make_surface(fingertip)) < 0.1
+        assert steepest_slope(make_surface(SurfaceConfig(kind="flat")))[0] == 0.0

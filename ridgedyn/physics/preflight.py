@@ -188,7 +188,7 @@ def check_surface(cfg: Config):
     Surface
     """
     from ridgedyn.physics.scan import scan_of
-    from ridgedyn.physics.surfaces import make_surface
+    from ridgedyn.physics.surfaces import check_slope, make_surface
 
     s = cfg.surface
     if s.kind == "random":
@@ -207,6 +207,7 @@ def check_surface(cfg: Config):
     if s.kind == "file" and not s.file:
         raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
     surf = make_surface(s)
+    check_slope(s, surf)
     if s.kind == "file":
         check_profile_frequency(cfg, surf)
         g = RidgeGeometry.from_config(cfg.geometry)

@@ -173,8 +173,8 @@ def from_file(path: str | Path, fill: str = "none") -> Surface:
     step = np.diff(x)
     if np.any(step <= 0):
         i = int(np.nonzero(step <= 0)[0][0])
-        raise ConfigError(f"{label}: x must increase from row to row: line {t.lines[i + 1]} has x = {x[i + 1]!r} "
-                          f"after {x[i]!r} on line {t.lines[i]}")
+        raise ConfigError(f"{label}: x must increase from row to row: line {t.lines[i + 1]} has x = {float(x[i + 1])!r} "
+                          f"after {float(x[i])!r} on line {t.lines[i]}")
     if bad_z is not None:
         missing = ~np.isfinite(z)
         z[missing] = np.interp(x[missing], x[~missing], z[~missing])
@@ -192,6 +192,52 @@ def from_file(path: str | Path, fill: str = "none") -> Surface:
                           f"{MAX_TABLE_POINTS} table points; resample the profile more coarsely")
     xs = x[0] + dx * np.arange(n)
     return Surface(float(x[0]), dx, jnp.asarray(np.interp(xs, x, z)), periodic=False)
+
+
+#: steepest profile slope |dz/dx| above which a run warns (:class:`SurfaceSlopeWarning`) / is refused. The contact
+#: forces act along -y and x (a small-slope model): at slope s the true normal is atan(s) off -y, so the x force
+#: lacks up to s Fn of the normal force's share (10 % of Fn at 0.1, half of it at 0.5, more than the friction itself
+#: for mu < 0.5), and the vertical force is off at order s^2 / 2.
+WARN_SLOPE = 0.1
+MAX_SLOPE = 0.5
+
+
+class SurfaceSlopeWarning(UserWarning):
+    """The profile is steeper than the small-slope contact model holds well (:data:`WARN_SLOPE`)."""
+
+
+def steepest_slope(surf: Surface) -> tuple[float, float]:
+    """``(|dz/dx|, x)``: the steepest slope of the tabulated profile and the material coordinate (m) where it is."""
+    z = np.asarray(surf.z, dtype=float)
+    d = np.diff(np.append(z, z[0]) if surf.periodic else z) / float(surf.dx)
+    i = int(np.argmax(np.abs(d)))
+    return float(abs(d[i])), float(surf.x0) + (i + 0.5) * float(surf.dx)
+
+
+def check_slope(cfg: SurfaceConfig, surf: Surface) -> float:
+    """Refuse a profile steeper than :data:`MAX_SLOPE`, warn above :data:`WARN_SLOPE`; return the steepest slope.
+
+    The refusal names the key that sets the slope and the largest value it may take: ``surface.amplitude`` (the
+    sine's slope is ``2 pi amplitude / wavelength``), ``surface.rms`` (the random profile's slope is proportional to
+    it) or ``surface.file``.
+    """
+    slope, where = steepest_slope(surf)
+    if slope > MAX_SLOPE:
+        why = (f"the profile's steepest slope |dz/dx| is {slope:.3g}, above {MAX_SLOPE:g}: the contact forces act along "
+               f"-y and x, a small-slope model")
+        if cfg.kind == "sine":
+            raise ConfigError(f"surface.amplitude must be in [0, {cfg.amplitude * MAX_SLOPE / slope:.4g}] m for "
+                              f"surface.wavelength = {cfg.wavelength:g} m ({why}), got {cfg.amplitude!r}")
+        if cfg.kind == "random":
+            raise ConfigError(f"surface.rms must be in [0, {cfg.rms * MAX_SLOPE / slope:.4g}] m for this spectrum "
+                              f"(surface.lambda_min = {cfg.lambda_min:g} m; {why}), got {cfg.rms!r}")
+        raise ConfigError(f"surface.file {cfg.file!r}: {why}; it is at x = {where:.6g} m (heights must be in metres)")
+    if slope > WARN_SLOPE:
+        warnings.warn(f"the surface's steepest slope |dz/dx| is {slope:.3g} (at x = {where:.6g} m): the contact forces "
+                      f"act along -y and x (a small-slope model), so the friction force lacks up to {slope:.2g} Fn of "
+                      f"the normal force's share along x, and the normal force is off at order {slope ** 2 / 2:.1g}",
+                      SurfaceSlopeWarning, stacklevel=3)
+    return slope
 
 
 def shortest_wavelength(cfg: SurfaceConfig) -> float | None:
