@@ -2,13 +2,14 @@
 
 The command line turns :class:`ConfigError`, :class:`UsageError` and :class:`OutputError` into one
 line on stderr and exit status 2; :class:`RunInterrupted` into 130 (SIGINT) or 143 (SIGTERM);
-:class:`NumericalBlowUp` into exit status 1 with the samples before the blow-up kept.
+:class:`NumericalBlowUp` (and :class:`ModelLimitExceeded`) into exit status 1 with the samples before it kept.
 """
 from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["ConfigError", "UsageError", "OutputError", "NumericalBlowUp", "RunInterrupted", "DeprecatedKeyWarning"]
+__all__ = ["ConfigError", "UsageError", "OutputError", "NumericalBlowUp", "ModelLimitExceeded", "RunInterrupted",
+           "DeprecatedKeyWarning"]
 
 
 class ConfigError(ValueError):
@@ -37,6 +38,11 @@ class NumericalBlowUp(RuntimeError):
     def __init__(self, message: str, dataset):
         super().__init__(message)
         self.dataset = dataset
+
+
+class ModelLimitExceeded(NumericalBlowUp):
+    """The run left the range its model holds for (a skin compressed beyond small strain in force control); it stops
+    as a :class:`NumericalBlowUp` does, ``dataset`` holding the samples up to that point."""
 
 
 class DeprecatedKeyWarning(DeprecationWarning):

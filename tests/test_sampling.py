@@ -147,6 +147,7 @@ def test_a_spectrum_of_an_instantaneous_record_says_so(model, tmp_path):
     cfg = _cfg("modal", FS, "mean", **over)
     with pytest.warns(InstantRecordWarning, match=r"^pressure holds values at the sample times") as rec:
         res = write_spectrum(inst, "pressure", tmp_path / "a", cfg)
+    rec = [w for w in rec if w.category is InstantRecordWarning]   # (a 4 ms record also warns BandResolutionWarning)
     assert len(rec) == 1 and "\n" not in str(rec[0].message) and res["recording"] == "instant"
     with warnings.catch_warnings():
         warnings.simplefilter("error", InstantRecordWarning)
@@ -163,7 +164,8 @@ def test_a_spectrum_of_an_instantaneous_record_says_so(model, tmp_path):
         ds.to_netcdf(paths[-1])
     with pytest.warns(InstantRecordWarning) as rec:
         rows = compare_runs(paths, "pressure", cfg)
-    assert [r["recording"] for r in rows] == ["instant", "mean"] and len(rec) == 1
+    assert [r["recording"] for r in rows] == ["instant", "mean"]
+    assert len([w for w in rec if w.category is InstantRecordWarning]) == 1
     # the command itself, on the files
     from cli_capture import run_cli
     for label, path in zip(("instant", "mean"), paths):

@@ -45,6 +45,8 @@ from ridgedyn.config import Config, ConfigError
 from ridgedyn.config.inert import check_inert
 from ridgedyn.fem.geometry import RidgeGeometry
 from ridgedyn.fem.mesh import BYTES_PER_DOF, check_mesh_size  # noqa: F401 (BYTES_PER_DOF re-exported)
+from ridgedyn.physics.strain import (MAX_NOMINAL_STRAIN, WARN_NOMINAL_STRAIN, LargeStrainWarning,  # noqa: F401
+                                     check_strain)  # (re-exported: the pre-run strain check lives with the in-run one)
 
 #: Stages a command may run, in the main job's order.
 STAGES = ("mesh", "quasistatic", "dynamic", "spectrum")
@@ -57,19 +59,6 @@ MIN_SAMPLES = 2
 #: The modal solver's output Nyquist frequency may be at most this many times its cutoff: its modes
 #: resolve nothing above the cutoff, and a faster sampling only multiplies steps and output.
 MODAL_MAX_OVERSAMPLING = 10.0
-
-
-#: The skin is linear elastic (small strain). An indentation of more than :data:`MAX_NOMINAL_STRAIN` of the ridged
-#: slab's height (``geometry.skin_thickness + geometry.ridge_height``) is refused, one of more than
-#: :data:`WARN_NOMINAL_STRAIN` warned: a 1 mm indentation of the 1.79 mm default slab (56 %) had run, at 579 N, with
-#: every contact node touching, as if linear elasticity held there. For scale, an incompressible neo-Hookean solid in
-#: uniaxial compression carries 5.3 % more nominal stress than the linear law at 5 % strain, 27 % more at 20 %.
-MAX_NOMINAL_STRAIN = 0.2
-WARN_NOMINAL_STRAIN = 0.05
-
-
-class LargeStrainWarning(UserWarning):
-    """The prescribed indentation compresses the slab beyond a few per cent, where a small-strain model loses accuracy."""
 
 
 class ScanTurnWarning(UserWarning):
@@ -114,22 +103,6 @@ class PreflightReport:
 def check_mesh(cfg: Config) -> float:
     """Refuse a mesh that cannot be built or would exceed ``mesh.max_dofs``; return the estimated DOF count."""
     return check_mesh_size(RidgeGeometry.from_config(cfg.geometry), cfg.mesh)
-
-
-def check_strain(cfg: Config) -> None:
-    """``loading.indentation`` against the ridged slab's height: refused above :data:`MAX_NOMINAL_STRAIN` of it,
-    warned (:class:`LargeStrainWarning`) above :data:`WARN_NOMINAL_STRAIN`."""
-    g = cfg.geometry
-    h = g.skin_thickness + g.ridge_height
-    strain = cfg.loading.indentation / h
-    if strain > MAX_NOMINAL_STRAIN:
-        raise ConfigError(f"loading.indentation must be in [0, {MAX_NOMINAL_STRAIN * h:.6g}] m ({MAX_NOMINAL_STRAIN:.0%} "
-                          f"of the slab's height geometry.skin_thickness + geometry.ridge_height = {h:.6g} m: the skin "
-                          f"is linear elastic, small strain), got {cfg.loading.indentation!r} ({strain:.0%})")
-    if strain > WARN_NOMINAL_STRAIN:
-        warnings.warn(f"loading.indentation = {cfg.loading.indentation:g} m compresses the slab by {strain:.1%} of its "
-                      f"height ({h:.4g} m); the skin is linear elastic (small strain), accurate to a few per cent of "
-                      f"strain", LargeStrainWarning, stacklevel=2)
 
 
 def check_quasistatic(cfg: Config) -> None:

@@ -25,7 +25,8 @@ import xarray as xr
 from ridgedyn import interrupts
 from ridgedyn.solvers.checkpoint import checkpoint_extra, checkpoint_key, load_checkpoint, save_checkpoint
 from ridgedyn.config import Config, ConfigError
-from ridgedyn.errors import NumericalBlowUp, RunInterrupted
+from ridgedyn.errors import ModelLimitExceeded, NumericalBlowUp, RunInterrupted
+from ridgedyn.physics import strain
 from ridgedyn.physics.contact import SLIP, STICK
 from ridgedyn.physics.conventions import NORMAL_SIGN_CONVENTION, PRESSURE_SIGN_CONVENTION, TANGENTIAL_SIGN_CONVENTION
 from ridgedyn.solvers.explicit.setup import DynamicSetup, build_setup, element_operator, make_sampler  # noqa: F401 (re-exported)
@@ -215,6 +216,9 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
         On SIGINT/SIGTERM, after writing the checkpoint; carries the partial Dataset.
     NumericalBlowUp
         NaN or energy growth; carries the Dataset up to the last good sample.
+    ModelLimitExceeded
+        (a :class:`NumericalBlowUp`) In force control, a skin compressed beyond small strain
+        (:func:`ridgedyn.physics.strain.over_compressed`); carries the Dataset up to that sample.
     """
     compiled.release_if_crowded()   # a long-lived process stays clear of the kernel's memory-map limit
     setup = setup or build_any_setup(cfg, model, progress=progress)
@@ -281,6 +285,12 @@ def run_dynamic(cfg: Config, *, model: SkinModel | None = None, progress: bool =
                     partial = {k: v[:keep + 1] for k, v in allouts.items()}
                     ds = to_dataset(setup, _concat([partial], keep + 1, max(setup.field_every, 1)), False)
                     raise NumericalBlowUp(blowup_message(setup, bad, state), ds)
+                # force control: the skin within small strain (the chunk's samples only; all of them on a stop)
+                done = sum(len(ch["core_position"]) for ch in chunks[:-1])
+                limit = _compression_limit(setup, out, done, outputs_so_far)
+                if limit is not None:
+                    ds, why = limit
+                    raise ModelLimitExceeded(why, ds)
                 advance(min((c + 1) * S, setup.n_samples))
                 if hook is not None and c + 1 == hook[0]:
                     signal.raise_signal(hook[1])       # the testing hook (TEST_SIGNAL_ENV)
@@ -374,7 +384,11 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
     for idx in groups.values():
         if len(idx) == 1:
             i = idx[0]
-            results[i] = run_dynamic(cfgs[i], setup=setups[i], progress=progress, warn_stick=warn_stick)
+            try:
+                results[i] = run_dynamic(cfgs[i], setup=setups[i], progress=progress, warn_stick=warn_stick)
+            except NumericalBlowUp as exc:   # returned as the batched runs' failures are, not raised
+                results[i] = exc.dataset
+                results[i].attrs["blowup"] = str(exc)
             continue
         sus = [setups[i] for i in idx]
         K = sus[0].system.K
@@ -391,16 +405,38 @@ def run_batch(cfgs, *, model: SkinModel | None = None, progress: bool = False,
         for j, i in enumerate(idx):
             own = [{k: v[j] for k, v in c.items()} for c in chunks]
             final = jax.tree_util.tree_map(lambda a: a[j], states)
+            limit = _compression_limit(sus[j], _concat(own, sus[j].n_samples, 1)) if bad[j] < 0 else None
             if bad[j] >= 0:
                 keep = max(0, (int(bad[j]) - 1) // sus[j].n_sub) + 1
                 results[i] = to_dataset(sus[j], _concat(own, keep, max(sus[j].field_every, 1)), False)
                 results[i].attrs["blowup"] = blowup_message(sus[j], int(bad[j]), final)  # a failed run, not a result
+            elif limit is not None:
+                results[i], results[i].attrs["blowup"] = limit[0], limit[1]
             else:
                 results[i] = to_dataset(sus[j], _concat(own, sus[j].n_samples, max(sus[j].field_every, 1)), True,
                                         final)
                 if warn_stick:
                     resolution.warn_unresolved_stick(summarize(results[i]), results[i].attrs["solver"])
     return results
+
+
+def _compression_limit(setup: DynamicSetup, chunk: dict, done: int = 0, everything=None
+                       ) -> tuple[xr.Dataset, str] | None:
+    """``(dataset up to it, message)`` if the samples of ``chunk`` compress the skin beyond small strain
+    (:func:`ridgedyn.physics.strain.over_compressed`; force control only), else None.
+
+    ``chunk`` holds the samples from number ``done`` on; ``everything()`` returns all the samples so far (called only
+    on a stop; default: ``chunk`` is all of them).
+    """
+    n = max(0, min(len(chunk["core_position"]), setup.n_samples - done))
+    over = strain.over_compressed(setup.config, {k: chunk[k][:n] for k in ("core_position", "pressure",
+                                                                              "normal_force")}) if n else None
+    if over is None:
+        return None
+    i = done + over[0]
+    outs = everything() if everything is not None else chunk
+    ds = to_dataset(setup, _concat([outs], i + 1, max(setup.field_every, 1)), False)
+    return ds, f"the run stopped at t = {(i + 1) * setup.sample_period:.6g} s: {over[1]}. Results up to it were kept."
 
 
 def _modal_causes(setup: DynamicSetup, state) -> list[str]:

@@ -19,6 +19,11 @@ stage's time step on its assembled mesh) before the first stage runs: bad input 
 nothing written. A key that the configuration switches off is refused only when no stage reads it
 (:func:`ridgedyn.config.inert.check_job`): ``--set core.fluid_thickness=...`` is read by the dynamic
 stage's fluid core although the thesis stages' rigid base ignores it.
+
+A dynamic stage that fails (:class:`~ridgedyn.errors.NumericalBlowUp`) writes its samples up to the
+failure into ``dynamic/``, names the cause on one line and exits 1 without the spectrum stage. An
+interrupted one (SIGINT / SIGTERM) writes its samples so far and keeps its checkpoint: the same
+command with ``--resume`` runs the earlier stages again and continues the dynamic stage from it.
 """
 from __future__ import annotations
 
@@ -36,6 +41,9 @@ def register(sub) -> None:
     p = sub.add_parser("run", help="the main job: mesh and modes, thesis cascade, dynamic texture run, spectrum")
     add_config_args(p)
     p.add_argument("--skip", action="append", default=[], choices=STAGES, help="skip a stage (repeatable)")
+    p.add_argument("--resume", action="store_true",
+                   help="continue an interrupted dynamic stage from DIR/dynamic/dynamic.ckpt.npz (the stages before "
+                        "it run again, in seconds)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
 
@@ -84,6 +92,13 @@ def run(args) -> int:
             setup = build_setup(cfg_dyn)
         except ConfigError as exc:
             raise ConfigError(f"{exc} (main job stage 'dynamic'; --skip dynamic leaves it out)") from None
+    if args.resume:
+        from ridgedyn.errors import ConfigError
+
+        ckpt = Path(args.output) / "dynamic" / "dynamic.ckpt.npz"
+        if "dynamic" not in stages or not ckpt.is_file():
+            raise ConfigError(f"--resume: no checkpoint at {str(ckpt)!r} (an interrupted dynamic stage leaves one)"
+                              if "dynamic" in stages else "--resume continues the dynamic stage, which --skip leaves out")
     out = ensure_output_dir(args.output)
     n = len(stages)
     t_all = time.perf_counter()
@@ -96,7 +111,15 @@ def run(args) -> int:
         elif stage == "quasistatic":
             line = _stage_quasistatic(cfg_thesis, sub)
         elif stage == "dynamic":
-            ds_dyn, model_dyn, line = _stage_dynamic(cfg_dyn, sub, progress=not args.no_progress, setup=setup)
+            from ridgedyn.errors import NumericalBlowUp
+
+            try:
+                ds_dyn, model_dyn, line = _stage_dynamic(cfg_dyn, sub, progress=not args.no_progress, setup=setup,
+                                                         resume=args.resume)
+            except NumericalBlowUp as exc:   # its results up to the failure are written; the spectrum is not run
+                print(f"error: [{i}/{n}] dynamic: {exc} They are in {sub}/; the later stages were not run.",
+                      file=sys.stderr)
+                return 1
         else:
             if ds_dyn is None:
                 from ridgedyn.results.io import read_netcdf
@@ -142,7 +165,9 @@ def _stage_quasistatic(cfg, out: Path) -> str:
             f"{s['transition_distance'] * 1e6:.1f} um, sum of tip normal forces {s['sum_normal_force_initial']:.3f} N")
 
 
-def _stage_dynamic(cfg, out: Path, progress: bool, setup=None):
+def _stage_dynamic(cfg, out: Path, progress: bool, setup=None, resume: bool = False):
+    from ridgedyn import interrupts
+    from ridgedyn.errors import NumericalBlowUp, RunInterrupted
     from ridgedyn.fem.model import build_model
     from ridgedyn.solvers.run import run_dynamic
     from ridgedyn.apps.outputs import write_dynamic_outputs as write_outputs
@@ -150,7 +175,16 @@ def _stage_dynamic(cfg, out: Path, progress: bool, setup=None):
     t0 = time.perf_counter()
     ckpt = out / "dynamic.ckpt.npz"
     model = setup.model if setup is not None else build_model(cfg)   # kept for the spectrum's held-contact modes
-    ds = run_dynamic(cfg, model=model, setup=setup, progress=progress, checkpoint_path=ckpt)
+    try:
+        ds = run_dynamic(cfg, model=model, setup=setup, progress=progress, checkpoint_path=ckpt, resume=resume)
+    except RunInterrupted as exc:   # as `ridgedyn dynamic`: the samples so far written, the checkpoint kept
+        write_outputs(out, exc.dataset, cfg, time.perf_counter() - t0)
+        print(f"partial results ({exc.dataset.sizes['time']} samples) in {out}/dynamic.nc; continue with the same "
+              f"command and --resume (checkpoint {ckpt})", file=sys.stderr)
+        interrupts.raise_for(exc.signum)
+    except NumericalBlowUp as exc:
+        write_outputs(out, exc.dataset, cfg, time.perf_counter() - t0)
+        raise
     s = write_outputs(out, ds, cfg, time.perf_counter() - t0)  # the same files as `ridgedyn dynamic`
     if ckpt.exists():
         ckpt.unlink()
