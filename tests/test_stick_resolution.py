@@ -105,3 +105,25 @@ def test_a_sweep_reports_its_points_with_short_stick_phases_once(tmp_path, batch
     steps = xr.open_dataset(res.path)["stick_phase_steps"].values
     assert np.all(steps < STICK_PHASE_MIN_STEPS)
     assert len(got) == 1 and got[0].startswith("2 of 2 sweep points have stick phases") and "\n" not in got[0]
+
+
+def test_phases_running_at_the_window_start_count_as_phases():
+    """Three nodes stuck from before the window and one that sticks for two samples within it: four phases of 232
+    node-steps, 58 steps each, within the 72-step window; per onset alone it reported 232, longer than the window (a
+    run whose nodes stuck from the start had reported phases of 18 800 steps in a 1920-step run)."""
+    import xarray as xr
+
+    from ridgedyn.physics.contact import SLIP, STICK
+    from ridgedyn.solvers.resolution import stick_phase_steps
+
+    n, n_sub = 10, 8
+    state = np.full((n, 4), STICK)
+    state[:, 3] = SLIP
+    state[4:6, 3] = STICK
+    per_sample = (state == STICK).sum(1) * n_sub
+    ds = xr.Dataset({"contact_state": (("time", "contact"), state),
+                     "stick_node_steps": ("time", np.cumsum(per_sample) - per_sample[0]),
+                     "stick_onsets": ("time", np.cumsum(np.r_[0, (np.diff((state == STICK).astype(int), axis=0) > 0).sum(1)]))})
+    steady = np.arange(n) >= 1
+    steps, onsets = stick_phase_steps(ds, steady)
+    assert onsets == 1 and steps == pytest.approx((3 * 9 * n_sub + 2 * n_sub) / 4) and steps <= 9 * n_sub

@@ -21,6 +21,8 @@ import warnings
 
 import numpy as np
 
+from ridgedyn.physics.contact import STICK
+
 #: a run whose stick phases last fewer time steps than this, on average over the steady window, is warned
 #: (:class:`StickResolutionWarning`). Below it the measured stick fractions were 11-43 % below their value
 #: at a quarter of the step (6.1-9.8 steps a phase), and the whole fingertip's at 7.77 steps still moves
@@ -57,8 +59,10 @@ def stick_phase_steps(ds, steady) -> tuple[float, int]:
     Returns
     -------
     steps : float
-        Node-steps in stick per stick onset from the first steady sample to the last: NaN without an onset,
-        or for a file written without the counts.
+        Node-steps in stick per stick phase from the first steady sample to the last, the phases being the
+        onsets there and the phases already running at the window's start (``contact_state`` there): NaN
+        without a phase, or for a file written without the counts. (Per onset alone, a run whose nodes stuck
+        from before the window reported phases of 18 800 steps in a 1920-step run.)
     onsets : int
         Stick onsets over that window (0 without the counts).
     """
@@ -68,7 +72,9 @@ def stick_phase_steps(ds, steady) -> tuple[float, int]:
     first, last = max(idx[0] - 1, 0), idx[-1]
     sticking = int(ds["stick_node_steps"].values[last]) - int(ds["stick_node_steps"].values[first])
     onsets = int(ds["stick_onsets"].values[last]) - int(ds["stick_onsets"].values[first])
-    return (sticking / onsets if onsets else float("nan")), onsets
+    running = int(np.sum(ds["contact_state"].values[first] == STICK)) if "contact_state" in ds else 0
+    phases = onsets + running
+    return (sticking / phases if phases else float("nan")), onsets
 
 
 def resolution_message(summary: dict, solver: str) -> str | None:
