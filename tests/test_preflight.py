@@ -124,6 +124,10 @@ def test_a_sample_period_longer_than_the_run_is_refused(tmp_path):
                                        "dynamic.duration = 0.05 s), got 1.0")
     assert wall < 10.0 and not (tmp_path / "o").exists()
     preflight(load_config(overrides={"dynamic.sample_rate": 40.0}), ["dynamic"])          # the boundary passes
+    # a duration that no sample rate could fill with two samples names the duration
+    with pytest.raises(ConfigError, match=r"^dynamic\.duration must be at least 0\.0001 s \(2 samples at dynamic\."
+                                          r"sample_rate = 20000 Hz\), got 1e-300$"):
+        preflight(load_config(overrides={"dynamic.duration": 1e-300}), ["dynamic"])
 
 
 def test_an_indentation_past_small_strain_is_refused_and_a_large_one_warned(tmp_path):

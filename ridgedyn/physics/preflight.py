@@ -34,6 +34,7 @@ will run before the first one starts.
 """
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from dataclasses import dataclass
 from typing import Iterable
@@ -41,7 +42,7 @@ from typing import Iterable
 import numpy as np
 import scipy.fft
 
-from ridgedyn.config import Config, ConfigError
+from ridgedyn.config import Config, ConfigError, DynamicConfig
 from ridgedyn.config.inert import check_inert
 from ridgedyn.fem.geometry import RidgeGeometry
 from ridgedyn.fem.mesh import BYTES_PER_DOF, check_mesh_size  # noqa: F401 (BYTES_PER_DOF re-exported)
@@ -56,6 +57,8 @@ MAX_STEP_REDUCTION = 10.0
 #: A dynamic run records at least this many samples: the duration is rounded to whole sample periods, so a sample
 #: period longer than the duration ran a whole period (1 s of sliding asked for 50 ms at 1 Hz).
 MIN_SAMPLES = 2
+#: the largest ``dynamic.sample_rate`` the schema allows (Hz)
+MAX_SAMPLE_RATE = next(f.metadata["hi"] for f in dataclasses.fields(DynamicConfig) if f.name == "sample_rate")
 #: The modal solver's output Nyquist frequency may be at most this many times its cutoff: its modes
 #: resolve nothing above the cutoff, and a faster sampling only multiplies steps and output.
 MODAL_MAX_OVERSAMPLING = 10.0
@@ -209,6 +212,9 @@ def check_dynamic(cfg: Config) -> None:
         raise ConfigError(f"dynamic.probe_depth must be in [0, {g.skin_thickness:g}) (inside the slab: "
                           f"geometry.skin_thickness), got {dyn.probe_depth!r}")
     if dyn.duration * dyn.sample_rate < MIN_SAMPLES * (1 - 1e-9):
+        if MIN_SAMPLES / dyn.duration > MAX_SAMPLE_RATE:   # no sample rate would do: the duration is the fault
+            raise ConfigError(f"dynamic.duration must be at least {MIN_SAMPLES / dyn.sample_rate:.6g} s ({MIN_SAMPLES} "
+                              f"samples at dynamic.sample_rate = {dyn.sample_rate:g} Hz), got {dyn.duration!r}")
         raise ConfigError(f"dynamic.sample_rate must be at least {MIN_SAMPLES / dyn.duration:.6g} Hz ({MIN_SAMPLES} "
                           f"samples in dynamic.duration = {dyn.duration:g} s), got {dyn.sample_rate!r}")
     fr = cfg.output.field_rate
