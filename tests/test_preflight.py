@@ -182,9 +182,12 @@ def test_dynamic_stage_checks_before_meshing(ov, key):
     ({"friction.weakening_velocity": 0.01}, "friction.weakening_velocity"),
     ({"friction.pressure_exponent": 0.5}, "friction.pressure_exponent"),
     ({"loading.curvature": "thesis", "loading.curvature_radius": 1e-4}, "loading.curvature_radius"),
+    # no tip pressed: the cascade had reported its step as a slip wavelength (0.8 um, two steps)
+    ({"loading.indentation": 0.0}, r"loading.indentation must be in (0, 0.000357188] m for the quasi-static"),
 ])
 def test_quasistatic_stage_checks(ov, key):
-    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+    import re
+    with pytest.raises(ConfigError, match=re.escape(key)):
         preflight(load_config(overrides=ov), ["quasistatic"])
 
 

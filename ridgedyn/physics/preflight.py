@@ -47,7 +47,7 @@ from ridgedyn.config.inert import check_inert
 from ridgedyn.fem.geometry import RidgeGeometry
 from ridgedyn.fem.mesh import BYTES_PER_DOF, check_mesh_size  # noqa: F401 (BYTES_PER_DOF re-exported)
 from ridgedyn.physics.strain import (MAX_NOMINAL_STRAIN, WARN_NOMINAL_STRAIN, LargeStrainWarning,  # noqa: F401
-                                     check_strain)  # (re-exported: the pre-run strain check lives with the in-run one)
+                                     check_strain, slab_height)  # (re-exported: the pre-run strain check lives with the in-run one)
 
 #: Stages a command may run, in the main job's order.
 STAGES = ("mesh", "quasistatic", "dynamic", "spectrum")
@@ -109,7 +109,13 @@ def check_mesh(cfg: Config) -> float:
 
 
 def check_quasistatic(cfg: Config) -> None:
-    """What the quasi-static cascade needs: tip contact, ridge tips, rate-independent Coulomb friction."""
+    """What the quasi-static cascade needs: a pressed skin, tip contact, ridge tips, rate-independent Coulomb friction."""
+    if not cfg.loading.indentation > 0:
+        # no tip is pressed, so none has a friction limit: every tip "slipped" every step and the step was reported
+        # as a slip wavelength (0.8 um, two steps)
+        raise ConfigError(f"loading.indentation must be in (0, {MAX_NOMINAL_STRAIN * slab_height(cfg):.6g}] m for the "
+                          f"quasi-static cascade (a tip that is not pressed has no friction limit), "
+                          f"got {cfg.loading.indentation!r}")
     check_strain(cfg)
     if cfg.contact.nodes != "tips":
         raise ConfigError(f"contact.nodes must be 'tips' for the quasi-static cascade, got {cfg.contact.nodes!r}")
