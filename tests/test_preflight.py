@@ -252,3 +252,17 @@ def test_a_scan_that_turns_back_after_the_run_says_so(profile, turn, says):
         warnings.simplefilter("error", ScanTurnWarning)
         preflight(cfg.replace(**{"dynamic.duration": turn + 0.01}), ["dynamic"])
         preflight(cfg.replace(**{"scan.reverse_time": 0.0}), ["dynamic"])
+
+
+def test_a_modal_cutoff_below_the_converged_one_warns():
+    """At 10 kHz the default random surface's band power was 23.5 % low (docs/theory/modal.md); nothing said so."""
+    from ridgedyn.physics.preflight import CONVERGED_CUTOFF, ModalCutoffWarning
+
+    assert CONVERGED_CUTOFF == load_config().dynamic.modal_cutoff == 20e3
+    with pytest.warns(ModalCutoffWarning, match=r"dynamic\.modal_cutoff = 10000 Hz is below the 20000 Hz .* 23\.5 % low"):
+        preflight(load_config(preset="dynamic", overrides={"dynamic.modal_cutoff": 1e4}), ["dynamic"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ModalCutoffWarning)
+        preflight(load_config(preset="dynamic", overrides={"dynamic.modal_cutoff": 4e4}), ["dynamic"])
+        preflight(load_config(preset="dynamic", overrides={"dynamic.modal_cutoff": 1e3, "dynamic.solver": "explicit"}),
+                  ["dynamic"])   # the explicit solver has no cutoff

@@ -57,11 +57,18 @@ MAX_STEP_REDUCTION = 10.0
 #: A dynamic run records at least this many samples: the duration is rounded to whole sample periods, so a sample
 #: period longer than the duration ran a whole period (1 s of sliding asked for 50 ms at 1 Hz).
 MIN_SAMPLES = 2
+#: the modal cutoff (Hz) at which the cutoff-convergence study converged (docs/theory/modal.md): the schema's default;
+#: a lower one warns (:class:`ModalCutoffWarning`)
+CONVERGED_CUTOFF = DynamicConfig().modal_cutoff
 #: the largest ``dynamic.sample_rate`` the schema allows (Hz)
 MAX_SAMPLE_RATE = next(f.metadata["hi"] for f in dataclasses.fields(DynamicConfig) if f.name == "sample_rate")
 #: The modal solver's output Nyquist frequency may be at most this many times its cutoff: its modes
 #: resolve nothing above the cutoff, and a faster sampling only multiplies steps and output.
 MODAL_MAX_OVERSAMPLING = 10.0
+
+
+class ModalCutoffWarning(UserWarning):
+    """``dynamic.modal_cutoff`` is below the cutoff the modal solver's convergence study needed."""
 
 
 class ScanTurnWarning(UserWarning):
@@ -243,6 +250,11 @@ def check_dynamic(cfg: Config) -> None:
         if dyn.modal_dt > Ts * (1 + 1e-12):
             raise ConfigError(f"dynamic.modal_dt must be in [0, {Ts:.6g}] (at most the output sample period "
                               f"1/dynamic.sample_rate), got {dyn.modal_dt!r}")
+        if dyn.modal_cutoff < CONVERGED_CUTOFF * (1 - 1e-12):
+            warnings.warn(f"dynamic.modal_cutoff = {dyn.modal_cutoff:g} Hz is below the {CONVERGED_CUTOFF:g} Hz at which "
+                          f"the modal solver's cutoff study converged (at 10 kHz the default random surface's 60-500 Hz "
+                          f"band power was 23.5 % low, its stick-slip events reaching above 10 kHz): double it to check "
+                          f"a result", ModalCutoffWarning, stacklevel=3)
         top = 2 * MODAL_MAX_OVERSAMPLING * dyn.modal_cutoff
         if dyn.sample_rate > top * (1 + 1e-12):
             raise ConfigError(f"dynamic.sample_rate must be in (0, {top:g}] Hz with dynamic.solver = 'modal' (its "
