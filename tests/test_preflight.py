@@ -266,3 +266,18 @@ def test_a_modal_cutoff_below_the_converged_one_warns():
         preflight(load_config(preset="dynamic", overrides={"dynamic.modal_cutoff": 4e4}), ["dynamic"])
         preflight(load_config(preset="dynamic", overrides={"dynamic.modal_cutoff": 1e3, "dynamic.solver": "explicit"}),
                   ["dynamic"])   # the explicit solver has no cutoff
+
+
+def test_a_modal_step_longer_than_the_converged_one_warns():
+    """12.5 us halved a stick-slip grating's stick fraction (docs/theory/modal.md); the step is judged as the set-up
+    rounds it (7e-6 s at 20 kHz divides the 50 us sample into 8 steps of 6.25 us: quiet)."""
+    from ridgedyn.physics.preflight import CONVERGED_MODAL_DT, ModalStepWarning
+    from ridgedyn.solvers.modal.setup import DEFAULT_DT
+
+    assert DEFAULT_DT == CONVERGED_MODAL_DT == 6.25e-6
+    with pytest.warns(ModalStepWarning, match=r"dynamic\.modal_dt = 1\.25e-05 s gives a step of 1\.25e-05 s"):
+        preflight(load_config(preset="dynamic", overrides={"dynamic.modal_dt": 12.5e-6}), ["dynamic"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ModalStepWarning)
+        for dt in (0.0, 3.125e-6, 6.25e-6, 7e-6):
+            preflight(load_config(preset="dynamic", overrides={"dynamic.modal_dt": dt}), ["dynamic"])

@@ -35,6 +35,7 @@ will run before the first one starts.
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 from dataclasses import dataclass
 from typing import Iterable
@@ -60,6 +61,9 @@ MIN_SAMPLES = 2
 #: the modal cutoff (Hz) at which the cutoff-convergence study converged (docs/theory/modal.md): the schema's default;
 #: a lower one warns (:class:`ModalCutoffWarning`)
 CONVERGED_CUTOFF = DynamicConfig().modal_cutoff
+#: the modal step (s) the dt-convergence study found converged (docs/theory/modal.md; the default step's bound,
+#: :data:`ridgedyn.solvers.modal.setup.DEFAULT_DT`): a longer ``dynamic.modal_dt`` warns (:class:`ModalStepWarning`)
+CONVERGED_MODAL_DT = 6.25e-6
 #: the largest ``dynamic.sample_rate`` the schema allows (Hz)
 MAX_SAMPLE_RATE = next(f.metadata["hi"] for f in dataclasses.fields(DynamicConfig) if f.name == "sample_rate")
 #: The modal solver's output Nyquist frequency may be at most this many times its cutoff: its modes
@@ -69,6 +73,10 @@ MODAL_MAX_OVERSAMPLING = 10.0
 
 class ModalCutoffWarning(UserWarning):
     """``dynamic.modal_cutoff`` is below the cutoff the modal solver's convergence study needed."""
+
+
+class ModalStepWarning(UserWarning):
+    """``dynamic.modal_dt`` gives a step longer than the one the modal solver's dt study found converged."""
 
 
 class ScanTurnWarning(UserWarning):
@@ -255,6 +263,13 @@ def check_dynamic(cfg: Config) -> None:
                           f"the modal solver's cutoff study converged (at 10 kHz the default random surface's 60-500 Hz "
                           f"band power was 23.5 % low, its stick-slip events reaching above 10 kHz): double it to check "
                           f"a result", ModalCutoffWarning, stacklevel=3)
+        step = Ts / math.ceil(Ts / dyn.modal_dt * (1 - 1e-12)) if dyn.modal_dt > 0 else 0.0   # as the set-up rounds it
+        if step > CONVERGED_MODAL_DT * (1 + 1e-9):
+            warnings.warn(f"dynamic.modal_dt = {dyn.modal_dt:g} s gives a step of {step:.4g} s, longer than the "
+                          f"{CONVERGED_MODAL_DT:g} s at which the modal solver's dt study converged (on a stick-slip "
+                          f"grating, 12.5 us halved the stick fraction, 0.048 against the explicit solver's 0.093, and "
+                          f"50 us put the 60-500 Hz band power 25 % high): halve it to check a result, or 0 for the "
+                          f"default", ModalStepWarning, stacklevel=3)
         top = 2 * MODAL_MAX_OVERSAMPLING * dyn.modal_cutoff
         if dyn.sample_rate > top * (1 + 1e-12):
             raise ConfigError(f"dynamic.sample_rate must be in (0, {top:g}] Hz with dynamic.solver = 'modal' (its "

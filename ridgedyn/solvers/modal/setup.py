@@ -12,7 +12,7 @@ import scipy.sparse as sp
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.physics.contact import FrictionLaw
 from ridgedyn.physics.held_modes import active_reduction
-from ridgedyn.physics.preflight import check_dynamic
+from ridgedyn.physics.preflight import CONVERGED_MODAL_DT, check_dynamic
 from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.physics.viscoelastic import from_material
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
@@ -44,7 +44,7 @@ HOLD = "constant"
 #: 6.25 us. Eight steps a sample alone gave 62.5 us at a 2 kHz sample rate and lost 32 % of the 60-500 Hz band
 #: power of the default preset (against the 20 kHz record's 2 kHz block means, which the capped step reproduces to
 #: 2e-15); the step is an accuracy limit of the contact events, not of the output.
-DEFAULT_DT = 6.25e-6
+DEFAULT_DT = CONVERGED_MODAL_DT   # 6.25e-6; a longer explicit modal_dt warns (ModalStepWarning)
 DEFAULT_SUBSTEPS = 8
 
 
