@@ -86,6 +86,11 @@ def analyze_signal(sig, cfg: Config, ridge_f: float | None, ds=None, return_psd:
     res["signal"] = sig.name
     res["source"] = sig.source
     res["recording"] = warn_instant_record(ds, sig, stacklevel=4)
+    if ds is not None and sig.name == "friction_force":   # what the small-slope contact leaves out of it
+        from ridgedyn.apps.slope_share import check_friction_spectrum
+
+        run_cfg = stored_config(ds) if ds.attrs.get("config") else cfg   # a run not yet written: the caller's
+        res["normal_share_ratio"] = check_friction_spectrum(ds, run_cfg, cfg.spectrum, res["band_power"], stacklevel=4)
     return res
 
 

@@ -196,8 +196,10 @@ def from_file(path: str | Path, fill: str = "none") -> Surface:
 
 #: steepest profile slope |dz/dx| above which a run warns (:class:`SurfaceSlopeWarning`) / is refused. The contact
 #: forces act along -y and x (a small-slope model): at slope s the true normal is atan(s) off -y, so the x force
-#: lacks up to s Fn of the normal force's share (10 % of Fn at 0.1, half of it at 0.5, more than the friction itself
-#: for mu < 0.5), and the vertical force is off at order s^2 / 2.
+#: lacks the normal force's share s Fn (10 % of Fn at 0.1, half of it at 0.5, more than the friction itself for
+#: mu < 0.5) and the vertical force the friction's share mu s Fn. The pressure moved by a few per cent with Coulomb's
+#: law in the surface's frame on the textures measured (docs/theory/explicit-dynamics.md); the friction force's
+#: spectrum can lack its dominant part at any slope (:mod:`ridgedyn.apps.slope_share`).
 WARN_SLOPE = 0.1
 MAX_SLOPE = 0.5
 
@@ -235,7 +237,8 @@ def check_slope(cfg: SurfaceConfig, surf: Surface) -> float:
     if slope > WARN_SLOPE:
         warnings.warn(f"the surface's steepest slope |dz/dx| is {slope:.3g} (at x = {where:.6g} m): the contact forces "
                       f"act along -y and x (a small-slope model), so the friction force lacks up to {slope:.2g} Fn of "
-                      f"the normal force's share along x, and the normal force is off at order {slope ** 2 / 2:.1g}",
+                      f"the normal force's share along x, and the vertical force up to mu {slope:.2g} Fn of the "
+                      f"friction's share along y",
                       SurfaceSlopeWarning, stacklevel=3)
     return slope
 
