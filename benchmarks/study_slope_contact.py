@@ -1,13 +1,12 @@
-"""What the small-slope contact leaves out: the explicit solver with Coulomb's law in the surface's own frame against
-the shipped corrector, on the same runs (docs/theory/explicit-dynamics.md).
+"""What the small-slope contact leaves out: the explicit solver with Coulomb's law in the surface's own frame
+(``contact.frame = 'surface'``) against the small-slope law (the default), on the same runs
+(docs/theory/explicit-dynamics.md).
 
-Both solvers apply the contact force along -y and the friction along x, with ``|Ft| <= mu Fn`` between them. Here
-the explicit solver's kinematic corrector is swapped, for the measurement only, for one that applies the law on
-the surface's tilted tangent ``t`` and normal ``n``: a node sticks when ``|F.t| <= mu F.n`` at its stick point, and
-a sliding node sits on the surface with ``F.t = -+mu F.n``, a fixed point in its abscissa as in the shipped
-corrector. On a flat surface the two are the same corrector (``tests/test_slope_contact_study.py`` checks it to the
-bit). The table gives each signal's 60-500 Hz power (Welch over the steady window, from ``spectrum.start_time``)
-with the tilted law over the shipped one.
+The small-slope law applies the contact force along -y and the friction along x, with ``|Ft| <= mu Fn`` between
+them; the surface frame applies it on the surface's tilted tangent ``t`` and normal ``n``
+(:func:`ridgedyn.physics.contact.correct_surface_frame`). On a flat surface the two are the same corrector
+(``tests/test_slope_contact_study.py`` checks it to the bit). The table gives each signal's 60-500 Hz power
+(Welch over the steady window, from ``spectrum.start_time``) with the surface-frame law over the small-slope one.
 
     python benchmarks/study_slope_contact.py            # the quick cases, a few seconds each
     python benchmarks/study_slope_contact.py --main     # also the main job's section (about 10 min a run)
@@ -22,14 +21,10 @@ import jax
 
 jax.config.update("jax_enable_x64", True)
 
-import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy.signal  # noqa: E402
 
-import ridgedyn.solvers.explicit.integrator as integrator  # noqa: E402
 from ridgedyn.config import load_config  # noqa: E402
-from ridgedyn.physics import contact  # noqa: E402
-from ridgedyn.physics.contact import SEPARATED, SLIP, STICK  # noqa: E402
 from ridgedyn.solvers.run import run_dynamic  # noqa: E402
 
 SIGNALS = ("pressure", "normal_force", "friction_force")
@@ -52,52 +47,6 @@ MAIN = ("the main job's section, random texture, 80 ms", "fingertip_section",
         {"surface.kind": "random", "dynamic.duration": 0.08})
 
 
-def correct_tilted(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, law, prev_state, prev_slip_rate,
-                   n_iter=8, grip=None):
-    """:func:`ridgedyn.physics.contact.correct` with Coulomb's law on the surface's tangent and normal (the linear
-    law, ``friction.pressure_exponent = 1``)."""
-    dt2 = dt * dt
-
-    def slope(xi):   # z'(xi), element-wise (the profile is a piecewise-linear table)
-        return jax.grad(lambda a: jnp.sum(height(a)))(xi)
-
-    def surface(x):
-        return level - height(x - shift)
-
-    ys_pred = surface(x_pred)
-    touching = y_pred > ys_pred
-    x_stick = x_prev + dshift
-    mu = jnp.where(prev_state == SLIP, law.mu_slip(prev_slip_rate), law.mu_static)
-    if grip is not None:
-        mu = mu * grip
-    ys_stick = surface(x_stick)
-    ft_trial = mx * (x_stick - x_pred) / dt2
-    fn_trial = jnp.maximum(my * (y_pred - ys_stick) / dt2, 0.0)
-    sig = -slope(x_stick - shift)              # dy/dx of the surface's lower face
-    c = jnp.sqrt(1 + sig ** 2)
-    normal = (sig * ft_trial + fn_trial) / c   # F.n, n = (sig, -1) / c pointing into the skin
-    tangential = (ft_trial - sig * fn_trial) / c   # F.t, t = (1, sig) / c
-    sticks = jnp.abs(tangential) <= mu * law.load_term(jnp.maximum(normal, 0.0))
-    sign = jnp.sign(tangential)
-    x_c, ys_new = x_pred, ys_pred
-    for _ in range(n_iter):   # slip: F.t = sign mu F.n with the node on the surface, i.e. ft = fn (g + s mu) / (1 - s mu g)
-        fn_k = jnp.maximum(my * (y_pred - ys_new) / dt2, 0.0)
-        g = -slope(x_c - shift)
-        ft_k = fn_k * (g + sign * mu) / (1 - sign * mu * g)
-        x_c = x_pred + ft_k * dt2 / mx
-        ys_new = surface(x_c)
-    x_c = jnp.where(sticks, x_stick, x_c)
-    ys_new = jnp.where(sticks, ys_stick, ys_new)
-    in_contact = touching & (y_pred > ys_new)
-    x_new = jnp.where(in_contact, x_c, x_pred)
-    y_new = jnp.where(in_contact, ys_new, y_pred)
-    fn = jnp.where(in_contact, my * (y_pred - ys_new) / dt2, 0.0)
-    ft = jnp.where(in_contact, jnp.where(sticks, ft_trial, ft_k), 0.0)
-    state = jnp.where(in_contact, jnp.where(sticks, STICK, SLIP), SEPARATED).astype(jnp.int32)
-    slip_rate = jnp.where(state == SLIP, jnp.abs(x_new - x_prev - dshift) / dt, 0.0)
-    return x_new, y_new, fn, ft, state, slip_rate
-
-
 def band(y, fs, lo=60.0, hi=500.0) -> float:
     f, P = scipy.signal.welch(y - y.mean(), fs, nperseg=min(len(y), int(fs * 0.05)), window="hann")
     m = (f >= lo) & (f <= hi)
@@ -105,16 +54,13 @@ def band(y, fs, lo=60.0, hi=500.0) -> float:
 
 
 def run(preset: str, overrides: dict, tilted: bool):
-    """One explicit run of ``preset`` with ``overrides``, with the tilted corrector or the shipped one."""
-    cfg = load_config(preset=preset, overrides={"dynamic.solver": "explicit", **overrides, "output.figures": False})
-    integrator.correct = correct_tilted if tilted else contact.correct
-    jax.clear_caches()
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return run_dynamic(cfg, progress=False), cfg
-    finally:
-        integrator.correct = contact.correct
+    """One explicit run of ``preset`` with ``overrides``, with the law in the surface's frame (``tilted``) or the
+    small-slope one."""
+    cfg = load_config(preset=preset, overrides={"dynamic.solver": "explicit", **overrides, "output.figures": False,
+                                                "contact.frame": "surface" if tilted else "small_slope"})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return run_dynamic(cfg, progress=False), cfg
 
 
 def compare(preset: str, overrides: dict) -> dict:
@@ -134,7 +80,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--main", action="store_true", help="also the main job's section (about 10 min a run)")
     args = ap.parse_args()
-    print("| case | " + " | ".join(f"{k}, 60-500 Hz power, tilted / shipped" for k in SIGNALS) + " |")
+    print("| case | " + " | ".join(f"{k}, 60-500 Hz power, surface / small_slope" for k in SIGNALS) + " |")
     print("|---|" + "---|" * len(SIGNALS))
     for label, preset, ov in CASES + ([MAIN] if args.main else []):
         t0 = time.perf_counter()

@@ -11,7 +11,8 @@ preset's random surface the same comparison moved the tangential force's band po
 
 :func:`normal_share` rebuilds the left-out share, ``sum_i fn_i(t) z'(x_i - s(t))``, from ``contact_fn``, the contact
 nodes' abscissae and the run's surface and scan; :func:`check_friction_spectrum` compares its band power with the
-friction force's and warns (:class:`SmallSlopeForceWarning`) when it exceeds :data:`SHARE_LIMIT` of it.
+friction force's and warns (:class:`SmallSlopeForceWarning`) when it exceeds :data:`SHARE_LIMIT` of it. A run with
+``contact.frame = 'surface'`` (explicit solver) carries the share in its forces and is not checked.
 """
 from __future__ import annotations
 
@@ -33,7 +34,8 @@ class SmallSlopeForceWarning(UserWarning):
 
 def normal_share(ds, cfg) -> np.ndarray | None:
     """``sum_i fn_i(t) z'(x_i - s(t))`` (N, one value per sample) of a dynamic run, or None when it cannot be formed
-    (no ``contact_fn``, a flat surface, no configuration).
+    (no ``contact_fn``, a flat surface, no configuration), or when the run applied Coulomb's law in the surface's
+    frame (``contact.frame = 'surface'``): its ``friction_force`` carries the share already.
 
     Parameters
     ----------
@@ -42,7 +44,7 @@ def normal_share(ds, cfg) -> np.ndarray | None:
     cfg : Config
         The run's configuration (its surface and scan).
     """
-    if cfg is None or cfg.surface.kind == "flat" or "contact_fn" not in ds or "contact_x" not in ds.coords:
+    if cfg is None or cfg.surface.kind == "flat" or cfg.contact.frame != "small_slope" or "contact_fn" not in ds or "contact_x" not in ds.coords:
         return None
     from ridgedyn.physics.scan import scan_of
     from ridgedyn.physics.surfaces import make_surface
@@ -79,5 +81,6 @@ def check_friction_spectrum(ds, cfg, spectrum_cfg, friction_band_power: float, s
             f"friction_force is the friction alone, applied along x (a small-slope contact): the normal force's share "
             f"along x on this texture, sum fn z', which a measured tangential force would carry, has {ratio:.3g}x its "
             f"{lo:g}-{hi:g} Hz power in this run, so this spectrum is not a tangential force's; the pressure and the "
-            f"normal force are not affected at this order (docs/theory/explicit-dynamics.md)"), stacklevel=stacklevel)
+            f"normal force are not affected at this order (docs/theory/explicit-dynamics.md); dynamic.solver = 'explicit' "
+            f"with contact.frame = 'surface' applies the law in the surface's frame"), stacklevel=stacklevel)
     return float(ratio)

@@ -181,6 +181,9 @@ class ContactConfig(_Section):
     nodes: str = _p("tips", "-", "contact nodes: tips (ridge apexes) or surface (every top node; needed for flat skin)",
                     choices=("tips", "surface"))
     patch_halfwidth: float = _p(0.0, "m", "half-width of the rigid tie patch around each apex (0: apex node only)", lo=0, hi=0.01)
+    frame: str = _p("small_slope", "-", "frame of Coulomb's law at a node (dynamics): small_slope (normal -y, tangent x; leaves "
+                    "out the normal force's share z' Fn along x) or surface (the surface's own tangent and normal; "
+                    "explicit solver only)", choices=("small_slope", "surface"))
 
 
 @dataclass(frozen=True)

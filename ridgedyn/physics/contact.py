@@ -3,8 +3,11 @@
 The rigid surface lies *above* the skin's contact nodes: its lower face is at
 ``y_s(x, t) = Y(t) - z(x - s(t))`` (``Y`` the loading level, ``z`` the
 profile, ``s`` the scan position). A node at ``(x, y)`` must satisfy
-``y <= y_s(x)``. The normal is taken as ``-y`` (small-slope approximation:
-the slopes of the profiles of interest are below a few per cent).
+``y <= y_s(x)``. Coulomb's law is applied in one of two frames (:data:`FRAMES`,
+``contact.frame``): ``small_slope`` takes the normal as ``-y`` and the tangent as ``x`` (the
+slopes of the profiles of interest are below a few per cent, and the normal force's share along
+``x``, ``z' Fn``, is left out); ``surface`` applies it on the surface's own tangent and normal at
+the node (:func:`correct_surface_frame`).
 
 After the explicit predictor gives a node's free position ``(x*, y*)`` at
 ``t_{n+1}``, the corrector (as in Abaqus/Explicit's kinematic contact) applies
@@ -32,9 +35,13 @@ stable time step is the one of the free skin.
 from __future__ import annotations
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 
 SEPARATED, STICK, SLIP = 0, 1, 2
+
+#: ``contact.frame``: the frames Coulomb's law may be applied in (see the module docstring)
+FRAMES = ("small_slope", "surface")
 
 
 class FrictionLaw(eqx.Module):
@@ -50,6 +57,8 @@ class FrictionLaw(eqx.Module):
     reference_force : float or array (nc,)
         ``F0`` (N) of the sub-linear law, per node: ``p0 * a`` (reference pressure times the
         node's tributary area, see :func:`ridgedyn.solvers.explicit.setup.contact_areas`).
+    frame : str
+        One of :data:`FRAMES`: the frame the law is applied in (:func:`correct` dispatches on it).
     """
 
     mu_static: jnp.ndarray = eqx.field(converter=jnp.asarray)
@@ -57,6 +66,11 @@ class FrictionLaw(eqx.Module):
     weakening_velocity: float = eqx.field(static=True, default=0.0)
     pressure_exponent: float = eqx.field(static=True, default=1.0)
     reference_force: jnp.ndarray = eqx.field(converter=jnp.asarray, default=1.0)
+    frame: str = eqx.field(static=True, default="small_slope")
+
+    def __check_init__(self):
+        if self.frame not in FRAMES:
+            raise ValueError(f"frame must be one of {FRAMES}, got {self.frame!r}")
 
     def mu_slip(self, slip_rate):
         """Friction coefficient of a slipping node at slip rate ``slip_rate`` (m/s)."""
@@ -75,7 +89,7 @@ class FrictionLaw(eqx.Module):
 
 def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, law: FrictionLaw,
             prev_state, prev_slip_rate, n_iter: int = 8, grip=None):
-    """Kinematic contact corrector for all contact nodes at once.
+    """Kinematic contact corrector for all contact nodes at once, in the frame ``law.frame``.
 
     Parameters
     ----------
@@ -117,6 +131,9 @@ def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, la
     slip_rate : array (nc,)
         ``|x_new - x_prev - dshift| / dt`` (m/s).
     """
+    if law.frame == "surface":
+        return correct_surface_frame(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, law,
+                                     prev_state, prev_slip_rate, n_iter, grip)
     dt2 = dt * dt
     ys_pred = level - height(x_pred - shift)
     touching = y_pred > ys_pred
@@ -144,6 +161,77 @@ def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, la
     y_new = jnp.where(in_contact, ys_new, y_pred)
     fn = jnp.where(in_contact, my * (y_pred - ys_new) / dt2, 0.0)
     ft = jnp.where(in_contact, ft, 0.0)
+    state = jnp.where(in_contact, jnp.where(sticks, STICK, SLIP), SEPARATED).astype(jnp.int32)
+    slip_rate = jnp.where(state == SLIP, jnp.abs(x_new - x_prev - dshift) / dt, 0.0)
+    return x_new, y_new, fn, ft, state, slip_rate
+
+
+def correct_surface_frame(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, law: FrictionLaw,
+                          prev_state, prev_slip_rate, n_iter: int = 8, grip=None):
+    """:func:`correct` with Coulomb's law on the surface's own tangent and normal under each node.
+
+    The corrector's forces are still those the node's lumped masses need, ``Fx = m_x (x - x*) / dt^2`` and
+    ``Fy = -Fn = m_y (y - y*) / dt^2``, and a touching node still ends on the surface, ``y = y_s(x)``; what
+    changes is the law between them. With ``g = dy_s/dx = -z'(x - s)`` the slope of the surface's lower face,
+    its unit tangent is ``t = (1, g) / c`` and its normal into the skin ``n = (g, -1) / c``, ``c = sqrt(1 + g^2)``,
+    so the force's components are ``N = F.n = (g Fx + Fn) / c`` and ``T = F.t = (Fx - g Fn) / c``.
+
+    * stick trial: the node keeps its surface material point, ``x_t = x_n + (s_{n+1} - s_n)``, with the forces
+      that needs; it sticks when ``|T| <= mu L(N)`` there (``L`` the pressure law, :meth:`FrictionLaw.load_term`);
+    * slip: the node slides on the surface with ``T = sign(T_trial) mu L(N)``, i.e. ``Fx = g Fn + sign mu c L(N)``
+      (for Coulomb ``Fx = Fn (g + sign mu) / (1 - sign mu g)``, in closed form), the abscissa, the normal force and
+      the slope under it made consistent by ``n_iter`` fixed-point passes, as in :func:`correct`.
+
+    On a flat surface (``g = 0``) this is :func:`correct` exactly. A node pressed straight onto a plane of slope
+    ``g`` sticks when ``|g| <= mu`` and slides down it otherwise (``tests/test_contact_frame.py``). It needs
+    ``mu |g| < 1`` in the slip direction (else the surface wedges the node and no sliding solution exists);
+    :func:`ridgedyn.physics.preflight.check_surface` refuses a surface and friction that break it.
+
+    Parameters and returns are those of :func:`correct`; ``fn`` is the force's component along ``-y`` and ``ft``
+    along ``+x`` (so that the records' sums are the vertical and horizontal forces on the surface, as with the
+    small-slope law).
+    """
+    dt2 = dt * dt
+
+    def slope(xi):   # z'(xi), element-wise (the profile is element-wise in its argument)
+        return jax.jvp(height, (xi,), (jnp.ones_like(xi),))[1]
+
+    def surface(x):
+        return level - height(x - shift)
+
+    ys_pred = surface(x_pred)
+    touching = y_pred > ys_pred
+    x_stick = x_prev + dshift
+    mu = jnp.where(prev_state == SLIP, law.mu_slip(prev_slip_rate), law.mu_static)
+    if grip is not None:
+        mu = mu * grip
+    ys_stick = surface(x_stick)
+    ft_trial = mx * (x_stick - x_pred) / dt2
+    fn_trial = jnp.maximum(my * (y_pred - ys_stick) / dt2, 0.0)
+    g = -slope(x_stick - shift)
+    c = jnp.sqrt(1 + g * g)
+    normal = (g * ft_trial + fn_trial) / c
+    tangential = (ft_trial - g * fn_trial) / c
+    sticks = jnp.abs(tangential) <= mu * law.load_term(jnp.maximum(normal, 0.0))
+    sign = jnp.sign(tangential)
+    x_c, ys_new, ft_k = x_pred, ys_pred, jnp.zeros_like(x_pred)
+    for _ in range(n_iter):
+        fn_k = jnp.maximum(my * (y_pred - ys_new) / dt2, 0.0)
+        g = -slope(x_c - shift)
+        if law.pressure_exponent == 1.0:
+            ft_k = fn_k * (g + sign * mu) / (1 - sign * mu * g)
+        else:
+            c = jnp.sqrt(1 + g * g)
+            ft_k = g * fn_k + sign * mu * c * law.load_term(jnp.maximum((g * ft_k + fn_k) / c, 0.0))
+        x_c = x_pred + ft_k * dt2 / mx
+        ys_new = surface(x_c)
+    x_c = jnp.where(sticks, x_stick, x_c)
+    ys_new = jnp.where(sticks, ys_stick, ys_new)
+    in_contact = touching & (y_pred > ys_new)
+    x_new = jnp.where(in_contact, x_c, x_pred)
+    y_new = jnp.where(in_contact, ys_new, y_pred)
+    fn = jnp.where(in_contact, my * (y_pred - ys_new) / dt2, 0.0)
+    ft = jnp.where(in_contact, jnp.where(sticks, ft_trial, ft_k), 0.0)
     state = jnp.where(in_contact, jnp.where(sticks, STICK, SLIP), SEPARATED).astype(jnp.int32)
     slip_rate = jnp.where(state == SLIP, jnp.abs(x_new - x_prev - dshift) / dt, 0.0)
     return x_new, y_new, fn, ft, state, slip_rate

@@ -64,6 +64,10 @@ CONVERGED_CUTOFF = DynamicConfig().modal_cutoff
 #: the modal step (s) the dt-convergence study found converged (docs/theory/modal.md; the default step's bound,
 #: :data:`ridgedyn.solvers.modal.setup.DEFAULT_DT`): a longer ``dynamic.modal_dt`` warns (:class:`ModalStepWarning`)
 CONVERGED_MODAL_DT = 6.25e-6
+#: with ``contact.frame = 'surface'``, ``mu |dz/dx|`` must stay below this: at 1 a node sliding up the steepest slope
+#: wedges (the slip force ``Fn (g + mu) / (1 - mu g)`` has no finite value), and the corrector's fixed-point passes
+#: contract by about ``mu |dz/dx|`` each (:func:`ridgedyn.physics.contact.correct_surface_frame`)
+WEDGE_LIMIT = 0.5
 #: the largest ``dynamic.sample_rate`` the schema allows (Hz)
 MAX_SAMPLE_RATE = next(f.metadata["hi"] for f in dataclasses.fields(DynamicConfig) if f.name == "sample_rate")
 #: The modal solver's output Nyquist frequency may be at most this many times its cutoff: its modes
@@ -204,7 +208,12 @@ def check_surface(cfg: Config):
     if s.kind == "file" and not s.file:
         raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
     surf = make_surface(s)
-    check_slope(s, surf)
+    slope = check_slope(s, surf, cfg.contact.frame)
+    mu = max(cfg.friction.mu_static, cfg.friction.mu_kinetic)
+    if cfg.contact.frame == "surface" and mu * slope >= WEDGE_LIMIT:
+        raise ConfigError(f"friction.mu_static must be in (0, {WEDGE_LIMIT / slope:.4g}) with contact.frame = 'surface' on "
+                          f"this surface (its steepest slope is {slope:.3g}; mu |dz/dx| must stay below {WEDGE_LIMIT:g}: at 1 a "
+                          f"node sliding up it wedges, with no sliding solution), got {cfg.friction.mu_static!r}")
     if s.kind == "file":
         check_profile_frequency(cfg, surf)
         g = RidgeGeometry.from_config(cfg.geometry)
@@ -245,6 +254,9 @@ def check_dynamic(cfg: Config) -> None:
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     if dyn.solver == "modal":
+        if cfg.contact.frame != "small_slope":
+            raise ConfigError(f"contact.frame must be 'small_slope' with dynamic.solver = 'modal' (Coulomb's law in the "
+                              f"surface's frame is the explicit solver's), got {cfg.contact.frame!r}")
         if dyn.driver != "scan":
             raise ConfigError(f"dynamic.driver must be 'scan' with dynamic.solver = 'modal' (the diffrax driver steps the "
                               f"explicit solver), got {dyn.driver!r}")

@@ -216,8 +216,9 @@ def steepest_slope(surf: Surface) -> tuple[float, float]:
     return float(abs(d[i])), float(surf.x0) + (i + 0.5) * float(surf.dx)
 
 
-def check_slope(cfg: SurfaceConfig, surf: Surface) -> float:
-    """Refuse a profile steeper than :data:`MAX_SLOPE`, warn above :data:`WARN_SLOPE`; return the steepest slope.
+def check_slope(cfg: SurfaceConfig, surf: Surface, frame: str = "small_slope") -> float:
+    """Refuse a profile steeper than :data:`MAX_SLOPE`; with the small-slope contact (``frame``, ``contact.frame``)
+    warn above :data:`WARN_SLOPE`; return the steepest slope.
 
     The refusal names the key that sets the slope and the largest value it may take: ``surface.amplitude`` (the
     sine's slope is ``2 pi amplitude / wavelength``), ``surface.rms`` (the random profile's slope is proportional to
@@ -225,8 +226,9 @@ def check_slope(cfg: SurfaceConfig, surf: Surface) -> float:
     """
     slope, where = steepest_slope(surf)
     if slope > MAX_SLOPE:
-        why = (f"the profile's steepest slope |dz/dx| is {slope:.3g}, above {MAX_SLOPE:g}: the contact forces act along "
-               f"-y and x, a small-slope model")
+        why = (f"the profile's steepest slope |dz/dx| is {slope:.3g}, above {MAX_SLOPE:g}: " +
+               ("the contact forces act along -y and x, a small-slope model" if frame == "small_slope" else
+                "the contact gap is measured along y and the nodes' spacing resolves gentle profiles"))
         if cfg.kind == "sine":
             raise ConfigError(f"surface.amplitude must be in [0, {cfg.amplitude * MAX_SLOPE / slope:.4g}] m for "
                               f"surface.wavelength = {cfg.wavelength:g} m ({why}), got {cfg.amplitude!r}")
@@ -234,11 +236,11 @@ def check_slope(cfg: SurfaceConfig, surf: Surface) -> float:
             raise ConfigError(f"surface.rms must be in [0, {cfg.rms * MAX_SLOPE / slope:.4g}] m for this spectrum "
                               f"(surface.lambda_min = {cfg.lambda_min:g} m; {why}), got {cfg.rms!r}")
         raise ConfigError(f"surface.file {cfg.file!r}: {why}; it is at x = {where:.6g} m (heights must be in metres)")
-    if slope > WARN_SLOPE:
+    if slope > WARN_SLOPE and frame == "small_slope":
         warnings.warn(f"the surface's steepest slope |dz/dx| is {slope:.3g} (at x = {where:.6g} m): the contact forces "
                       f"act along -y and x (a small-slope model), so the friction force lacks up to {slope:.2g} Fn of "
                       f"the normal force's share along x, and the vertical force up to mu {slope:.2g} Fn of the "
-                      f"friction's share along y",
+                      f"friction's share along y (contact.frame = 'surface' applies the law in the surface's frame)",
                       SurfaceSlopeWarning, stacklevel=3)
     return slope
 

@@ -219,7 +219,7 @@ def build_setup(cfg: Config, model: SkinModel | None = None) -> DynamicSetup:
     locs = fe.basis.doflocs
     fr = cfg.friction
     f0 = fr.reference_pressure * contact_areas(model, cd, cfg.contact.nodes) if fr.pressure_exponent != 1.0 else 1.0
-    law = FrictionLaw(fr.mu_static, fr.mu_kinetic, fr.weakening_velocity, fr.pressure_exponent, f0)
+    law = FrictionLaw(fr.mu_static, fr.mu_kinetic, fr.weakening_velocity, fr.pressure_exponent, f0, cfg.contact.frame)
     system = ExplicitSystem(
         element_operator(fe), jnp.asarray(m), jnp.asarray(minv), jnp.asarray(core), float(core_mass),
         float(cfg.loading.core_mass), float(alpha), float(beta), float(dt),

@@ -188,6 +188,8 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     state : int (n,) SEPARATED / STICK / SLIP; ``resid`` max |R| (N); ``iters`` Newton iterations;
     ``n_lu`` full inversions among them (Woodbury updates not counted); ``factor`` for the next step.
     """
+    if law.frame != "small_slope":   # refused by the preflight (contact.frame); here so that no caller slips past it
+        raise NotImplementedError(f"the modal contact solve applies the small-slope law, not frame {law.frame!r}")
     n = X0.shape[0]
     rt, rn = row_scales(W)
     large = 2 * n >= PRODUCT_BOUND_UNKNOWNS
