@@ -106,12 +106,6 @@ def test_the_frame_is_a_known_one():
         FrictionLaw(0.2, 0.2, frame="tilted")
 
 
-def test_the_modal_solver_refuses_the_surface_frame():
-    cfg = load_config(preset="dynamic", overrides={"contact.frame": "surface", "dynamic.solver": "modal"})
-    with pytest.raises(ConfigError, match="contact.frame must be 'small_slope' with dynamic.solver = 'modal'"):
-        check_dynamic(cfg)
-
-
 def test_a_wedging_friction_is_refused():
     cfg = load_config(preset="dynamic", overrides={
         "contact.frame": "surface", "dynamic.solver": "explicit", "surface.kind": "sine", "surface.amplitude": 1e-5,
@@ -138,15 +132,6 @@ def test_a_run_in_the_surface_frame_keeps_its_energy_books():
     assert s["max_energy_balance_error"] < 1e-12
     assert s["min_friction_dissipation_increment"] >= -1e-15 * s["friction_dissipated"]
     assert s["friction_dissipated"] > 0 and s["max_penetration"] == 0.0
-
-
-def test_the_modal_default_with_the_surface_frame_exits_2_in_one_line(tmp_path):
-    from cli_capture import run_cli
-
-    rc, out, err = run_cli(["dynamic", "--set", "contact.frame=surface", "-o", str(tmp_path / "o"), "--no-progress"])
-    assert rc == 2 and len(err.strip().splitlines()) == 1
-    assert "contact.frame must be 'small_slope' with dynamic.solver = 'modal'" in err
-    assert not (tmp_path / "o").exists()
 
 
 def test_in_the_surface_frame_a_steep_grating_is_not_warned_and_a_friction_spectrum_is_not_checked():

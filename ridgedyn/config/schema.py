@@ -182,8 +182,7 @@ class ContactConfig(_Section):
                     choices=("tips", "surface"))
     patch_halfwidth: float = _p(0.0, "m", "half-width of the rigid tie patch around each apex (0: apex node only)", lo=0, hi=0.01)
     frame: str = _p("small_slope", "-", "frame of Coulomb's law at a node (dynamics): small_slope (normal -y, tangent x; leaves "
-                    "out the normal force's share z' Fn along x) or surface (the surface's own tangent and normal; "
-                    "explicit solver only)", choices=("small_slope", "surface"))
+                    "out the normal force's share z' Fn along x) or surface (the surface's own tangent and normal)", choices=("small_slope", "surface"))
 
 
 @dataclass(frozen=True)

@@ -254,9 +254,6 @@ def check_dynamic(cfg: Config) -> None:
             raise ConfigError(f"output.field_rate must divide dynamic.sample_rate={dyn.sample_rate:g} "
                               f"(sample_rate / k for an integer k >= 1), got {fr!r}")
     if dyn.solver == "modal":
-        if cfg.contact.frame != "small_slope":
-            raise ConfigError(f"contact.frame must be 'small_slope' with dynamic.solver = 'modal' (Coulomb's law in the "
-                              f"surface's frame is the explicit solver's), got {cfg.contact.frame!r}")
         if dyn.driver != "scan":
             raise ConfigError(f"dynamic.driver must be 'scan' with dynamic.solver = 'modal' (the diffrax driver steps the "
                               f"explicit solver), got {dyn.driver!r}")

@@ -70,7 +70,7 @@ import jax.numpy as jnp
 
 from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw
 from ridgedyn.solvers.modal import dense
-from ridgedyn.solvers.modal.jacobian import jacobian_rows, row_scales
+from ridgedyn.solvers.modal.jacobian import frame, jacobian_rows, row_scales, sparse_coefficients
 from ridgedyn.solvers.modal.woodbury import MAX_RANK, newton_step, replace_rows
 
 
@@ -188,11 +188,18 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     state : int (n,) SEPARATED / STICK / SLIP; ``resid`` max |R| (N); ``iters`` Newton iterations;
     ``n_lu`` full inversions among them (Woodbury updates not counted); ``factor`` for the next step.
     """
-    if law.frame != "small_slope":   # refused by the preflight (contact.frame); here so that no caller slips past it
-        raise NotImplementedError(f"the modal contact solve applies the small-slope law, not frame {law.frame!r}")
     n = X0.shape[0]
     rt, rn = row_scales(W)
     large = 2 * n >= PRODUCT_BOUND_UNKNOWNS
+    tilt = law.frame == "surface"   # Coulomb's law on the surface's tangent and normal (module docstring)
+
+    def local(ft, fn, zs):
+        """``(T, N)`` (n,) each: the forces (N) on the surface's tangent and normal under slopes ``zs``; ``(Ft, Fn)``
+        themselves with the small-slope law."""
+        if not tilt:
+            return ft, fn
+        a, b = frame(zs)
+        return b * ft - a * fn, a * ft + b * fn
 
     sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
 
@@ -220,8 +227,8 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
 
     def parts(z, u, kin=None):
         """Residual, pattern, slip sign and slopes at the forces ``z`` and their displacements ``u``, and ``u``."""
-        ft, fn = z[:n], z[n:]
         gap, d, zs = kinematics(u) if kin is None else kin
+        ft, fn = local(z[:n], z[n:], zs)
         an = fn - rn * gap
         active = an > 0
         tau = jnp.where(active, limit(fn), 0.0)
@@ -229,16 +236,21 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         stick = active & (tau > 0) & (jnp.abs(at) <= tau)   # no friction: no sticking row (it may be a zero row)
         R = jnp.concatenate([ft - jnp.clip(at, -tau, tau), fn - jnp.maximum(an, 0.0)])
         slope = jnp.where(active & ~stick, jnp.sign(at) * limit_slope(fn), 0.0)
-        return R, active, stick, at > 0, jnp.concatenate([slope, jnp.where(active, zs, 0.0)]), u
+        # the surface frame's separated rows are rotations by the slope under the node: it is carried for every node
+        return R, active, stick, at > 0, jnp.concatenate([slope, zs if tilt else jnp.where(active, zs, 0.0)]), u
 
     def apply(v, w, stick, active, slope):
         """``J v`` of the pattern ``(stick, active)`` and slopes ``slope`` (2n,) without forming ``J``, from
         ``w = W (sg v)``: the product that also moves the displacements by the step ``v``."""
-        return jnp.concatenate([jnp.where(stick, rt * w[:n], v[:n] - slope[:n] * v[n:]),
-                                jnp.where(active, -rn * (w[n:] + slope[n:] * w[:n]), v[n:])])
+        if not tilt:
+            return jnp.concatenate([jnp.where(stick, rt * w[:n], v[:n] - slope[:n] * v[n:]),
+                                    jnp.where(active, -rn * (w[n:] + slope[n:] * w[:n]), v[n:])])
+        pt, qt, pn, qn = sparse_coefficients(slope[:n], slope[n:], True)
+        return jnp.concatenate([jnp.where(stick, rt * w[:n], pt * v[:n] + qt * v[n:]),
+                                jnp.where(active, -rn * (w[n:] + slope[n:] * w[:n]), pn * v[:n] + qn * v[n:])])
 
     def rows(idx, pattern, slopes):
-        return jacobian_rows(W, rt, rn, idx, pattern[:n], pattern[n:2 * n], slopes[:n], slopes[n:])
+        return jacobian_rows(W, rt, rn, idx, pattern[:n], pattern[n:2 * n], slopes[:n], slopes[n:], tilt)
 
     def fold(Ji, todo, pat1, slope1):
         """The inverse with its rows ``todo`` replaced by those of the pattern and slopes ``(pat1, slope1)`` (the old rows
@@ -255,7 +267,14 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
             use = jnp.arange(MAX_RANK) < jnp.sum(pick)
             e = (cols == idx[:, None]).astype(Ji.dtype)
             product = lambda V: rows(idx, pat1, slope1).astype(Ji.dtype) @ Ji - e   # noqa: E731
-            if large:
+            if large and tilt:   # the two-entry rows of the surface frame (jacobian.sparse_coefficients)
+                i, tang = idx % n, idx < n
+                pt, qt, pn, qn = sparse_coefficients(slope1[:n], slope1[n:], True)
+                P = jnp.where(tang, pt[i], pn[i]).astype(Ji.dtype)[:, None]
+                Q = jnp.where(tang, qt[i], qn[i]).astype(Ji.dtype)[:, None]
+                V = P * Ji[i] + Q * Ji[n + i] - e
+                V = dense.when(jnp.any(pick & ~ident), product, V)
+            elif large:
                 i, tang = idx % n, idx < n
                 V = Ji[idx] - jnp.where(tang, slope1[i], 0.0).astype(Ji.dtype)[:, None] * Ji[n + i] - e
                 V = dense.when(jnp.any(pick & ~ident), product, V)
@@ -272,16 +291,16 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         released on the linear model at ``z`` (slipping in the direction of their force, or separated), folded into
         the inverse, and the Newton step is taken again on that branch."""
         Ji, dz, stick, active, pos, slope, Rb, pat, slope0, k, _ = c
-        ft, fn = z[:n], z[n:]
+        ft, fn = local(z[:n], z[n:], slope[n:])
         zt = z - dz
-        ftt, fnt = zt[:n], zt[n:]
+        ftt, fnt = local(zt[:n], zt[n:], slope[n:])
         rel_n = active & (fnt < 0)
         rel_t = stick & ~rel_n & (jnp.abs(ftt) > limit(fnt))
         sgn = jnp.sign(ftt)
         stick1, active1 = stick & ~rel_t & ~rel_n, active & ~rel_n
         pos1 = jnp.where(rel_t, ftt > 0, pos) & active1 & ~stick1
         slope1 = jnp.concatenate([jnp.where(rel_t, sgn * limit_slope(fn), jnp.where(rel_n, 0.0, slope[:n])),
-                                  jnp.where(rel_n, 0.0, slope[n:])])
+                                  slope[n:] if tilt else jnp.where(rel_n, 0.0, slope[n:])])
         tau = limit(fn)
         Rb1 = jnp.concatenate([jnp.where(rel_t, ft - sgn * tau, jnp.where(rel_n, ft, Rb[:n])), jnp.where(rel_n, fn, Rb[n:])])
         chg = jnp.concatenate([rel_t | rel_n, rel_n])
@@ -301,7 +320,10 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         r = jnp.max(jnp.abs(R))
         close = jnp.abs(slope - slope0) <= jnp.concatenate([SLOPE_RTOL * jnp.abs(slope0[:n]) + 1e-300,
                                                              jnp.full(n, SURFACE_SLOPE_ATOL)])
-        ch = jnp.concatenate([(stick != pat[:n]) | ~close[:n], (active != pat[n:2 * n]) | ~close[n:]])   # changed rows
+        tch = (stick != pat[:n]) | ~close[:n]
+        if tilt:   # a non-sticking node's tangential row also turns with the surface slope
+            tch = tch | (~stick & ~close[n:])
+        ch = jnp.concatenate([tch, (active != pat[n:2 * n]) | ~close[n:]])   # changed rows
         new_pat = jnp.concatenate([stick, active, pos & active & ~stick])
         new_slope = jnp.where(ch, slope, slope0)
 
@@ -366,15 +388,15 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
         lowers ``|R|^2`` (else the iteration starts from ``z0``); counted as an iteration."""
         Ji, pat, _ = factor
         stick_c, active_c, pos_c = pat[:n], pat[n:2 * n], pat[2 * n:]
-        ft, fn = z0[:n], z0[n:]
         kin = kinematics(u0)
-        gap, d, _ = kin
+        gap, d, zs = kin
+        ft, fn = local(z0[:n], z0[n:], zs)
         tau = limit(fn)
         Rt = jnp.where(stick_c, rt * d, jnp.where(active_c, ft - jnp.where(pos_c, tau, -tau), ft))
         Rb = jnp.concatenate([Rt, jnp.where(active_c, rn * gap, fn)])
         p0 = parts(z0, u0, kin)
         m0 = jnp.sum(p0[0] * p0[0])
-        done = ~above_tol(p0[0], fn)
+        done = ~above_tol(p0[0], z0[n:])
         dz = newton_step(Ji, Rb)
         z1 = z0 - dz
         p1 = parts(z1, u0 - response(dz))

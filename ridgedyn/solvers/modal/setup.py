@@ -215,7 +215,7 @@ def build_modal_setup(cfg: Config, model: SkinModel | None = None, progress: boo
         W = 0.5 * (W + W.T)
     fr_ = cfg.friction
     f0 = fr_.reference_pressure * contact_areas(model, cd, cfg.contact.nodes)[cand] if fr_.pressure_exponent != 1.0 else 1.0
-    law = FrictionLaw(fr_.mu_static, fr_.mu_kinetic, fr_.weakening_velocity, fr_.pressure_exponent, f0)
+    law = FrictionLaw(fr_.mu_static, fr_.mu_kinetic, fr_.weakening_velocity, fr_.pressure_exponent, f0, cfg.contact.frame)
     nc = cd.shape[0]
     oy = nc + other
     system = ModalSystem(
