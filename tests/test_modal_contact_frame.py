@@ -73,3 +73,69 @@ def test_on_a_flat_surface_it_is_the_small_slope_solve(large, monkeypatch):
     for u, v in zip(a[:5], b[:5]):
         np.testing.assert_allclose(np.asarray(v), np.asarray(u), rtol=1e-13, atol=1e-22)
     assert np.array_equal(np.asarray(a[4]), np.asarray(b[4])) and (np.asarray(b[4]) == STICK).sum() >= 1
+
+
+def test_on_slots_a_sliding_bump_gets_the_solve_over_every_candidate():
+    """A bump (steepest slope 0.034) sliding along 40 nodes in 12 steps on 12 slots, in the surface's frame: the
+    admitted and evicted slots carry the rotated identity rows of their nodes, so every step's forces are those of
+    the solve over every candidate and the carried inverse stays the inverse of the slots' surface-frame Jacobian."""
+    import equinox as eqx
+
+    from ridgedyn.solvers.modal import slots
+    from test_modal_contact import _problem as problem
+
+    n, M = 40, 12
+    law = FrictionLaw(mu_static=0.5, mu_kinetic=0.3, frame="surface")
+    full_solve, slot_solve = eqx.filter_jit(contact.solve), eqx.filter_jit(slots.solve)
+    W, _, X0, Y0 = problem(n, seed=4)
+    height = lambda xi: 4e-6 * jnp.exp(-(xi / 0.1e-3) ** 2)           # noqa: E731  (m)
+    fa, fb = contact.initial_factor(W), slots.initial_factor(n, M)
+    za = zb = (jnp.zeros(n), jnp.zeros(n))
+    xa = xb = X0
+    slipping = 0
+    for s in np.linspace(0.2e-3, 0.8e-3, 12):
+        tail = (3.5e-6, s, 0.05e-3, height, law, jnp.full(n, 0.5))
+        a = full_solve(W, jnp.zeros(2 * n), X0, Y0, xa, *tail, *za, fa, 1e-13, 50)
+        b = slot_solve(W, jnp.zeros(2 * n), X0, Y0, xb, *tail, *zb, fb, 1e-13, 50)
+        fa, fb, za, zb = a[8], b[8], a[:2], b[:2]
+        xa, xb = X0 + a[2], X0 + b[2]
+        scale = float(jnp.max(a[1]))
+        assert float(jnp.max(jnp.abs(a[0] - b[0]))) < 1e-11 * scale and float(jnp.max(jnp.abs(a[1] - b[1]))) < 1e-11 * scale
+        assert bool(jnp.all(a[4] == b[4])) and 0 < int(jnp.sum(a[4] != SEPARATED)) <= M
+        slipping += int(jnp.sum(a[4] == SLIP))
+    assert slipping > 10
+    Ji, pat, slope, slot, Wpp, _ = fb
+    J = jacobian.jacobian_rows(Wpp, *jacobian.row_scales(Wpp), jnp.arange(2 * M), pat[:M], pat[M:2 * M], slope[:M],
+                               slope[M:], tilt=True)
+    assert float(jnp.max(jnp.abs(Ji @ J - jnp.eye(2 * M)))) < 1e-12
+
+
+def test_a_sliding_run_matches_the_explicit_solver_in_the_surface_frame():
+    """The `dynamic` preset's random surface with mu = 0.05, every node sliding (30 ms): measured modal / explicit
+    60-500 Hz power 0.999 for the friction force and the pressure, means equal to 1e-4, and in both solvers the
+    friction force's band 3.73x the small-slope law's."""
+    import sys
+    import warnings
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import study_slope_contact as study
+    from ridgedyn.config import load_config
+    from ridgedyn.solvers.run import run_dynamic
+
+    def metrics(solver, frame):
+        cfg = load_config(preset="dynamic", overrides={**study.CASES[1][2], "dynamic.solver": solver,
+                                                       "contact.frame": frame, "output.figures": False})
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = run_dynamic(cfg, progress=False)
+        t = ds["time"].values
+        sel = t >= cfg.spectrum.start_time
+        fs = 1.0 / (t[1] - t[0])
+        return {k: (float(ds[k].values[sel].mean()), study.band(ds[k].values[sel], fs)) for k in ("pressure", "friction_force")}
+
+    e, m, m0 = metrics("explicit", "surface"), metrics("modal", "surface"), metrics("modal", "small_slope")
+    for k in ("pressure", "friction_force"):
+        assert m[k][1] / e[k][1] == pytest.approx(1.0, abs=0.02)
+        assert m[k][0] / e[k][0] == pytest.approx(1.0, abs=1e-3)
+    assert m["friction_force"][1] / m0["friction_force"][1] > 3.0

@@ -12,7 +12,7 @@ preset's random surface the same comparison moved the tangential force's band po
 :func:`normal_share` rebuilds the left-out share, ``sum_i fn_i(t) z'(x_i - s(t))``, from ``contact_fn``, the contact
 nodes' abscissae and the run's surface and scan; :func:`check_friction_spectrum` compares its band power with the
 friction force's and warns (:class:`SmallSlopeForceWarning`) when it exceeds :data:`SHARE_LIMIT` of it. A run with
-``contact.frame = 'surface'`` (explicit solver) carries the share in its forces and is not checked.
+``contact.frame = 'surface'`` carries the share in its forces and is not checked.
 """
 from __future__ import annotations
 
@@ -81,6 +81,6 @@ def check_friction_spectrum(ds, cfg, spectrum_cfg, friction_band_power: float, s
             f"friction_force is the friction alone, applied along x (a small-slope contact): the normal force's share "
             f"along x on this texture, sum fn z', which a measured tangential force would carry, has {ratio:.3g}x its "
             f"{lo:g}-{hi:g} Hz power in this run, so this spectrum is not a tangential force's; the pressure and the "
-            f"normal force are not affected at this order (docs/theory/explicit-dynamics.md); dynamic.solver = 'explicit' "
-            f"with contact.frame = 'surface' applies the law in the surface's frame"), stacklevel=stacklevel)
+            f"normal force are not affected at this order (docs/theory/explicit-dynamics.md); contact.frame = 'surface' "
+            f"applies the law in the surface's frame"), stacklevel=stacklevel)
     return float(ratio)

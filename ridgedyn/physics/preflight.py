@@ -35,7 +35,6 @@ will run before the first one starts.
 from __future__ import annotations
 
 import dataclasses
-import math
 import warnings
 from dataclasses import dataclass
 from typing import Iterable
@@ -44,6 +43,8 @@ import numpy as np
 import scipy.fft
 
 from ridgedyn.config import Config, ConfigError, DynamicConfig
+from ridgedyn.config.derived import CONVERGED_MODAL_DT as _CONVERGED_MODAL_DT
+from ridgedyn.config.derived import modal_substeps
 from ridgedyn.config.inert import check_inert
 from ridgedyn.fem.geometry import RidgeGeometry
 from ridgedyn.fem.mesh import BYTES_PER_DOF, check_mesh_size  # noqa: F401 (BYTES_PER_DOF re-exported)
@@ -63,7 +64,7 @@ MIN_SAMPLES = 2
 CONVERGED_CUTOFF = DynamicConfig().modal_cutoff
 #: the modal step (s) the dt-convergence study found converged (docs/theory/modal.md; the default step's bound,
 #: :data:`ridgedyn.solvers.modal.setup.DEFAULT_DT`): a longer ``dynamic.modal_dt`` warns (:class:`ModalStepWarning`)
-CONVERGED_MODAL_DT = 6.25e-6
+CONVERGED_MODAL_DT = _CONVERGED_MODAL_DT
 #: with ``contact.frame = 'surface'``, ``mu |dz/dx|`` must stay below this: at 1 a node sliding up the steepest slope
 #: wedges (the slip force ``Fn (g + mu) / (1 - mu g)`` has no finite value), and the corrector's fixed-point passes
 #: contract by about ``mu |dz/dx|`` each (:func:`ridgedyn.physics.contact.correct_surface_frame`)
@@ -272,7 +273,7 @@ def check_dynamic(cfg: Config) -> None:
                           f"the modal solver's cutoff study converged (at 10 kHz the default random surface's 60-500 Hz "
                           f"band power was 23.5 % low, its stick-slip events reaching above 10 kHz): double it to check "
                           f"a result", ModalCutoffWarning, stacklevel=3)
-        step = Ts / math.ceil(Ts / dyn.modal_dt * (1 - 1e-12)) if dyn.modal_dt > 0 else 0.0   # as the set-up rounds it
+        step = Ts / modal_substeps(dyn.sample_rate, dyn.modal_dt) if dyn.modal_dt > 0 else 0.0   # as the set-up rounds it
         if step > CONVERGED_MODAL_DT * (1 + 1e-9):
             warnings.warn(f"dynamic.modal_dt = {dyn.modal_dt:g} s gives a step of {step:.4g} s, longer than the "
                           f"{CONVERGED_MODAL_DT:g} s at which the modal solver's dt study converged (on a stick-slip "

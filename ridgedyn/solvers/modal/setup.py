@@ -12,7 +12,8 @@ import scipy.sparse as sp
 from ridgedyn.config import Config, ConfigError
 from ridgedyn.physics.contact import FrictionLaw
 from ridgedyn.physics.held_modes import active_reduction
-from ridgedyn.physics.preflight import CONVERGED_MODAL_DT, check_dynamic
+from ridgedyn.config.derived import CONVERGED_MODAL_DT, DEFAULT_MODAL_SUBSTEPS, modal_substeps
+from ridgedyn.physics.preflight import check_dynamic
 from ridgedyn.physics.damping import rayleigh_coefficients
 from ridgedyn.physics.viscoelastic import from_material
 from ridgedyn.solvers.explicit.setup import check_surface_sampling, contact_areas, contact_dofs
@@ -45,16 +46,9 @@ HOLD = "constant"
 #: power of the default preset (against the 20 kHz record's 2 kHz block means, which the capped step reproduces to
 #: 2e-15); the step is an accuracy limit of the contact events, not of the output.
 DEFAULT_DT = CONVERGED_MODAL_DT   # 6.25e-6; a longer explicit modal_dt warns (ModalStepWarning)
-DEFAULT_SUBSTEPS = 8
-
-
-def substeps(sample_rate: float, modal_dt: float) -> int:
-    """Modal steps per output sample: the step ``dynamic.modal_dt`` rounded down to divide the sample period
-    ``1 / sample_rate`` (Hz), or for ``modal_dt = 0`` the default (:data:`DEFAULT_DT`, :data:`DEFAULT_SUBSTEPS`)."""
-    Ts = 1.0 / sample_rate
-    if modal_dt == 0:
-        return max(DEFAULT_SUBSTEPS, int(math.ceil(Ts / DEFAULT_DT * (1 - 1e-12))))
-    return max(1, int(math.ceil(Ts / modal_dt * (1 - 1e-12))))
+DEFAULT_SUBSTEPS = DEFAULT_MODAL_SUBSTEPS
+#: modal steps per output sample (:func:`ridgedyn.config.derived.modal_substeps`, shared with the preflight)
+substeps = modal_substeps
 
 
 @dataclass(frozen=True, eq=False)
