@@ -53,9 +53,7 @@ def normal_share(ds, cfg) -> np.ndarray | None:
     t = np.asarray(ds["time"].values, dtype=float)
     s = np.asarray(scan_of(cfg).position(t), dtype=float)
     xi = np.asarray(ds["contact_x"].values, dtype=float)[None, :] - s[:, None]
-    h = 0.25 * float(surf.dx)   # within a segment of the piecewise-linear table: its own slope
-    slope = (surf.height_np(xi + h) - surf.height_np(xi - h)) / (2 * h)
-    return np.sum(np.asarray(ds["contact_fn"].values, dtype=float) * slope, axis=1)
+    return np.sum(np.asarray(ds["contact_fn"].values, dtype=float) * surf.slope_np(xi), axis=1)
 
 
 def check_friction_spectrum(ds, cfg, spectrum_cfg, friction_band_power: float, stacklevel: int = 3) -> float | None:

@@ -35,8 +35,9 @@ stable time step is the one of the free skin.
 from __future__ import annotations
 
 import equinox as eqx
-import jax
 import jax.numpy as jnp
+
+from ridgedyn.physics.surfaces import profile_slope
 
 SEPARATED, STICK, SLIP = 0, 1, 2
 
@@ -194,7 +195,7 @@ def correct_surface_frame(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshi
     dt2 = dt * dt
 
     def slope(xi):   # z'(xi), element-wise (the profile is element-wise in its argument)
-        return jax.jvp(height, (xi,), (jnp.ones_like(xi),))[1]
+        return profile_slope(height, xi)
 
     def surface(x):
         return level - height(x - shift)

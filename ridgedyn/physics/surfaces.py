@@ -16,6 +16,7 @@ import warnings
 from pathlib import Path
 
 import equinox as eqx
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -65,6 +66,22 @@ class Surface(eqx.Module):
     def height_np(self, xi) -> np.ndarray:
         """NumPy version of :meth:`height`."""
         return np.asarray(self.height(jnp.asarray(xi, dtype=jnp.float64)))
+
+    def slope(self, xi):
+        """Slope ``dz/dxi`` (-) at ``xi`` (m), any shape: that of the table's segment under each point (0 beyond the
+        ends of a clamped table); JAX-traceable (:func:`profile_slope`)."""
+        return profile_slope(self.height, xi)
+
+    def slope_np(self, xi) -> np.ndarray:
+        """NumPy version of :meth:`slope`."""
+        return np.asarray(self.slope(jnp.asarray(xi, dtype=jnp.float64)))
+
+
+def profile_slope(height, xi):
+    """``z'(xi)`` of an element-wise profile ``height`` (a callable, m -> m) at ``xi`` (m), by forward-mode
+    differentiation: the contact correctors' slope under each node."""
+    xi = jnp.asarray(xi)
+    return jax.jvp(height, (xi,), (jnp.ones_like(xi),))[1]
 
 
 def flat() -> Surface:
