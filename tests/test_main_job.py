@@ -61,7 +61,7 @@ def test_the_fingertip_section_carries_its_share_of_the_fingertip():
     assert sec.geometry.n_ridges == SECTION_RIDGES
     assert sec.loading.normal_force == pytest.approx(whole.loading.normal_force * share, rel=1e-15)
     assert sec.loading.core_mass == pytest.approx(whole.loading.core_mass * share, rel=1e-15)
-    for key in ("material", "core", "friction", "surface"):
+    for key in ("material", "core", "friction", "surface", "contact"):
         assert getattr(whole, key) == getattr(sec, key), key
     assert sec.scan.velocity == whole.scan.velocity
     assert sec.dynamic.solver == "modal" and sec.spectrum.start_time < sec.dynamic.duration
@@ -75,22 +75,25 @@ def _section_spectrum(dt):
     p = ds["pressure"].values[ds["time"].values >= cfg.spectrum.start_time]
     f, P = psd(p - p.mean(), cfg.dynamic.sample_rate)
     s = summarize(ds)
+    inband = (f >= 60.0) & (f <= 500.0)
     return dict(band=band_power(f, P, 60.0, 500.0), total=float(np.trapezoid(P, f)), peak=float(f[np.argmax(P)]),
+                band_peak=float(f[np.argmax(np.where(inband, P, 0.0))]),
                 fn=s["mean_normal_force"], ft=s["mean_friction_force"], stick=s["stick_fraction"])
 
 
 def test_the_fingertip_section_converges_in_the_modal_step(modal_cache):
     """The main job's dynamic run at its default step (6.25 us) and at half of it (docs/studies-fingertip.md,
-    section 6). Measured: band 35.712 / 35.723 Pa^2 (+0.03 %), strongest line 400 Hz in both, Fn and Ft equal
-    to 1.5e-6 and Ft / Fn = 0.2 to 2e-14, no node sticking in either; the power outside the band (the core's
-    bounce) 12.62 / 14.26 Pa^2 (+13 %): the end-held contact force's numerical damping of the bounce, first
-    order in dt, halves."""
+    section 6). Measured with Coulomb's law in the surface's frame (the preset's): band 34.463 / 34.465 Pa^2
+    (+0.005 %), strongest line in the band 400 Hz in both, Fn and Ft equal to 1e-5, Ft / Fn = 0.2 (1 + 1.8e-3): mu
+    plus the normal force's share along the slopes, no node sticking in either; the power outside the band (the
+    core's bounce) 12.35 / 13.74 Pa^2 (+11 %, its 980 Hz line then the strongest): the end-held contact force's
+    numerical damping of the bounce, first order in dt, halves."""
     a, b = _section_spectrum(6.25e-6), _section_spectrum(3.125e-6)
     print(a, b)
     assert abs(b["band"] / a["band"] - 1) < 0.02                        # the modal solver's dt criterion
-    assert a["peak"] == b["peak"] and 60 <= a["peak"] <= 500              # a texture line, the same bin
+    assert a["band_peak"] == b["band_peak"] == a["peak"]                # a texture line, the same bin, the strongest
     assert b["fn"] == pytest.approx(a["fn"], rel=1e-5) and b["ft"] == pytest.approx(a["ft"], rel=1e-5)
-    assert a["ft"] == pytest.approx(0.2 * a["fn"], rel=1e-12)           # every node slips at mu = 0.2 ...
+    assert 1.0005 < a["ft"] / (0.2 * a["fn"]) < 1.005                   # every node slides at mu = 0.2, plus z' Fn ...
     assert a["stick"] == 0 and b["stick"] == 0                          # ... and none sticks
     rise = (b["total"] - b["band"]) / (a["total"] - a["band"]) - 1
     assert 0.05 < rise < 0.25                                           # the bounce's numerical damping

@@ -38,12 +38,19 @@ def _friction_spectrum(tmp_path, preset, overrides):
     return res, [w for w in rec if w.category is SmallSlopeForceWarning]
 
 
-def test_the_main_jobs_sliding_section_warns(tmp_path, modal_cache):
-    """No node sticks, so the modelled friction is mu Fn and the texture's share dominates (2.6e3x over the main
-    job's full record; the slope-consistent explicit run gave 143x the band power)."""
-    res, rec = _friction_spectrum(tmp_path, "fingertip_section", {"surface.kind": "random", "dynamic.duration": 0.05,
-                                                                 "spectrum.start_time": 0.03})
-    assert res["normal_share_ratio"] > 100 and len(rec) == 1 and "not a tangential force's" in str(rec[0].message)
+def test_the_main_jobs_sliding_section_warns_in_the_small_slope_frame_and_the_surface_frame_carries_the_share(
+        tmp_path, modal_cache):
+    """No node sticks, so the small-slope friction is mu Fn and the texture's share dominates: the estimate is 2.28e3x
+    its band power. The section in the surface's frame (the preset's) is quiet, and its friction force carries the
+    share: measured 2.45e3x the small-slope band over this record (2.8e3x over 80 ms), the first-order estimate
+    to 7 %."""
+    ov = {"surface.kind": "random", "dynamic.duration": 0.05, "spectrum.start_time": 0.03}
+    small, rec = _friction_spectrum(tmp_path / "a", "fingertip_section", {**ov, "contact.frame": "small_slope"})
+    assert small["normal_share_ratio"] > 100 and len(rec) == 1 and "not a tangential force's" in str(rec[0].message)
+    surface, rec = _friction_spectrum(tmp_path / "b", "fingertip_section", ov)
+    assert surface["normal_share_ratio"] is None and not rec
+    measured = surface["band_power"] / small["band_power"]
+    assert 0.85 < measured / small["normal_share_ratio"] < 1.15
 
 
 def test_a_stick_slip_run_is_quiet(tmp_path, modal_cache):

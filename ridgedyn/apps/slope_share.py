@@ -4,10 +4,11 @@ Both solvers apply the contact forces along -y and x, and Coulomb's law between 
 docs/theory/explicit-dynamics.md). On a surface of slope ``z'`` the true normal is tilted by ``atan(z')``, so the
 horizontal force on a node also carries the normal force's share ``fn z'``. When every node slides, the modelled
 ``friction_force`` is ``mu`` times the normal force and vibrates as little as it does, while that share follows the
-texture: on the main job's section (steepest slope 0.044, no node sticking) the explicit solver with Coulomb's law in
-the surface's own frame gave a tangential force with 143x the 60-500 Hz power of the small-slope one (its pressure
--3.3 %, its mean friction +0.5 %). In a stick-slip run the friction's own vibration dominates: on the ``dynamic``
-preset's random surface the same comparison moved the tangential force's band power by -4.9 %.
+texture: on the main job's section (steepest slope 0.044, no node sticking in the modal solver) Coulomb's law in the
+surface's own frame (``contact.frame = 'surface'``) gave a tangential force with 2.8e3x the 60-500 Hz power of the
+small-slope one (its pressure -2.6 %, its mean friction +0.03 %). In a stick-slip run the friction's own vibration
+dominates: on the ``dynamic`` preset's random surface the same comparison moved the tangential force's band power by
+-3 to -5 %.
 
 :func:`normal_share` rebuilds the left-out share, ``sum_i fn_i(t) z'(x_i - s(t))``, from ``contact_fn``, the contact
 nodes' abscissae and the run's surface and scan; :func:`check_friction_spectrum` compares its band power with the
@@ -23,8 +24,8 @@ import numpy as np
 __all__ = ["SHARE_LIMIT", "SmallSlopeForceWarning", "normal_share", "check_friction_spectrum"]
 
 #: the left-out share's band power, as a fraction of the friction force's, above which a friction-force spectrum warns
-#: (the first-order estimate gave 0.045 on the stick-slip ``dynamic`` case, whose band moved 4.9 % with the
-#: slope-consistent law, and 2.6e3 on the main job's section, whose band grew 143x)
+#: (the first-order estimate gave 0.045 on the stick-slip ``dynamic`` case, whose band moved 3-5 % with the
+#: surface-frame law, and 2.3e3 on 50 ms of the main job's section, whose band grew 2.45e3x)
 SHARE_LIMIT = 0.1
 
 

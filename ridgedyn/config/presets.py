@@ -14,7 +14,8 @@ from ridgedyn.config.schema import INCH
 #: ``fingertip`` is the physical fingertip (docs/theory/fingertip-geometry.md gives each value's source
 #: and certainty): rounded crests in surface contact on a contact band resolving 50 um textures,
 #: viscoelastic skin on a fluid core, 0.75 N in force control, 50 mm/s, a fine random texture
-#: (0.1-0.4 mm: 125-500 Hz at 50 mm/s). It is not the default: with the explicit solver its stable
+#: (0.1-0.4 mm: 125-500 Hz at 50 mm/s), with Coulomb's law in the surface's frame (its tangential force carries the
+#: normal force's share along the texture's slopes, which dominates its vibration where every node slides). It is not the default: with the explicit solver its stable
 #: step is tiny, and with the modal solver the dense contact solve of its 860 candidates, on 430 slots that
 #: grow as the patch does, costs 3.2-10 ms a step (more as nodes stick), about 6 min per 0.25 s
 #: (docs/studies-fingertip.md). Its stick fraction is not converged at the default modal step: from
@@ -46,6 +47,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "geometry.ridge_profile": "rounded",
         "geometry.tip_radius": 40e-6,
         "contact.nodes": "surface",
+        "contact.frame": "surface",           # Coulomb's law on the texture's own tangent and normal (slopes to 0.05)
         "mesh.tip_refinement": 0,
         "mesh.contact_spacing": 6.25e-6,      # 8 P2 node spacings per 50 um wavelength
         "mesh.contact_band": 100e-6,          # covers the static patch (15-71 um half-width) under 0.75 N
