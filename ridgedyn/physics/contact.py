@@ -88,6 +88,36 @@ class FrictionLaw(eqx.Module):
         return f0 * jnp.power(jnp.maximum(fn, 0.0) / f0, self.pressure_exponent)
 
 
+def frame_coefficients(zslope):
+    """``(a, b)`` (n,) each, the surface's frame under slopes ``zslope = z'`` (n,): with ``g = -z'`` the slope of its
+    lower face and ``c = sqrt(1 + g^2)``, ``a = g / c`` and ``b = 1 / c``, so that a force ``(Fx, -Fn)`` has the
+    normal component ``N = a Fx + b Fn`` and the tangential one ``T = b Fx - a Fn`` (:func:`surface_components`)."""
+    g = -zslope
+    c = jnp.sqrt(1.0 + g * g)
+    return g / c, 1.0 / c
+
+
+def surface_components(fx, fn, zslope):
+    """``(T, N)`` (N, (n,) each): the force ``(fx, -fn)`` on a node on the surface's tangent ``(1, g) / c`` and on
+    its normal into the skin ``(g, -1) / c`` under slopes ``zslope = z'`` (:func:`frame_coefficients`)."""
+    a, b = frame_coefficients(zslope)
+    return b * fx - a * fn, a * fx + b * fn
+
+
+def sliding_normal_work(prev_state, state, fn, dy, dlevel):
+    """The normal force's work (J) on the slip relative to the surface in one step of the surface frame's law,
+    ``sum fn (dy - dY)`` over the nodes on the surface at both ends of the step.
+
+    On a tilted surface a sliding node's slip has a vertical part, and the contact force ``(Ft, -Fn)`` does the work
+    ``-F . slip = mu N |slip|`` on it, of which this is the normal force's share: the solvers book it as sliding
+    dissipation rather than as the surface's work (their balance's sum of the two is unchanged). ``prev_state``,
+    ``state`` (n,) the contact states at the step's start and end, ``fn`` (n,) (N), ``dy`` (n,) the nodes' vertical
+    displacements in the step (m), ``dlevel`` the surface's (m).
+    """
+    on = (prev_state != SEPARATED) & (state != SEPARATED)
+    return jnp.sum(jnp.where(on, fn * (dy - dlevel), 0.0))
+
+
 def correct(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshift, height, law: FrictionLaw,
             prev_state, prev_slip_rate, n_iter: int = 8, grip=None):
     """Kinematic contact corrector for all contact nodes at once, in the frame ``law.frame``.
@@ -194,9 +224,6 @@ def correct_surface_frame(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshi
     """
     dt2 = dt * dt
 
-    def slope(xi):   # z'(xi), element-wise (the profile is element-wise in its argument)
-        return profile_slope(height, xi)
-
     def surface(x):
         return level - height(x - shift)
 
@@ -209,16 +236,13 @@ def correct_surface_frame(x_pred, y_pred, x_prev, mx, my, dt, level, shift, dshi
     ys_stick = surface(x_stick)
     ft_trial = mx * (x_stick - x_pred) / dt2
     fn_trial = jnp.maximum(my * (y_pred - ys_stick) / dt2, 0.0)
-    g = -slope(x_stick - shift)
-    c = jnp.sqrt(1 + g * g)
-    normal = (g * ft_trial + fn_trial) / c
-    tangential = (ft_trial - g * fn_trial) / c
+    tangential, normal = surface_components(ft_trial, fn_trial, profile_slope(height, x_stick - shift))
     sticks = jnp.abs(tangential) <= mu * law.load_term(jnp.maximum(normal, 0.0))
     sign = jnp.sign(tangential)
     x_c, ys_new, ft_k = x_pred, ys_pred, jnp.zeros_like(x_pred)
     for _ in range(n_iter):
         fn_k = jnp.maximum(my * (y_pred - ys_new) / dt2, 0.0)
-        g = -slope(x_c - shift)
+        g = -profile_slope(height, x_c - shift)
         if law.pressure_exponent == 1.0:
             ft_k = fn_k * (g + sign * mu) / (1 - sign * mu * g)
         else:

@@ -210,8 +210,7 @@ def check_surface(cfg: Config):
         raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
     surf = make_surface(s)
     slope = check_slope(s, surf, cfg.contact.frame)
-    mu = max(cfg.friction.mu_static, cfg.friction.mu_kinetic)
-    if cfg.contact.frame == "surface" and mu * slope >= WEDGE_LIMIT:
+    if cfg.contact.frame == "surface" and cfg.friction.mu_static * slope >= WEDGE_LIMIT:   # mu_kinetic <= mu_static
         raise ConfigError(f"friction.mu_static must be in (0, {WEDGE_LIMIT / slope:.4g}) with contact.frame = 'surface' on "
                           f"this surface (its steepest slope is {slope:.3g}; mu |dz/dx| must stay below {WEDGE_LIMIT:g}: at 1 a "
                           f"node sliding up it wedges, with no sliding solution), got {cfg.friction.mu_static!r}")

@@ -59,7 +59,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from ridgedyn.physics.contact import SEPARATED, FrictionLaw, correct, stick_tally
+from ridgedyn.physics.contact import FrictionLaw, correct, sliding_normal_work, stick_tally
 from ridgedyn.physics.fluid_core import FluidLayer
 from ridgedyn.physics.scan import LoadProtocol, ScanProtocol
 from ridgedyn.physics.surfaces import Surface
@@ -311,15 +311,9 @@ class ExplicitSystem(eqx.Module):
         w_contact = st.w_contact + dt * (jnp.dot(vbar[self.cx], ft) - jnp.dot(vbar[self.cy], fn))
         w_fric = st.w_fric - jnp.dot(ft, x_new - x_prev - (s1_ - s0))
         w_ext = st.w_ext + jnp.dot(ft, jnp.full_like(ft, s1_ - s0)) - jnp.dot(fn, y_new - y_prev)
-        if self.law.frame == "surface":
-            # the normal force works on a node sliding along the tilted surface: for a node on the surface at both
-            # ends of the step, its work on the slip relative to the surface, fn (dy - dY), is part of the sliding's
-            # dissipation mu N |slip| (booked as friction, not as the surface's work); the sum W_ext - D_fric, the
-            # balance's, is the same
-            shared = jnp.where((st.cstate != SEPARATED) & (cstate != SEPARATED),
-                               fn * (y_new - y_prev - (self.level(t1) - self.level(tn))), 0.0)
-            w_fric = w_fric + jnp.sum(shared)
-            w_ext = w_ext + jnp.sum(shared)
+        if self.law.frame == "surface":   # the normal force's work along the tilted slip is sliding's
+            shared = sliding_normal_work(st.cstate, cstate, fn, y_new - y_prev, self.level(t1) - self.level(tn))
+            w_fric, w_ext = w_fric + shared, w_ext + shared
         # contact-constraint loss from the corrector's impulses m (v1 - v_pred) and the velocity change
         # (v1 - v_{n-1/2}): 1/2 m w^2 for a node stopped within one step (independent of the work sums above)
         ix = jnp.dot(self.m[self.cx] * (v1[self.cx] - v_pred[self.cx]), v1[self.cx] - st.v[self.cx])

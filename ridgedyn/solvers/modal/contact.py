@@ -68,9 +68,9 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw
+from ridgedyn.physics.contact import SEPARATED, SLIP, STICK, FrictionLaw, surface_components
 from ridgedyn.solvers.modal import dense
-from ridgedyn.solvers.modal.jacobian import frame, jacobian_rows, row_scales, sparse_coefficients
+from ridgedyn.solvers.modal.jacobian import jacobian_rows, row_scales, sparse_coefficients
 from ridgedyn.solvers.modal.woodbury import MAX_RANK, newton_step, replace_rows
 
 
@@ -196,10 +196,7 @@ def solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law: Friction
     def local(ft, fn, zs):
         """``(T, N)`` (n,) each: the forces (N) on the surface's tangent and normal under slopes ``zs``; ``(Ft, Fn)``
         themselves with the small-slope law."""
-        if not tilt:
-            return ft, fn
-        a, b = frame(zs)
-        return b * ft - a * fn, a * ft + b * fn
+        return surface_components(ft, fn, zs) if tilt else (ft, fn)
 
     sg = jnp.concatenate([jnp.ones(n), -jnp.ones(n)])
 

@@ -8,7 +8,8 @@ others rows of the identity (a slipping node's tangential row with the friction 
 
 With Coulomb's law in the surface's frame (``contact.frame = 'surface'``, ``tilt``) the conditions hold on the
 components ``T = b Ft - a Fn`` and ``N = a Ft + b Fn`` of each node's force on the surface's tangent and normal,
-``(a, b) = (g, 1) / sqrt(1 + g^2)`` with ``g = -z'`` (:func:`frame`): a separated node's normal row is ``a e_t + b e_n``
+``(a, b) = (g, 1) / sqrt(1 + g^2)`` with ``g = -z'``
+(:func:`ridgedyn.physics.contact.frame_coefficients`): a separated node's normal row is ``a e_t + b e_n``
 and a non-sticking node's tangential row ``(b - s a) e_t - (a + s b) e_n`` (``s`` the signed friction-limit slope),
 two-entry rows still; the rows of ``W`` are those of the small-slope law. At ``g = 0`` they are its rows exactly.
 """
@@ -16,14 +17,7 @@ from __future__ import annotations
 
 import jax.numpy as jnp
 
-
-def frame(zslope):
-    """``(a, b)`` (n,) each: the normal's and the tangent's share coefficients of the surface's frame under slopes
-    ``zslope = z'`` (n,): ``N = a Ft + b Fn``, ``T = b Ft - a Fn`` (``a = g / c``, ``b = 1 / c``, ``g = -z'``,
-    ``c = sqrt(1 + g^2)``)."""
-    g = -zslope
-    c = jnp.sqrt(1.0 + g * g)
-    return g / c, 1.0 / c
+from ridgedyn.physics.contact import frame_coefficients
 
 
 def sparse_coefficients(slope, zslope, tilt: bool):
@@ -32,7 +26,7 @@ def sparse_coefficients(slope, zslope, tilt: bool):
     False): ``(1, -slope)`` and ``(0, 1)``; surface frame: see the module docstring."""
     if not tilt:
         return 1.0, -slope, 0.0, 1.0
-    a, b = frame(zslope)
+    a, b = frame_coefficients(zslope)
     return b - slope * a, -(a + slope * b), a, b
 
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 import equinox as eqx
 import jax.numpy as jnp
 
-from ridgedyn.physics.contact import SEPARATED, SLIP, FrictionLaw, stick_tally
+from ridgedyn.physics.contact import SLIP, FrictionLaw, sliding_normal_work, stick_tally
 from ridgedyn.physics.scan import LoadProtocol, ScanProtocol
 from ridgedyn.physics.surfaces import Surface
 
@@ -303,9 +303,8 @@ class ModalSystem(eqx.Module):
         dy = Y0c + uy - y_prev
         w_fric = st.w_fric - jnp.dot(ft, dx - (s1 - s0))
         w_ext = st.w_ext + jnp.sum(ft) * (s1 - s0) - jnp.dot(fn, dy)
-        if self.law.frame == "surface":   # the normal force's work along the tilted slip is sliding's (as explicit)
-            shared = jnp.sum(jnp.where((prev != SEPARATED) & (cst != SEPARATED),
-                                       fn * (dy - (self.level(t1) - self.level(t0))), 0.0))
+        if self.law.frame == "surface":   # the normal force's work along the tilted slip is sliding's
+            shared = sliding_normal_work(prev, cst, fn, dy, self.level(t1) - self.level(t0))
             w_fric, w_ext = w_fric + shared, w_ext + shared
         if self.force_mode:
             core_u = lambda q, fE: self.phi_L[core] @ q + self.G[core] @ fE  # noqa: E731
