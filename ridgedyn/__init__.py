@@ -38,6 +38,38 @@ def enable_x64() -> None:
     jax.config.update("jax_enable_x64", True)
 
 
+def enable_compilation_cache(path=None):
+    """Keep compiled JAX programs on disk (JAX's persistent compilation cache), so that a later process running the
+    same program loads it instead of compiling it again (7-9 s of the main job on a 2-core machine). Every program is
+    kept, however short its compilation; programs depend on the shapes of a run (mesh, contact candidates, modes,
+    chunk length), not on its parameter values, so runs that differ only in those reuse them.
+
+    A process-wide setting, as the command line makes it (there the folder is ``$JAX_COMPILATION_CACHE_DIR`` when set,
+    empty to switch the cache off). XLA checks on loading that a program was compiled for this machine's instruction
+    set and compiles it again otherwise; results are the same either way.
+
+    Parameters
+    ----------
+    path : str or path-like, optional
+        The folder; default ``xla/`` under :func:`ridgedyn.files.cache_root`.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder used.
+    """
+    from pathlib import Path
+
+    import jax
+
+    from ridgedyn.files import cache_root
+
+    folder = Path(path) if path is not None else cache_root() / "xla"
+    jax.config.update("jax_compilation_cache_dir", str(folder))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
+    return folder
+
+
 #: Lazily re-exported public names, grouped by layer: name -> defining module.
 _LAZY = {
     # fem
@@ -76,7 +108,7 @@ _LAZY = {
 _RENAMED = {"summarize_run": "summarize", "analyze_spectrum": "analyze"}
 
 __all__ = [
-    "__version__", "Config", "PRESETS", "load_config", "enable_x64",
+    "__version__", "Config", "PRESETS", "load_config", "enable_x64", "enable_compilation_cache",
     "ConfigError", "UsageError", "OutputError", "NumericalBlowUp", "RunInterrupted",
     *_LAZY,
 ]

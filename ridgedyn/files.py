@@ -1,4 +1,4 @@
-"""Files: provenance, atomic writes (JSON, CSV, any writer callback), output-directory checks, the CSV reader.
+"""Files: provenance, the cache folder, atomic writes (JSON, CSV, any writer callback), output-directory checks, the CSV reader.
 
 Every file is written to a temporary name in its destination folder and then
 renamed into place (``os.replace`` is atomic on POSIX), so a crash never
@@ -65,6 +65,14 @@ def source_hash() -> str:
     for p in sorted(root.rglob("*.py")):
         h.update(p.relative_to(root).as_posix().encode() + b"\0" + p.read_bytes() + b"\0")
     return h.hexdigest()[:16]
+
+
+def cache_root() -> Path:
+    """The folder of ridgedyn's on-disk caches: ``$RIDGEDYN_CACHE_DIR``, or ``~/.cache/ridgedyn`` when it is unset.
+
+    The modal solver keeps its modes under ``modal/``, the command line its compiled JAX programs under ``xla/``.
+    """
+    return Path(os.environ.get("RIDGEDYN_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache", "ridgedyn"))
 
 
 def ensure_output_dir(path: str | Path, min_free_bytes: int = 0) -> Path:

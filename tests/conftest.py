@@ -3,6 +3,9 @@ import os
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("JAX_PLATFORMS", "cpu") if os.environ.get("RIDGEDYN_TEST_GPU") is None else None
+# no persistent compilation cache in the test processes (the command line's default,
+# tests/test_compilation_cache.py checks it in processes of its own): every test compiles what it runs
+os.environ["JAX_COMPILATION_CACHE_DIR"] = ""
 
 import jax  # noqa: E402
 

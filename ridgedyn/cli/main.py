@@ -60,13 +60,28 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _process_settings() -> None:
     """What the command line sets for its own process (a library import sets nothing):
-    64-bit JAX (the explicit dynamics needs it; worker processes inherit the environment variable)
-    and the file-only ``Agg`` matplotlib backend unless one is chosen (``MPLBACKEND``)."""
+    64-bit JAX (the explicit dynamics needs it; worker processes inherit the environment variables);
+    JAX's persistent compilation cache in ``xla/`` under ``$RIDGEDYN_CACHE_DIR`` (default ``~/.cache/ridgedyn``)
+    unless ``JAX_COMPILATION_CACHE_DIR`` is set (empty: no cache), every program in it, so that a run repeated in a
+    new process, or with other parameter values of the same shapes, loads its compiled programs instead of compiling
+    them; and the file-only ``Agg`` matplotlib backend unless one is chosen
+    (``MPLBACKEND``)."""
     import os
 
+    from ridgedyn.files import cache_root
+
     os.environ["JAX_ENABLE_X64"] = "1"
-    if "jax" in sys.modules:
-        sys.modules["jax"].config.update("jax_enable_x64", True)
+    xla_cache = os.environ.setdefault("JAX_COMPILATION_CACHE_DIR", str(cache_root() / "xla"))
+    # every program, not only those that took a second to compile: a run's dozens of small ones add up to seconds
+    every_program = "JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS" not in os.environ
+    if every_program:
+        os.environ["JAX_PERSISTENT_CACHE_MIN_COMPILE_TIME_SECS"] = "0"
+    if "jax" in sys.modules:   # imported before: it read its environment variables then
+        config = sys.modules["jax"].config
+        config.update("jax_enable_x64", True)
+        config.update("jax_compilation_cache_dir", xla_cache)
+        if every_program:
+            config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     if not os.environ.get("MPLBACKEND"):
         import matplotlib
 

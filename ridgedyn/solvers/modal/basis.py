@@ -30,13 +30,14 @@ observation rows) and the package version.
 from __future__ import annotations
 
 import hashlib
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+
+from ridgedyn.files import cache_root
 
 #: bump when the cached content or its meaning changes
 CACHE_FORMAT = 2
@@ -81,9 +82,8 @@ class ModalBasis:
 
 
 def default_cache_dir() -> Path:
-    """``$RIDGEDYN_CACHE_DIR`` or ``~/.cache/ridgedyn``, with a ``modal`` sub-folder."""
-    root = os.environ.get("RIDGEDYN_CACHE_DIR") or os.path.join(os.path.expanduser("~"), ".cache", "ridgedyn")
-    return Path(root) / "modal"
+    """The ``modal`` sub-folder of :func:`ridgedyn.files.cache_root` (``$RIDGEDYN_CACHE_DIR`` or ``~/.cache/ridgedyn``)."""
+    return cache_root() / "modal"
 
 
 def _hash_arrays(*items) -> str:
