@@ -29,11 +29,19 @@ def plot_forces(ds):
     return fig
 
 
+#: the contact raster's largest height (in), legend and axes apart
+RASTER_HEIGHT = 7.0
+
+
 def plot_contact_raster(ds):
-    """Contact state of every contact node (rows, left to right) against time: separated / stick / slip."""
+    """Contact state of every contact node (rows, left to right) against time: separated / stick / slip.
+
+    The raster is at most :data:`RASTER_HEIGHT` inches tall (0.18 in a node below that): at the saved 130 dpi every
+    node keeps a row of its own up to about 900 nodes, where a height growing with the nodes made the fingertip
+    preset's figure some 300 inches tall."""
     st = ds["contact_state"].values.T
     t = ds["time"].values * 1e3
-    fig, ax = plt.subplots(figsize=(9, 0.18 * st.shape[0] + 1.8))
+    fig, ax = plt.subplots(figsize=(9, min(0.18 * st.shape[0], RASTER_HEIGHT) + 1.8))
     ax.imshow(st, aspect="auto", interpolation="nearest", cmap=ListedColormap(STATE_COLOURS), vmin=-0.5, vmax=2.5,
               extent=[t[0], t[-1] if t.size > 1 else t[0] + 1e-3, st.shape[0] - 0.5, -0.5])
     ax.set_xlabel("time (ms)")
