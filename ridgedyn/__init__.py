@@ -40,7 +40,7 @@ def enable_x64() -> None:
 
 def enable_compilation_cache(path=None):
     """Keep compiled JAX programs on disk (JAX's persistent compilation cache), so that a later process running the
-    same program loads it instead of compiling it again (7-9 s of the main job on a 2-core machine). Every program is
+    same program loads it instead of compiling it again (4.5-9.4 s of the main job on a 2-core machine). Every program is
     kept, however short its compilation; programs depend on the shapes of a run (mesh, contact candidates, modes,
     chunk length), not on its parameter values, so runs that differ only in those reuse them.
 
