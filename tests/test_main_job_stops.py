@@ -17,7 +17,10 @@ def test_a_failed_dynamic_stage_exits_1_with_one_line_and_its_samples(tmp_path, 
     """27x the section's load pushes a node outside the contact reach into the surface at 0.7 ms. The main job had
     ended in a traceback, with nothing written although the message said the results were kept."""
     out = tmp_path / "r"
-    rc = main(["run", "-o", str(out), *SHORT, "--set", "loading.normal_force=2", "--set", "dynamic.duration=0.004"])
+    # every candidate in the solve from the start: the section's own slots (65 of them) would grow twice under this
+    # load, compiling the chunk three times for a test of the failure
+    rc = main(["run", "-o", str(out), *SHORT, "--set", "loading.normal_force=2", "--set", "dynamic.duration=0.004",
+               "--set", "dynamic.modal_contact_slots=1"])
     err = capsys.readouterr().err
     assert rc == 1 and "Traceback" not in err
     lines = [ln for ln in err.splitlines() if ln.startswith("error:")]

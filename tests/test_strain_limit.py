@@ -47,8 +47,11 @@ def test_an_overloaded_force_controlled_run_stops_with_its_samples(tmp_path, mod
     """20 N on the main job's section: it stops within the load ramp, exit 1, one error line naming
     loading.normal_force, the samples up to it written; the section's own load runs on (the main job's test)."""
     out = tmp_path / "run"
+    # every candidate in the solve from the start: the overload presses them all, and the section's own slots would
+    # grow twice (151, 189, 201), compiling the chunk three times for a test of the stop
     rc, _, err = run_cli(["dynamic", "--preset", "fingertip_section", "--set", "loading.normal_force=20",
                           "--set", "dynamic.modal_reach=0", "--set", "dynamic.duration=0.003",
+                          "--set", "dynamic.modal_contact_slots=1",
                           "--set", "output.figures=false", "--no-progress", "-o", str(out)])
     lines = [ln for ln in err.splitlines() if ln.startswith("error:")]
     assert rc == 1 and "Traceback" not in err and len(lines) == 1
@@ -66,6 +69,7 @@ def test_a_batch_returns_a_stopped_point_instead_of_raising(modal_cache):
     from ridgedyn.solvers.run import run_batch
 
     over = load_config(preset="fingertip_section", overrides={"loading.normal_force": 20.0, "dynamic.modal_reach": 0.0,
+                                                               "dynamic.modal_contact_slots": 1.0,   # as above
                                                                "dynamic.duration": 0.002, "output.figures": False})
     (ds,) = run_batch([over], progress=False)
     assert ds.attrs["complete"] == 0 and "lower loading.normal_force = 20 N" in ds.attrs["blowup"]
