@@ -34,6 +34,9 @@ def add_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--write-docs", action="store_true",
                         help="also write the printed output to docs/performance/<script>.md "
                              "with the date and the machine")
+    parser.add_argument("--docs-page", default=None, metavar="NAME",
+                        help="with --write-docs: write docs/performance/NAME.md instead (a run of other parts "
+                             "or cases of a script that should not replace its main page)")
 
 
 def _cpu_model() -> str:
@@ -143,6 +146,6 @@ def run(main, name: str, title: str) -> None:
     sys.argv[1:] = rest
     if "-h" in rest or "--help" in rest:
         print("--write-docs: also write the printed output to docs/performance/"
-              f"{name}.md with the date and the machine")
-    with report(name, title, ns.write_docs, command=command):
+              f"{name}.md with the date and the machine (--docs-page NAME: to NAME.md)")
+    with report(ns.docs_page or name, title, ns.write_docs, command=command, docs_dir=DOCS_DIR):
         main()

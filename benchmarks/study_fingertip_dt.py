@@ -8,13 +8,14 @@ Four parts, each printed as a table (the default runs the first three):
 2. The whole ``fingertip`` preset at 12.5, 6.25 and 3.125 us over ``--duration`` s, analysed from
    ``--start`` s: the same quantities, plus per 10 ms window the nodes touching, the nodes sticking
    and the RMS of the pressure above 600 Hz (the ring-down of the load ramp).
-3. The whole preset sampled at every step (``dynamic.sample_rate = 1/dt``) at ``--step-dt``: the
+3. The whole preset sampled at every step (``dynamic.sample_rate = 1/dt``) at ``--step-dt`` (and ``--step-cutoff``): the
    length of the stick episodes in steps and the gap between a node's episodes (their sum is the
    stick-slip cycle that the sticking nodes ride), and the strongest lines of the total friction force.
 4. The whole preset as in part 2 with the cutoff doubled (``dynamic.modal_cutoff`` = 40 kHz, 480 modes
    against 136) at 6.25 and 3.125 us.
 
     python benchmarks/study_fingertip_dt.py [--duration 0.06] [--start 0.02] [--parts 1,2,3 | --parts 4]
+                                            [--step-dt 6.25e-6 3.125e-6] [--step-cutoff 40e3]
 
 About 12 min for parts 1-3 on a 2-core machine, 10 more for part 4 (its first run computes the modes).
 """
@@ -93,10 +94,14 @@ def cutoff(duration: float, start: float) -> None:
             for dt in (6.25e-6, 3.125e-6)])
 
 
-def per_step(dt: float, duration: float, start: float) -> None:
-    print(f"\n3. fingertip sampled at every step (dt {dt * 1e6:g} us), {duration * 1e3:.0f} ms, from {start * 1e3:.0f} ms")
+def per_step(dt: float, duration: float, start: float, cutoff: float | None = None) -> None:
+    at = "" if cutoff is None else f", cutoff {cutoff / 1e3:g} kHz"
+    print(f"\n3. fingertip sampled at every step (dt {dt * 1e6:g} us{at}), {duration * 1e3:.0f} ms, "
+          f"from {start * 1e3:.0f} ms")
+    over = {} if cutoff is None else {"dynamic.modal_cutoff": cutoff}
     cfg = load_config(preset="fingertip", overrides={"dynamic.modal_dt": dt, "dynamic.sample_rate": 1.0 / dt,
-                                                     "dynamic.duration": duration, "dynamic.chunk_samples": 2000})
+                                                     "dynamic.duration": duration, "dynamic.chunk_samples": 2000,
+                                                     **over})
     ds = run_dynamic(cfg, progress=False)
     t = ds["time"].values
     m = t >= start
@@ -119,6 +124,8 @@ def main(argv=None) -> None:
     ap.add_argument("--duration", type=float, default=0.06, help="whole-preset record (s)")
     ap.add_argument("--start", type=float, default=0.02, help="analysed from (s)")
     ap.add_argument("--step-dt", type=float, nargs="+", default=[6.25e-6, 3.125e-6], help="dt of part 3 (s)")
+    ap.add_argument("--step-cutoff", type=float, default=None,
+                    help="modal cutoff of part 3 (Hz; default: the preset's, 20 kHz)")
     ap.add_argument("--parts", default="1,2,3", help="which parts to run (4, the cutoff, is not in the default)")
     a = ap.parse_args(argv)
     parts = {int(p) for p in a.parts.split(",")}
@@ -128,7 +135,7 @@ def main(argv=None) -> None:
         whole(a.duration, a.start)
     if 3 in parts:
         for dt in a.step_dt:
-            per_step(dt, min(a.duration, 0.04), 0.025)
+            per_step(dt, min(a.duration, 0.04), 0.025, a.step_cutoff)
     if 4 in parts:
         cutoff(a.duration, a.start)
 
