@@ -89,6 +89,15 @@ def test_rare_sticking_is_not_warned(modal_coarse):
     assert resolution.resolution_message(s, "modal") is not None
 
 
+def test_the_modal_warning_names_the_cutoff_too(modal_coarse):
+    """A finer modal step alone moved the fingertip's stick-slip cycle to the cutoff: the modal warning says to double
+    the cutoff with it; the explicit solver has no cutoff to name."""
+    s = summarize(modal_coarse[0])
+    modal, explicit = resolution.resolution_message(s, "modal"), resolution.resolution_message(s, "explicit")
+    assert "Halve dynamic.modal_dt and double dynamic.modal_cutoff with it" in modal
+    assert "Halve dynamic.dt to see how much" in explicit and "cutoff" not in explicit
+
+
 @pytest.mark.parametrize("batch", [False, True], ids=["one-by-one", "batched"])
 def test_a_sweep_reports_its_points_with_short_stick_phases_once(tmp_path, batch):
     """Two stick-slip points at dt 12.5 us (about 6.7 steps a phase): one warning for the sweep, none per point."""

@@ -13,7 +13,10 @@ step"): on the ``dynamic`` preset (its flat surface, 0.1 s) 6.09, 12.4 and 24.2 
 1.5625 us (38-39 us each time), stick fraction 0.0554, 0.0610, 0.0638 (the explicit solver: 26.1 steps,
 0.0629); on the whole ``fingertip`` preset 3.57 and 7.77 steps at 6.25 and 3.125 us, stick fraction 0.116
 and 0.151. A run whose stick phases are shorter than :data:`STICK_PHASE_MIN_STEPS` steps, while sticking is
-not negligible, ends with a :class:`StickResolutionWarning` naming the step to halve.
+not negligible, ends with a :class:`StickResolutionWarning` naming the step to halve, and on the modal solver the
+cutoff to double with it: on the whole fingertip preset in the surface frame a step halved alone moved its 10.3 kHz
+stick-slip cycle to the 20 kHz cutoff (4.17 steps, 13 us a phase at 3.125 us), while with the cutoff at 40 kHz the
+phases lasted 22.1 and 22.9 us at 6.25 and 3.125 us (docs/studies-fingertip.md, section 6).
 """
 from __future__ import annotations
 
@@ -85,10 +88,15 @@ def resolution_message(summary: dict, solver: str) -> str | None:
     if not unresolved(steps, fraction):
         return None
     key = "dynamic.modal_dt" if solver == "modal" else "dynamic.dt"
+    # the modal solver holds the modes above its cutoff static: with the step refined alone, the whole fingertip
+    # preset's 10.3 kHz cycle moved to its 20 kHz cutoff, and it stayed put only with the cutoff doubled too
+    # (docs/studies-fingertip.md, section 6)
+    also = (" and double dynamic.modal_cutoff with it (refined alone, the step moved the fingertip preset's 10 kHz "
+            "stick-slip cycle to the 20 kHz cutoff)") if solver == "modal" else ""
     return (f"the stick phases last {steps:.2f} time steps on average ({steps * dt * 1e6:.3g} us at dt = {dt:.4g} s, "
             f"{summary['stick_onsets']} onsets over the steady window), fewer than {STICK_PHASE_MIN_STEPS:g}: the stick "
             f"fraction ({fraction:.3f}), the slip events and the stick-slip content of the forces depend on the step "
-            f"here. Halve {key} to see how much")
+            f"here. Halve {key}{also} to see how much")
 
 
 def warn_unresolved_stick(summary: dict, solver: str, stacklevel: int = 2) -> None:
