@@ -155,8 +155,50 @@ def default_mesh(a, total: float):
           f"{pd / pm:.2f}x the single-precision step")
     print(f"  ratio explicit / modal online: {te / tm:.1f}x; with the warm set-up {te / (tm + warm):.1f}x, "
           f"with the cold one {te / (tm + cold):.1f}x")
+    projection_floor(sum_.system, pe * total / sue.dt, total, rounds=2 if a.quick else 5)
     if not a.quick:
         one_window(model, cfg_m, sum_.basis.n_modes)
+
+
+def projection_floor(system, explicit_seconds: float, total: float, rounds: int = 5, steps: int = 2000):
+    """The part of a modal step no contact solve can remove: the bulk's two products with the load DOFs' modes,
+    ``Phi_L q`` (the free displacements) and ``Phi_L^T f`` (the modal load), timed alone in a loop of ``steps``
+    steps (best of ``rounds``), with the step's own matrices and with the modes up to lower cutoffs, in double and
+    single precision; and the ratio to the explicit solver (``explicit_seconds`` per ``total`` s) each would cap."""
+    import jax.numpy as jnp
+
+    omega = np.asarray(system.omega)
+    phi, phit = np.asarray(system.phi_L), np.asarray(system.phi_Lt)
+    nL, m = phi.shape
+    dt = float(system.dt)
+
+    def best(k, dtype):
+        A, At = jnp.asarray(phi[:, :k], dtype), jnp.asarray(phit[:k], dtype)
+
+        def body(_, c):
+            q, f = c
+            return q * 0.999 + 1e-3 * (At @ f), f * 0.999 + 1e-3 * (A @ q)
+
+        loop = jax.jit(lambda c: jax.lax.fori_loop(0, steps, body, c))
+        c0 = (jnp.ones(k, dtype), jnp.ones(nL, dtype))
+        jax.block_until_ready(loop(c0))
+        times = []
+        for _ in range(rounds):
+            t = time.perf_counter()
+            jax.block_until_ready(loop(c0))
+            times.append((time.perf_counter() - t) / steps)
+        return min(times)
+
+    print(f"  the floor of a modal step: its two products with the modes at the {nL} load DOFs alone "
+          f"(Phi_L q and Phi_L^T f, a loop of {steps} steps, best of {rounds}), dt {dt:.3g} s:")
+    print("  | modes up to (Hz) | modes | float64 us/step | float32 us/step | ratio to explicit it caps (float64) |")
+    for cut in (5e3, 1e4, None):
+        k = m if cut is None else int(np.sum(omega <= 2 * np.pi * cut))
+        if k == 0:
+            continue
+        f64, f32 = best(k, jnp.float64), best(k, jnp.float32)
+        label = f"{omega[k - 1] / (2 * np.pi):.0f} (all)" if cut is None else f"{cut:g}"
+        print(f"  | {label} | {k} | {f64 * 1e6:.1f} | {f32 * 1e6:.1f} | {explicit_seconds / (f64 * total / dt):.0f}x |")
 
 
 def one_window(model, cfg, n_modes: int):
