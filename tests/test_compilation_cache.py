@@ -66,10 +66,12 @@ def test_library_switch(tmp_path, jax_cache_config):
 
 
 def _run(tmp_path: Path, out: str) -> subprocess.CompletedProcess:
+    """One millisecond of the `dynamic` preset on 2 ridges: the cache does not depend on the mesh, and the preset's
+    20 ridges made the cold and warm runs 26 and 9 s against 14 and 9 s (2-core VM, 2026-12-24)."""
     env = {k: v for k, v in os.environ.items() if k not in ENV_KEYS}
     env.update(RIDGEDYN_CACHE_DIR=str(tmp_path / "cache"), JAX_LOG_COMPILES="1")
     cmd = [sys.executable, "-m", "ridgedyn", "dynamic", "--preset", "dynamic", "--set", "dynamic.duration=0.001",
-           "-o", str(tmp_path / out)]
+           "--set", "geometry.n_ridges=2", "-o", str(tmp_path / out)]
     return subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
 
 
