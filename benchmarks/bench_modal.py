@@ -156,8 +156,44 @@ def default_mesh(a, total: float):
     print(f"  ratio explicit / modal online: {te / tm:.1f}x; with the warm set-up {te / (tm + warm):.1f}x, "
           f"with the cold one {te / (tm + cold):.1f}x")
     projection_floor(sum_.system, pe * total / sue.dt, total, rounds=2 if a.quick else 5)
+    without_contact_solve(sum_.system, run_m[3], rounds=2 if a.quick else 5)
     if not a.quick:
         one_window(model, cfg_m, sum_.basis.n_modes)
+
+
+def without_contact_solve(system, state, rounds: int = 5, steps: int = 2000):
+    """The modal step from a steady-sliding ``state``, in one loop of ``steps`` steps, against the same step with its
+    contact solve replaced by one product with ``W`` at the warm-start forces (no Newton iteration): what the step
+    costs beside its contact solve. Both loops compiled first, then timed in turn round by round; best and median."""
+    from unittest import mock
+
+    import jax.numpy as jnp
+
+    from ridgedyn.solvers.modal import contact
+
+    def no_solve(W, u_free, X0, Y0, x_prev, level, shift, dshift, height, law, mu, ft0, fn0, factor, tol, max_iter):
+        n = X0.shape[0]
+        u = u_free + W @ jnp.concatenate([ft0, -fn0])
+        return ft0, fn0, u[:n], u[n:], jnp.ones(n, jnp.int32), jnp.zeros(()), jnp.asarray(1), jnp.asarray(0), factor
+
+    def compiled():
+        loop = jax.jit(lambda s: jax.lax.fori_loop(0, steps, lambda i, s: system.step(s), s))
+        return loop.lower(state).compile()
+
+    whole = compiled()
+    with mock.patch.object(contact, "solve", no_solve):
+        bare = compiled()
+    times = {"whole": [], "bare": []}
+    for _ in range(rounds):
+        for key, loop in (("whole", whole), ("bare", bare)):
+            t = time.perf_counter()
+            jax.block_until_ready(loop(state))
+            times[key].append((time.perf_counter() - t) / steps)
+    f, b = min(times["whole"]), min(times["bare"])
+    print(f"  the whole step, in one loop of {steps} steps from the steady state: {f * 1e6:.0f} us (median "
+          f"{np.median(times['whole']) * 1e6:.0f}); with its contact solve replaced by one product with W: "
+          f"{b * 1e6:.0f} us (median {np.median(times['bare']) * 1e6:.0f}); so the contact solve is "
+          f"{(f - b) * 1e6:.0f} us, {(f - b) / f:.0%} of the step")
 
 
 def projection_floor(system, explicit_seconds: float, total: float, rounds: int = 5, steps: int = 2000):
