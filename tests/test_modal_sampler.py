@@ -13,7 +13,8 @@ from ridgedyn.solvers.run import build_any_setup, make_runner
 pytestmark = pytest.mark.usefixtures("modal_cache")
 
 CASES = {
-    "elastic": ("dynamic", {"dynamic.duration": 3e-3}),
+    "elastic": ("dynamic", {"geometry.n_ridges": 4, "dynamic.duration": 3e-3}),   # 4 of the preset's 20 ridges:
+    # the rows are those of any section (set-up 20 -> 9 s)
     "fingertip": ("fingertip", {"geometry.n_ridges": 2, "mesh.contact_spacing": 25e-6, "loading.normal_force": 0.075,
                                 "loading.core_mass": 1e-4, "loading.ramp_time": 2e-3, "scan.ramp_time": 1e-3,
                                 "dynamic.duration": 4e-3}),
