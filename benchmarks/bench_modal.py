@@ -27,6 +27,7 @@ import os
 import tempfile
 import time
 
+import equinox as eqx
 import jax
 import numpy as np
 
@@ -157,6 +158,7 @@ def default_mesh(a, total: float):
           f"with the cold one {te / (tm + cold):.1f}x")
     projection_floor(sum_.system, pe * total / sue.dt, total, rounds=2 if a.quick else 5)
     without_contact_solve(sum_.system, run_m[3], rounds=2 if a.quick else 5)
+    contact_statistics(sum_.system, run_m[3])
     if not a.quick:
         one_window(model, cfg_m, sum_.basis.n_modes)
 
@@ -176,9 +178,9 @@ def without_contact_solve(system, state, rounds: int = 5, steps: int = 2000):
         u = u_free + W @ jnp.concatenate([ft0, -fn0])
         return ft0, fn0, u[:n], u[n:], jnp.ones(n, jnp.int32), jnp.zeros(()), jnp.asarray(1), jnp.asarray(0), factor
 
-    def compiled():
-        loop = jax.jit(lambda s: jax.lax.fori_loop(0, steps, lambda i, s: system.step(s), s))
-        return loop.lower(state).compile()
+    def compiled():   # the system is an argument, as in the chunk runner (its arrays not constants of the program)
+        loop = eqx.filter_jit(lambda sysm, s: jax.lax.fori_loop(0, steps, lambda i, s: sysm.step(s), s))
+        return loop.lower(system, state).compile()
 
     whole = compiled()
     with mock.patch.object(contact, "solve", no_solve):
@@ -187,13 +189,35 @@ def without_contact_solve(system, state, rounds: int = 5, steps: int = 2000):
     for _ in range(rounds):
         for key, loop in (("whole", whole), ("bare", bare)):
             t = time.perf_counter()
-            jax.block_until_ready(loop(state))
+            jax.block_until_ready(loop(system, state))
             times[key].append((time.perf_counter() - t) / steps)
     f, b = min(times["whole"]), min(times["bare"])
     print(f"  the whole step, in one loop of {steps} steps from the steady state: {f * 1e6:.0f} us (median "
           f"{np.median(times['whole']) * 1e6:.0f}); with its contact solve replaced by one product with W: "
           f"{b * 1e6:.0f} us (median {np.median(times['bare']) * 1e6:.0f}); so the contact solve is "
           f"{(f - b) * 1e6:.0f} us, {(f - b) / f:.0%} of the step")
+
+
+def contact_statistics(system, state, steps: int = 2000):
+    """What the contact solve does on each of ``steps`` steps from ``state``: Newton iterations (and fresh
+    inversions), how many entries of the contact pattern change, and the contact states, as means over the steps."""
+    import jax.numpy as jnp
+
+    from ridgedyn.physics.contact import SLIP, STICK
+
+    def body(c, _):
+        s = system.step(c)
+        return s, (s.iters, jnp.sum(s.pattern != c.pattern), jnp.sum(s.fn > 0), jnp.sum(s.cstate == STICK),
+                   jnp.sum(s.cstate == SLIP))
+
+    _, (it, changed, touching, stick, slip) = jax.jit(lambda s: jax.lax.scan(body, s, None, length=steps))(state)
+    it, changed = np.asarray(it), np.asarray(changed)
+    newton = it % 1000
+    print(f"  the contact solve over {steps} steps from there: {newton.mean():.2f} Newton iterations a step "
+          f"(1/2/3/4/5+: {', '.join(f'{np.mean(newton == k):.1%}' for k in (1, 2, 3, 4))}, {np.mean(newton >= 5):.1%}), "
+          f"{np.mean(it // 1000):.3f} fresh inversions a step; the pattern changes on {np.mean(changed > 0):.0%} of "
+          f"the steps ({changed.mean():.2f} entries a step); {np.mean(touching):.1f} nodes touching, "
+          f"{np.mean(slip):.1f} slipping, {np.mean(stick):.2f} sticking")
 
 
 def projection_floor(system, explicit_seconds: float, total: float, rounds: int = 5, steps: int = 2000):
@@ -211,17 +235,20 @@ def projection_floor(system, explicit_seconds: float, total: float, rounds: int 
     def best(k, dtype):
         A, At = jnp.asarray(phi[:, :k], dtype), jnp.asarray(phit[:k], dtype)
 
-        def body(_, c):
-            q, f = c
-            return q * 0.999 + 1e-3 * (At @ f), f * 0.999 + 1e-3 * (A @ q)
+        def run(A, At, c):   # the matrices are arguments, as the chunk runner's are (not constants of the program)
+            def body(_, c):
+                q, f = c
+                return q * 0.999 + 1e-3 * (At @ f), f * 0.999 + 1e-3 * (A @ q)
 
-        loop = jax.jit(lambda c: jax.lax.fori_loop(0, steps, body, c))
+            return jax.lax.fori_loop(0, steps, body, c)
+
+        loop = jax.jit(run)
         c0 = (jnp.ones(k, dtype), jnp.ones(nL, dtype))
-        jax.block_until_ready(loop(c0))
+        jax.block_until_ready(loop(A, At, c0))
         times = []
         for _ in range(rounds):
             t = time.perf_counter()
-            jax.block_until_ready(loop(c0))
+            jax.block_until_ready(loop(A, At, c0))
             times.append((time.perf_counter() - t) / steps)
         return min(times)
 
