@@ -84,6 +84,25 @@ def test_the_variance_above_a_frequency_is_that_of_the_waves_above_it():
     assert pf.variance_above(z, 1e-6, 1.0 / 40e-6) == pytest.approx(0.0, abs=1e-6)
 
 
+@pytest.mark.parametrize("n", [20011, 65537])
+def test_a_profile_of_prime_length_is_padded_without_changing_its_fraction(n):
+    """The periodogram is zero-padded to a fast FFT length (a ten-million-point table of a large prime factor took
+    4.2 s unpadded); on profiles of prime length the fraction above k is the unpadded periodogram's (numpy's FFT)
+    to 1e-4 absolute (measured 1.4e-6 and 5.4e-5)."""
+    import scipy.fft
+    assert scipy.fft.next_fast_len(n, real=True) > n              # the padding is exercised
+    x = np.arange(n) * 1e-6
+    z = 10e-6 * np.sin(2 * np.pi * x / 2e-3) + 3e-6 * np.sin(2 * np.pi * x / 50e-6)
+    z = z + 0.3e-6 * np.random.default_rng(1).normal(size=n)
+    zc = z - z.mean()
+    P = np.abs(np.fft.rfft(zc)) ** 2
+    P[1:(n + 1) // 2] *= 2.0
+    k = 1.0 / 80e-6
+    ref = P[np.fft.rfftfreq(n, 1e-6) > k].sum() / P[1:].sum()
+    assert ref == pytest.approx(0.084, abs=1e-3)
+    assert abs(pf.variance_above(z, 1e-6, k) - ref) < 1e-4
+
+
 def test_a_measured_profile_with_content_the_samples_would_alias_is_warned(tmp_path):
     """At 0.2 m/s the 50 um wave is a 4 kHz line: sampled at 5 kHz, 8.3 % of the height variance would alias."""
     path = _profile(tmp_path, 3e-6)

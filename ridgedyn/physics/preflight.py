@@ -331,11 +331,19 @@ def check_texture_frequency(cfg: Config) -> None:
 
 def variance_above(z, dx: float, k: float) -> float:
     """Fraction of the height variance of a profile ``z`` (n,) (m), sampled every ``dx`` (m), at spatial
-    frequencies above ``k`` (1/m): one-sided periodogram of the mean-removed profile."""
+    frequencies above ``k`` (1/m): one-sided periodogram of the mean-removed profile.
+
+    The profile is zero-padded to the next length the FFT factors fast (:func:`scipy.fft.next_fast_len`; none
+    when ``n`` already is one). A table of ten million points whose length had a large prime factor took 4.2 s
+    to transform unpadded, most of a ``config check``'s 9 s; padded it takes a fraction of a second. The padding
+    smooths the periodogram by the window of the profile's length, so the fraction moves only by the power within
+    about one bin of ``k``.
+    """
     z = np.asarray(z, float)
-    Z = np.abs(scipy.fft.rfft(z - z.mean())) ** 2
-    Z[1:(z.size + 1) // 2] *= 2.0            # one-sided: the bins that stand for two
-    kk = scipy.fft.rfftfreq(z.size, dx)
+    n = scipy.fft.next_fast_len(z.size, real=True)
+    Z = np.abs(scipy.fft.rfft(z - z.mean(), n=n)) ** 2
+    Z[1:(n + 1) // 2] *= 2.0                 # one-sided: the bins that stand for two
+    kk = scipy.fft.rfftfreq(n, dx)
     total = float(Z[1:].sum())
     return float(Z[kk > k].sum()) / total if total > 0 else 0.0
 
