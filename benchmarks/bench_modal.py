@@ -29,6 +29,7 @@ import time
 
 import equinox as eqx
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 import ridgedyn
@@ -163,13 +164,18 @@ def default_mesh(a, total: float):
         one_window(model, cfg_m, sum_.basis.n_modes)
 
 
+def _per_step(loop, args, steps: int) -> float:
+    """Wall seconds per step of one call of the compiled ``loop`` of ``steps`` steps on ``args``."""
+    t = time.perf_counter()
+    jax.block_until_ready(loop(*args))
+    return (time.perf_counter() - t) / steps
+
+
 def without_contact_solve(system, state, rounds: int = 5, steps: int = 2000):
     """The modal step from a steady-sliding ``state``, in one loop of ``steps`` steps, against the same step with its
     contact solve replaced by one product with ``W`` at the warm-start forces (no Newton iteration): what the step
     costs beside its contact solve. Both loops compiled first, then timed in turn round by round; best and median."""
     from unittest import mock
-
-    import jax.numpy as jnp
 
     from ridgedyn.solvers.modal import contact
 
@@ -188,9 +194,7 @@ def without_contact_solve(system, state, rounds: int = 5, steps: int = 2000):
     times = {"whole": [], "bare": []}
     for _ in range(rounds):
         for key, loop in (("whole", whole), ("bare", bare)):
-            t = time.perf_counter()
-            jax.block_until_ready(loop(system, state))
-            times[key].append((time.perf_counter() - t) / steps)
+            times[key].append(_per_step(loop, (system, state), steps))
     f, b = min(times["whole"]), min(times["bare"])
     print(f"  the whole step, in one loop of {steps} steps from the steady state: {f * 1e6:.0f} us (median "
           f"{np.median(times['whole']) * 1e6:.0f}); with its contact solve replaced by one product with W: "
@@ -201,8 +205,6 @@ def without_contact_solve(system, state, rounds: int = 5, steps: int = 2000):
 def contact_statistics(system, state, steps: int = 2000):
     """What the contact solve does on each of ``steps`` steps from ``state``: Newton iterations (and fresh
     inversions), how many entries of the contact pattern change, and the contact states, as means over the steps."""
-    import jax.numpy as jnp
-
     from ridgedyn.physics.contact import SLIP, STICK
 
     def body(c, _):
@@ -225,7 +227,6 @@ def projection_floor(system, explicit_seconds: float, total: float, rounds: int 
     ``Phi_L q`` (the free displacements) and ``Phi_L^T f`` (the modal load), timed alone in a loop of ``steps``
     steps (best of ``rounds``), with the step's own matrices and with the modes up to lower cutoffs, in double and
     single precision; and the ratio to the explicit solver (``explicit_seconds`` per ``total`` s) each would cap."""
-    import jax.numpy as jnp
 
     omega = np.asarray(system.omega)
     phi, phit = np.asarray(system.phi_L), np.asarray(system.phi_Lt)
@@ -243,14 +244,9 @@ def projection_floor(system, explicit_seconds: float, total: float, rounds: int 
             return jax.lax.fori_loop(0, steps, body, c)
 
         loop = jax.jit(run)
-        c0 = (jnp.ones(k, dtype), jnp.ones(nL, dtype))
-        jax.block_until_ready(loop(A, At, c0))
-        times = []
-        for _ in range(rounds):
-            t = time.perf_counter()
-            jax.block_until_ready(loop(A, At, c0))
-            times.append((time.perf_counter() - t) / steps)
-        return min(times)
+        args = (A, At, (jnp.ones(k, dtype), jnp.ones(nL, dtype)))
+        jax.block_until_ready(loop(*args))     # compiled before it is timed
+        return min(_per_step(loop, args, steps) for _ in range(rounds))
 
     print(f"  the floor of a modal step: its two products with the modes at the {nL} load DOFs alone "
           f"(Phi_L q and Phi_L^T f, a loop of {steps} steps, best of {rounds}), dt {dt:.3g} s:")
