@@ -1,0 +1,119 @@
+"""What one modal step runs, thunk by thunk: XLA's CPU operations attributed to the solver's source lines.
+
+For a steady state of a case, the modal step is compiled into one loop of ``--steps`` steps (the system an
+argument, as in the chunk runner), timed untraced (best of three), then run once under ``jax.profiler``; each
+XLA thunk is attributed to the Python line it was traced from (``benchmarks/_thunks.py``). Printed per step:
+the untraced time; the thunks and traced time by kind (matrix products, fused element-wise loops,
+reductions, copies); by function; and the largest lines. Tracing adds a little to every thunk, so the counts
+are exact and the times a profile.
+
+Cases: ``default`` (the ``dynamic`` preset on the random surface at 20 mm/s, as ``bench_modal.py``, past
+its ramps) and ``fingertip`` (the preset, run chunk by chunk to ``--until`` s first).
+
+Run: python benchmarks/profile_modal_step.py [--case default|fingertip|both] [--steps 1000] [--until 0.03]
+"""
+from __future__ import annotations
+
+import argparse
+import collections
+import dataclasses
+import time
+
+import equinox as eqx
+import jax
+import numpy as np
+
+import _thunks
+import bench_modal
+from ridgedyn.config import load_config
+from ridgedyn.solvers.modal import slots
+from ridgedyn.solvers.run import build_any_setup, make_runner
+
+
+def default_state():
+    """The default mesh's modal system and a state in steady sliding (``bench_modal.steady``)."""
+    cfg = load_config(preset="dynamic", overrides={**bench_modal.DEFAULT, "dynamic.duration": 1.0,
+                                                   "dynamic.chunk_samples": 40, "dynamic.solver": "modal"})
+    su, _, _, st = bench_modal.steady(cfg)
+    return su, st
+
+
+def fingertip_state(until: float):
+    """The ``fingertip`` preset's modal system and its state at ``until`` s (slots grown as a run grows them)."""
+    cfg = load_config(preset="fingertip", overrides={"dynamic.solver": "modal", "dynamic.duration": 1.0,
+                                                     "dynamic.chunk_samples": 50})
+    su = build_any_setup(cfg)
+    runner, S = make_runner(su)
+    st, t = su.system.initial_state(), 0.0
+    while t < until - 1e-12:
+        before = st
+        st, _ = runner(st)
+        jax.block_until_ready(st)
+        if slots.outgrown(su.system, st):
+            grown, st = slots.grow(su.system, before)
+            su = dataclasses.replace(su, system=grown)
+            runner, S = make_runner(su)
+            continue
+        bench_modal.healthy(su, st)
+        t += S * su.sample_period
+    return su, st
+
+
+def step_loop(system, state, steps: int):
+    """The step compiled into one loop of ``steps`` steps, the system's arrays an argument; and those arguments."""
+    arrays, static = eqx.partition(system, eqx.is_array)
+    loop = jax.jit(lambda a, s: jax.lax.fori_loop(0, steps, lambda i, s: eqx.combine(a, static).step(s), s))
+    return loop.lower(arrays, state).compile(), (arrays, state)
+
+
+def by_function(by_line: dict) -> dict:
+    """An :func:`_thunks.attribute` line table summed by file and function."""
+    out = collections.defaultdict(lambda: [0.0, 0.0])
+    for key, (n, t) in by_line.items():
+        fkey = key if key.startswith("(") else f"{key.split(':')[0]} {key.split(' ', 1)[1]}"
+        out[fkey][0] += n
+        out[fkey][1] += t
+    return {k: tuple(v) for k, v in out.items()}
+
+
+def report(label: str, su, state, steps: int, top: int):
+    loop, args = step_loop(su.system, state, steps)
+    jax.block_until_ready(loop(*args))
+    wall = []
+    for _ in range(3):
+        t = time.perf_counter()
+        jax.block_until_ready(loop(*args))
+        wall.append((time.perf_counter() - t) / steps)
+    by_line, by_kind = _thunks.profile(loop, args, steps)
+    traced = sum(t for _, t in by_kind.values())
+    n = sum(c for c, _ in by_kind.values())
+    held = f", {su.system.slots} contact slots" if su.system.slotted else ""
+    print(f"\n## {label}: {su.basis.n_modes} modes, {su.candidates.size} candidates{held}, dt {su.dt:.3g} s\n")
+    print(f"untraced: {min(wall) * 1e6:.0f} us a step (best of 3 loops of {steps} steps; median "
+          f"{np.median(wall) * 1e6:.0f}); traced: {n:.0f} thunks, {traced * 1e6:.0f} us a step "
+          f"({traced / min(wall):.2f}x the untraced time)\n")
+    print("\n".join(_thunks.table(by_kind, 12, "kind")) + "\n")
+    print("\n".join(_thunks.table(by_function(by_line), top, "function")) + "\n")
+    print("\n".join(_thunks.table(by_line, top, "line")))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", choices=("default", "fingertip", "both"), default="both")
+    ap.add_argument("--steps", type=int, default=1000, help="steps of the compiled loop (default 1000)")
+    ap.add_argument("--until", type=float, default=0.03, help="fingertip: simulated s before the profile (default 0.03)")
+    ap.add_argument("--top", type=int, default=20, help="rows of the function and line tables (default 20)")
+    a = ap.parse_args()
+    print(f"# profile_modal_step on {jax.local_device_count()} CPU device(s), {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
+    if a.case in ("default", "both"):
+        su, st = default_state()
+        report("default mesh, steady sliding", su, st, a.steps, a.top)
+    if a.case in ("fingertip", "both"):
+        su, st = fingertip_state(a.until)
+        report(f"fingertip preset at {a.until * 1e3:g} ms", su, st, max(1, a.steps // 5), a.top)
+
+
+if __name__ == "__main__":
+    import _report
+
+    _report.run(main, "profile_modal_step", "What one modal step runs, thunk by thunk")
