@@ -19,6 +19,16 @@ def test_gauss_jordan_solve_matches_lapack_and_pivots():
     assert not np.isfinite(np.asarray(dense.inverse(jnp.zeros((3, 3))))).all()   # singular: not a plausible answer
 
 
+def test_small_solve_matches_lapack_on_a_wide_right_hand_side_and_pivots():
+    rng = np.random.default_rng(1)
+    A = rng.standard_normal((8, 8)) + 3 * np.eye(8)
+    B = rng.standard_normal((8, 860))
+    X = np.asarray(dense.small_solve(jnp.asarray(A), jnp.asarray(B)))
+    assert np.abs(X - np.linalg.solve(A, B)).max() < 1e-14 * np.abs(X).max()   # measured 4.2e-16 (cond(A) 5)
+    P = np.array([[0.0, 1.0], [1.0, 0.0]])   # a zero pivot without a row exchange
+    assert np.array_equal(np.asarray(dense.small_solve(jnp.asarray(P), jnp.asarray(B[:2]))), B[1::-1])
+
+
 def test_when_runs_the_branch_only_if_asked():
     x = (jnp.arange(3.0), jnp.asarray(2))
     y = dense.when(True, lambda c: (c[0] * 2, c[1] + 1), x)

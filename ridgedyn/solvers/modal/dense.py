@@ -52,3 +52,14 @@ def gauss_jordan_solve(A, B):
 def inverse(A):
     """``A^-1`` (k, k) by :func:`gauss_jordan_solve`."""
     return gauss_jordan_solve(A, jnp.eye(A.shape[0], dtype=A.dtype))
+
+
+def small_solve(A, B):
+    """``A^-1 B`` for a small ``A`` (k, k) and a wide ``B`` (k, p), as :func:`inverse` of ``A`` times ``B``.
+
+    The elimination's ``k`` sequential steps then update ``k x 2k`` entries each, not ``k x (k + p)``, and ``B``
+    is read once, by one product. This is the capacitance solve of a Woodbury block (``k`` = 8, ``p`` the
+    unknowns): on the ``fingertip`` preset (``p`` = 860) it ran about 800 of a step's 2700 operations,
+    ``benchmarks/profile_modal_step.py``.
+    """
+    return inverse(A) @ B

@@ -118,7 +118,7 @@ def fold_cols(Ji, C, idx):
     ``J1^-1 = J0^-1 - (J0^-1 C) (I + E^T J0^-1 C)^-1 E^T J0^-1``. A zero column of ``C`` is a padded slot.
     """
     Y = Ji @ C.astype(Ji.dtype)
-    X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + Y[idx], Ji[idx])
+    X = dense.small_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + Y[idx], Ji[idx])
     return woodbury.subtract_outer(Ji, Y, X)
 
 

@@ -49,7 +49,7 @@ def replace_rows(Ji, V, idx):
     A zero row of ``V`` is a padded block row.
     """
     V = V.astype(Ji.dtype)
-    X = dense.gauss_jordan_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
+    X = dense.small_solve(jnp.eye(idx.shape[0], dtype=Ji.dtype) + V[:, idx], V)
     return subtract_outer(Ji, Ji[:, idx], X)
 
 
