@@ -117,6 +117,6 @@ def table(rows: dict, top: int, label: str) -> list[str]:
     total_t = sum(t for _, t in rows.values())
     out = [f"| {label} | thunks | traced us | share |", "|---|---|---|---|"]
     for key, (n, t) in sorted(rows.items(), key=lambda kv: -kv[1][1])[:top]:
-        out.append(f"| `{key}` | {n:.1f} | {t * 1e6:.1f} | {t / total_t:.1%} |")
+        out.append(f"| {key} | {n:.1f} | {t * 1e6:.1f} | {t / total_t:.1%} |")
     out.append(f"| all | {total_n:.1f} | {total_t * 1e6:.1f} | 100% |")
     return out

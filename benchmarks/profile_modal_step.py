@@ -21,6 +21,7 @@ import time
 
 import equinox as eqx
 import jax
+import jax.numpy as jnp
 import numpy as np
 
 import _thunks
@@ -76,7 +77,28 @@ def by_function(by_line: dict) -> dict:
     return {k: tuple(v) for k, v in out.items()}
 
 
-def report(label: str, su, state, steps: int, top: int):
+def dispatch_floor(trips: int = 20000, width: int = 200):
+    """Untraced seconds per thunk of a loop whose trips each run a chain of small dependent reductions over a
+    (``width``,) vector (nothing to compute, so what a thunk costs to run at all), and the thunks a trip."""
+    def body(_, x):
+        for _ in range(8):
+            x = x * 0.5 + jnp.max(jnp.abs(x)) * 1e-3
+        return x
+
+    loop = jax.jit(lambda x: jax.lax.fori_loop(0, trips, body, x)).lower(jnp.ones(width)).compile()
+    x = jnp.ones(width)
+    jax.block_until_ready(loop(x))
+    best = np.inf
+    for _ in range(3):
+        t = time.perf_counter()
+        jax.block_until_ready(loop(x))
+        best = min(best, time.perf_counter() - t)
+    _, by_kind = _thunks.profile(loop, (x,), trips)
+    n = sum(c for c, _ in by_kind.values())
+    return best / trips / n, n
+
+
+def report(label: str, su, state, steps: int, top: int, per_thunk: float):
     loop, args = step_loop(su.system, state, steps)
     jax.block_until_ready(loop(*args))
     wall = []
@@ -91,7 +113,8 @@ def report(label: str, su, state, steps: int, top: int):
     print(f"\n## {label}: {su.basis.n_modes} modes, {su.candidates.size} candidates{held}, dt {su.dt:.3g} s\n")
     print(f"untraced: {min(wall) * 1e6:.0f} us a step (best of 3 loops of {steps} steps; median "
           f"{np.median(wall) * 1e6:.0f}); traced: {n:.0f} thunks, {traced * 1e6:.0f} us a step "
-          f"({traced / min(wall):.2f}x the untraced time)\n")
+          f"({traced / min(wall):.2f}x the untraced time). At {per_thunk * 1e6:.2f} us a thunk (the floor above) "
+          f"its {n:.0f} thunks alone would take {n * per_thunk * 1e6:.0f} us\n")
     print("\n".join(_thunks.table(by_kind, 12, "kind")) + "\n")
     print("\n".join(_thunks.table(by_function(by_line), top, "function")) + "\n")
     print("\n".join(_thunks.table(by_line, top, "line")))
@@ -105,12 +128,15 @@ def main():
     ap.add_argument("--top", type=int, default=20, help="rows of the function and line tables (default 20)")
     a = ap.parse_args()
     print(f"# profile_modal_step on {jax.local_device_count()} CPU device(s), {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
+    per_thunk, n = dispatch_floor()
+    print(f"\nthe floor of a thunk: {per_thunk * 1e6:.2f} us each, untraced (a loop whose trips run {n:.0f} thunks of "
+          "small dependent reductions over 200 numbers)")
     if a.case in ("default", "both"):
         su, st = default_state()
-        report("default mesh, steady sliding", su, st, a.steps, a.top)
+        report("default mesh, steady sliding", su, st, a.steps, a.top, per_thunk)
     if a.case in ("fingertip", "both"):
         su, st = fingertip_state(a.until)
-        report(f"fingertip preset at {a.until * 1e3:g} ms", su, st, max(1, a.steps // 5), a.top)
+        report(f"fingertip preset at {a.until * 1e3:g} ms", su, st, max(1, a.steps // 5), a.top, per_thunk)
 
 
 if __name__ == "__main__":
