@@ -8,9 +8,10 @@ reductions, copies); by function; and the largest lines. Tracing adds a little t
 are exact and the times a profile.
 
 Cases: ``default`` (the ``dynamic`` preset on the random surface at 20 mm/s, as ``bench_modal.py``, past
-its ramps) and ``fingertip`` (the preset, run chunk by chunk to ``--until`` s first).
+its ramps), ``section`` (the ``fingertip_section`` preset, the main job's dynamic stage, past its ramps) and
+``fingertip`` (the preset, run chunk by chunk to ``--until`` s first).
 
-Run: python benchmarks/profile_modal_step.py [--case default|fingertip|both] [--steps 1000] [--until 0.03]
+Run: python benchmarks/profile_modal_step.py [--case default|section|fingertip|all] [--steps 1000] [--until 0.03]
 """
 from __future__ import annotations
 
@@ -35,6 +36,13 @@ def default_state():
     """The default mesh's modal system and a state in steady sliding (``bench_modal.steady``)."""
     cfg = load_config(preset="dynamic", overrides={**bench_modal.DEFAULT, "dynamic.duration": 1.0,
                                                    "dynamic.chunk_samples": 40, "dynamic.solver": "modal"})
+    su, _, _, st = bench_modal.steady(cfg)
+    return su, st
+
+
+def section_state():
+    """The ``fingertip_section`` preset's (the main job's dynamic stage) modal system and a state in steady sliding."""
+    cfg = load_config(preset="fingertip_section", overrides={"dynamic.solver": "modal", "dynamic.duration": 1.0})
     su, _, _, st = bench_modal.steady(cfg)
     return su, st
 
@@ -122,7 +130,7 @@ def report(label: str, su, state, steps: int, top: int, per_thunk: float):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--case", choices=("default", "fingertip", "both"), default="both")
+    ap.add_argument("--case", choices=("default", "section", "fingertip", "all"), default="all")
     ap.add_argument("--steps", type=int, default=1000, help="steps of the compiled loop (default 1000)")
     ap.add_argument("--until", type=float, default=0.03, help="fingertip: simulated s before the profile (default 0.03)")
     ap.add_argument("--top", type=int, default=20, help="rows of the function and line tables (default 20)")
@@ -131,10 +139,13 @@ def main():
     per_thunk, n = dispatch_floor()
     print(f"\nthe floor of a thunk: {per_thunk * 1e6:.2f} us each, untraced (a loop whose trips run {n:.0f} thunks of "
           "small dependent reductions over 200 numbers)")
-    if a.case in ("default", "both"):
+    if a.case in ("default", "all"):
         su, st = default_state()
         report("default mesh, steady sliding", su, st, a.steps, a.top, per_thunk)
-    if a.case in ("fingertip", "both"):
+    if a.case in ("section", "all"):
+        su, st = section_state()
+        report("the main job's section (fingertip_section), steady sliding", su, st, a.steps, a.top, per_thunk)
+    if a.case in ("fingertip", "all"):
         su, st = fingertip_state(a.until)
         report(f"fingertip preset at {a.until * 1e3:g} ms", su, st, max(1, a.steps // 5), a.top, per_thunk)
 
