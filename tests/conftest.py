@@ -9,8 +9,11 @@ os.environ.setdefault("JAX_PLATFORMS", "cpu") if os.environ.get("RIDGEDYN_TEST_G
 # compiled by one test module is loaded, not compiled again, by a later module of the same worker (each module's
 # compiled programs are released after it, below). Four modal test modules under `-n 2`: 302 s against 337-344 s
 # without (user CPU 9.6 against 10.7 min, runs bracketed on one VM). One folder per xdist worker: JAX writes its
-# entries unlocked, so a folder shared by the workers (285 s) could hand one of them a half-written entry. The
-# command line's own cache is checked in processes of its own (tests/test_compilation_cache.py).
+# entries unlocked, and a folder shared by the workers (285 s) could hand a test a half-written entry, which JAX
+# reports with a warning and compiles again (a test that turns every warning into an error would fail). Processes
+# a test starts (the command line, a sweep's Dask workers) inherit the folder; the same holds for them, and their
+# warnings do not reach the test. The command line's own cache is checked in processes of its own
+# (tests/test_compilation_cache.py).
 XLA_CACHE = os.path.join(tempfile.gettempdir(), f"ridgedyn-test-xla-{os.getpid()}-{os.environ.get('PYTEST_XDIST_WORKER', 'main')}")
 os.environ["JAX_COMPILATION_CACHE_DIR"] = XLA_CACHE
 
