@@ -1,34 +1,17 @@
 """Test configuration: float64 in JAX everywhere, a non-interactive matplotlib backend."""
 import os
-import shutil
-import tempfile
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("JAX_PLATFORMS", "cpu") if os.environ.get("RIDGEDYN_TEST_GPU") is None else None
-# JAX's persistent compilation cache in a folder of this test process's own, new for every session: a program
-# compiled by one test module is loaded, not compiled again, by a later module of the same worker (each module's
-# compiled programs are released after it, below). Four modal test modules under `-n 2`: 302 s against 337-344 s
-# without (user CPU 9.6 against 10.7 min, runs bracketed on one VM). One folder per xdist worker: JAX writes its
-# entries unlocked, and a folder shared by the workers (285 s) could hand a test a half-written entry, which JAX
-# reports with a warning and compiles again (a test that turns every warning into an error would fail). Processes
-# a test starts (the command line, a sweep's Dask workers) inherit the folder; the same holds for them, and their
-# warnings do not reach the test. The command line's own cache is checked in processes of its own
-# (tests/test_compilation_cache.py).
-XLA_CACHE = os.path.join(tempfile.gettempdir(), f"ridgedyn-test-xla-{os.getpid()}-{os.environ.get('PYTEST_XDIST_WORKER', 'main')}")
-os.environ["JAX_COMPILATION_CACHE_DIR"] = XLA_CACHE
+# no persistent compilation cache in the test processes (the command line's default,
+# tests/test_compilation_cache.py checks it in processes of its own): every test compiles what it runs
+os.environ["JAX_COMPILATION_CACHE_DIR"] = ""
 
 import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 
 import pytest  # noqa: E402
-
-
-@pytest.fixture(autouse=True, scope="session")
-def _own_compilation_cache():
-    """The session's compilation cache folder is removed when the session ends."""
-    yield
-    shutil.rmtree(XLA_CACHE, ignore_errors=True)
 
 
 @pytest.fixture(autouse=True, scope="session")
