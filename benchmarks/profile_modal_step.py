@@ -96,24 +96,16 @@ def dispatch_floor(trips: int = 20000, width: int = 200):
     loop = jax.jit(lambda x: jax.lax.fori_loop(0, trips, body, x)).lower(jnp.ones(width)).compile()
     x = jnp.ones(width)
     jax.block_until_ready(loop(x))
-    best = np.inf
-    for _ in range(3):
-        t = time.perf_counter()
-        jax.block_until_ready(loop(x))
-        best = min(best, time.perf_counter() - t)
+    best = min(bench_modal._per_step(loop, (x,), trips) for _ in range(3))
     _, by_kind = _thunks.profile(loop, (x,), trips)
     n = sum(c for c, _ in by_kind.values())
-    return best / trips / n, n
+    return best / n, n
 
 
 def report(label: str, su, state, steps: int, top: int, per_thunk: float):
     loop, args = step_loop(su.system, state, steps)
     jax.block_until_ready(loop(*args))
-    wall = []
-    for _ in range(3):
-        t = time.perf_counter()
-        jax.block_until_ready(loop(*args))
-        wall.append((time.perf_counter() - t) / steps)
+    wall = [bench_modal._per_step(loop, args, steps) for _ in range(3)]
     by_line, by_kind = _thunks.profile(loop, args, steps)
     traced = sum(t for _, t in by_kind.values())
     n = sum(c for c, _ in by_kind.values())
