@@ -14,7 +14,10 @@ Pinned on x86-64, float64 (2026-12-13; dynamic ones re-pinned when the ``dynamic
 flat-topped ridges in surface contact, and when the signals became interval means, ``dynamic.sampling =
 "mean"``: the mean normal force is now the time mean of the force over the steady window, within 0.04 % of the
 mean of a record taken at every step, where the mean of the 20 kHz instants was 1.2 % off on
-``dynamic_force.toml``).
+``dynamic_force.toml``), and when the surface's table became a C1 interpolant (cubic Hermite, 2026-12-25: the
+random-surface examples' mean normal force moved by +0.043 % and +0.066 % (slip events -9 and +16), the
+force-controlled grating's by -0.006 % (one more slip event, of 462), the other gratings' by 6e-7 and 9e-7,
+the linear table's own error).
 
 Tolerance (:data:`REL`). How far rounding alone moves these numbers was measured by rerunning every
 example with one-ulp changes of its inputs (Young's modulus up and down, the kinetic friction
@@ -46,12 +49,12 @@ QUASISTATIC = {
 }
 
 DYNAMIC = {
-    "dynamic_force.toml": dict(mean_normal_force=0.46729819285795965, stick_fraction=0.5972093023255814, slip_events=461),
-    "dynamic_grating.toml": dict(mean_normal_force=1.1551676102813162, stick_fraction=0.012688614540466393, slip_events=483),
-    "dynamic_random.toml": dict(mean_normal_force=1.0499854389011667, stick_fraction=0.1141834095882236, slip_events=1175),
+    "dynamic_force.toml": dict(mean_normal_force=0.46726905329157664, stick_fraction=0.5953488372093023, slip_events=462),
+    "dynamic_grating.toml": dict(mean_normal_force=1.155168324893648, stick_fraction=0.012688614540466393, slip_events=483),
+    "dynamic_random.toml": dict(mean_normal_force=1.0506764100265549, stick_fraction=0.11710631494804156, slip_events=1191),
     "dynamic_reversal.toml": dict(mean_normal_force=1.045578240044797, stick_fraction=0.0015057721264848587, slip_events=167),
-    "dynamic_smooth.toml": dict(mean_normal_force=1.3292980151246105, stick_fraction=0.0, slip_events=1029),
-    "dynamic_vshape.toml": dict(mean_normal_force=1.3609389008934345, stick_fraction=0.18562681276184337, slip_events=594),
+    "dynamic_smooth.toml": dict(mean_normal_force=1.3298659698569055, stick_fraction=0.0, slip_events=1020),
+    "dynamic_vshape.toml": dict(mean_normal_force=1.3609401564916321, stick_fraction=0.18562681276184337, slip_events=594),
 }
 
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from ridgedyn.config import ConfigError, SurfaceConfig
-from ridgedyn.physics.surfaces import flat, from_file, make_surface, random_selfaffine, sine
+from ridgedyn.physics.surfaces import Surface, flat, from_file, make_surface, random_selfaffine, sine, steepest_slope
 
 
 def test_flat_is_zero():
@@ -15,8 +15,51 @@ def test_sine_matches_analytic_and_is_periodic():
     s = sine(A, lam)
     x = np.random.default_rng(1).uniform(-5e-3, 5e-3, 500)
     err = np.abs(s.height_np(x) - A * np.sin(2 * np.pi * x / lam)).max()
-    assert err <= A * (np.pi / 1024) ** 2 / 2 * 1.01
+    assert err <= A * (2 * np.pi / 1024) ** 3 / 60
     np.testing.assert_allclose(s.height_np(x + 7 * lam), s.height_np(x), atol=1e-12 * A)
+
+
+def test_the_interpolated_sine_converges_at_third_order_in_height_and_second_in_slope():
+    """Catmull-Rom interpolation (measured: height error (2 pi / N)^3 / 62, slope error (2 pi / N)^2 / 6; a
+    piecewise-linear table gives orders 2 and 1)."""
+    x = np.linspace(0.0, 1.0, 100001)
+    Ns = np.array([16, 32, 64, 128, 256])
+    eh, es = [], []
+    for N in Ns:
+        s = sine(1.0, 1.0, int(N))
+        eh.append(np.abs(s.height_np(x) - np.sin(2 * np.pi * x)).max())
+        es.append(np.abs(s.slope_np(x) - 2 * np.pi * np.cos(2 * np.pi * x)).max() / (2 * np.pi))
+    h = 2 * np.pi / Ns
+    assert np.polyfit(np.log(h), np.log(eh), 1)[0] == pytest.approx(3.0, abs=0.05)
+    assert np.polyfit(np.log(h), np.log(es), 1)[0] == pytest.approx(2.0, abs=0.05)
+    assert np.all(np.asarray(eh) <= h ** 3 / 60) and np.all(np.asarray(es) <= h ** 2 / 6)
+
+
+@pytest.mark.parametrize("periodic", [True, False])
+def test_the_profile_passes_through_its_samples_with_a_continuous_slope(periodic):
+    """A corner at a sample stalls the modal contact solve (docs/theory/modal.md): the slope on either side of
+    every inner sample is the same, and the height there is the sample's."""
+    z = np.random.default_rng(5).normal(size=64) * 1e-6
+    s = Surface(0.0, 1e-5, z, periodic=periodic)
+    xs = np.arange(1, 63) * 1e-5
+    np.testing.assert_allclose(s.height_np(xs), z[1:63], rtol=0, atol=1e-20)
+    eps = 1e-9 * 1e-5
+    left, right = s.slope_np(xs - eps), s.slope_np(xs + eps)
+    scale = np.abs(np.diff(z)).max() / 1e-5
+    assert np.abs(right - left).max() <= 1e-6 * scale
+    # the piecewise-linear table's slope jumps by this much at the same samples
+    assert np.abs(np.diff(np.diff(z))).max() / 1e-5 > 0.5 * scale
+
+
+def test_the_steepest_slope_is_that_of_the_interpolant():
+    z = np.random.default_rng(6).normal(size=200) * 1e-6
+    s = Surface(0.0, 1e-5, z)
+    x = np.linspace(0.0, 200 * 1e-5, 400001)
+    dense = np.abs(s.slope_np(x))
+    slope, where = steepest_slope(s)
+    assert dense.max() <= slope * (1 + 1e-12)
+    assert slope == pytest.approx(dense.max(), rel=1e-6)
+    assert abs(s.slope_np([where])[0]) == pytest.approx(slope, rel=1e-9)
 
 
 def test_random_rms_mean_seed_and_band():
@@ -52,8 +95,11 @@ def test_file_round_trip(tmp_path):
     p = tmp_path / "prof.csv"
     np.savetxt(p, np.column_stack([x, z]), delimiter=",", header="x,z")
     s = from_file(p)
+    np.testing.assert_allclose(s.height_np(x[1:-1]), z[1:-1], rtol=0, atol=1e-18)   # through every sample
     xq = np.linspace(0, 2e-3, 57)
-    np.testing.assert_allclose(s.height_np(xq), np.interp(xq, x, z), atol=1e-15)
+    # between them, the cosine to the interpolation's order: 100 samples a wavelength, (2 pi / 100)^3 / 60
+    np.testing.assert_allclose(s.height_np(xq[1:-1]), 1e-6 * np.cos(2 * np.pi * xq[1:-1] / 1e-3), rtol=0,
+                               atol=1e-6 * (2 * np.pi / 100) ** 3 / 60)
     assert s.height_np([-1.0])[0] == pytest.approx(z[0]) and s.height_np([1.0])[0] == pytest.approx(z[-1])
     cfg = SurfaceConfig(kind="file", file=str(p))
     np.testing.assert_allclose(make_surface(cfg).height_np(xq), s.height_np(xq))
@@ -76,3 +122,18 @@ def test_a_profile_of_three_columns_is_refused(tmp_path):
     p.write_text("x,y,z\n" + "\n".join(f"{i * 1e-5!r},{0.0!r},{1e-6 * (i % 3)!r}" for i in range(50)) + "\n")
     with pytest.raises(ConfigError, match=r"has rows of 3 columns; a profile has two, x and z \(m\)"):
         from_file(p)
+
+
+def test_a_clamped_tables_end_tangents_are_its_end_segments_slopes():
+    """A measured profile's table continues its end segments (a half-size end tangent overshot a sine's slope
+    by 16 % at its end), and holds its end heights beyond its ends."""
+    z = np.random.default_rng(7).normal(size=40) * 1e-6
+    dx = 1e-5
+    s = Surface(0.0, dx, z, periodic=False)
+    eps = 1e-9 * dx
+    assert s.slope_np([eps])[0] == pytest.approx((z[1] - z[0]) / dx, rel=1e-6)
+    assert s.slope_np([39 * dx - eps])[0] == pytest.approx((z[39] - z[38]) / dx, rel=1e-6)
+    assert s.height_np([-1e-3])[0] == z[0] and s.height_np([1.0])[0] == z[-1]
+    x = np.linspace(0, 0.03, 3001)
+    steep = steepest_slope(Surface(0.0, x[1], 2e-3 * np.sin(2 * np.pi * x / 5e-4), periodic=False))[0]
+    assert steep == pytest.approx(2 * np.pi * 2e-3 / 5e-4, rel=(2 * np.pi / 50) ** 2 / 6)

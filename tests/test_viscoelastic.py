@@ -169,14 +169,40 @@ CASES = {
 }
 
 
+def _linear_height(self, xi):
+    """:meth:`Surface.height` as it was when the reference was written: the table interpolated linearly."""
+    import jax.numpy as jnp
+
+    s = jnp.mod((jnp.asarray(xi) - self.x0) / self.dx, self.z.shape[0]) if self.periodic else None
+    assert s is not None, "the reference cases use periodic tables"
+    i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, self.z.shape[0] - 1)
+    w = s - i
+    return (1 - w) * self.z[i] + w * self.z[(i + 1) % self.z.shape[0]]
+
+
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case):
+def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case, monkeypatch):
     """Regression detector: ``material.model = 'elastic'`` gives the outputs of the solver before the Prony and
     fluid-core terms existed (reference written by that version, of values at the sample times; bit-identical on
-    the machine that wrote it, compared to 1e-12 so that another BLAS/XLA build still passes)."""
+    the machine that wrote it, compared to 1e-12 so that another BLAS/XLA build still passes).
+
+    That version interpolated the surface's table linearly; the profile is now C1 (:mod:`ridgedyn.physics.surfaces`),
+    which moves the sine case's pressure by 3e-6 relative, the linear table's own error. The run therefore takes the
+    linear interpolation back, and the compiled programs are dropped before and after it so that none built with
+    the other profile is reused."""
+    import jax
+
+    from ridgedyn.physics.surfaces import Surface
+
     ref = np.load(GOLDEN)
-    ds = run_dynamic(load_config(preset="dynamic", overrides={**CASES[case], "dynamic.solver": "explicit",
-                                                              "dynamic.sampling": "instant"}), progress=False)
+    jax.clear_caches()
+    monkeypatch.setattr(Surface, "height", _linear_height)
+    try:
+        ds = run_dynamic(load_config(preset="dynamic", overrides={**CASES[case], "dynamic.solver": "explicit",
+                                                                  "dynamic.sampling": "instant"}), progress=False)
+    finally:
+        monkeypatch.undo()
+        jax.clear_caches()
     renamed = {"base_patch_pressure": "base_sensor_pressure"}
     for key in ref.files:
         name, var = key.split("/")

@@ -5,10 +5,14 @@ A profile is a height ``z(xi)`` (m) over the surface's own material coordinate
 rigidly: at time ``t`` its material point ``xi`` sits at ``x = xi + s(t)``
 (``s`` from :mod:`ridgedyn.physics.scan`).
 
-Every profile is tabulated on a uniform grid and evaluated by linear
-interpolation (periodically for ``sine`` and ``random``), so the same
-:class:`Surface` object is used from NumPy (tests, figures) and from JAX (the
-time loop).
+Every profile is tabulated on a uniform grid and evaluated by cubic Hermite
+interpolation with Catmull-Rom tangents (periodically for ``sine`` and ``random``),
+so the same :class:`Surface` object is used from NumPy (tests, figures) and from
+JAX (the time loop). The interpolant passes through the table's heights and its
+slope is continuous. A piecewise-linear table has a corner at every sample, and a
+node pressed onto a corner stalls the modal solver's Newton iteration: the
+solution sits on the kink, where neither segment's slope gives a step that lands
+on it (docs/theory/modal.md, "Steps that stop at the iteration limit").
 """
 from __future__ import annotations
 
@@ -48,33 +52,62 @@ class Surface(eqx.Module):
         return float(self.dx) * self.z.shape[0]
 
     def height(self, xi):
-        """Height (m) at material coordinates ``xi`` (m), any shape; JAX-traceable."""
+        """Height (m) at material coordinates ``xi`` (m), any shape; JAX-traceable.
+
+        Cubic Hermite interpolation of the table with Catmull-Rom tangents ``(z[i+1] - z[i-1]) / 2``
+        (:func:`hermite`): it passes through every sample and its slope is continuous. A clamped table's end pieces
+        take the end segments' slopes as the end tangents, and it holds its end heights beyond its ends.
+        """
         xi = jnp.asarray(xi)
         s = (xi - self.x0) / self.dx
         n = self.z.shape[0]
         if self.periodic:
             s = jnp.mod(s, n)
-            i = jnp.floor(s).astype(jnp.int32)
-            i = jnp.clip(i, 0, n - 1)
-            w = s - i
-            return (1 - w) * self.z[i] + w * self.z[(i + 1) % n]
-        s = jnp.clip(s, 0.0, n - 1.0)
-        i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 2)
-        w = s - i
-        return (1 - w) * self.z[i] + w * self.z[i + 1]
+            i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 1)
+        else:
+            s = jnp.clip(s, 0.0, n - 1.0)
+            i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 2)
+        return hermite(*_neighbours(jnp, self.z, i, self.periodic), s - i)
 
     def height_np(self, xi) -> np.ndarray:
         """NumPy version of :meth:`height`."""
         return np.asarray(self.height(jnp.asarray(xi, dtype=jnp.float64)))
 
     def slope(self, xi):
-        """Slope ``dz/dxi`` (-) at ``xi`` (m), any shape: that of the table's segment under each point (0 beyond the
-        ends of a clamped table); JAX-traceable (:func:`profile_slope`)."""
+        """Slope ``dz/dxi`` (-) at ``xi`` (m), any shape: the derivative of :meth:`height` (0 beyond the ends of a
+        clamped table); JAX-traceable (:func:`profile_slope`)."""
         return profile_slope(self.height, xi)
 
     def slope_np(self, xi) -> np.ndarray:
         """NumPy version of :meth:`slope`."""
         return np.asarray(self.slope(jnp.asarray(xi, dtype=jnp.float64)))
+
+
+def _neighbours(xp, z, i, periodic: bool):
+    """The samples ``z[i - 1], z[i], z[i + 1], z[i + 2]`` of the pieces ``i`` (any int array), with ``xp`` the array
+    module (``numpy`` or ``jax.numpy``): wrapped on a periodic table; on a clamped one, the points outside it
+    continue its end segments (``2 z[0] - z[1]``, ``2 z[-1] - z[-2]``), so an end tangent is the end segment's slope."""
+    n = z.shape[0]
+    if periodic:
+        return tuple(z[(i + k) % n] for k in (-1, 0, 1, 2))
+    before, after = 2 * z[0] - z[1], 2 * z[n - 1] - z[n - 2]
+    return tuple(xp.where(i + k < 0, before, xp.where(i + k > n - 1, after, z[xp.clip(i + k, 0, n - 1)]))
+                 for k in (-1, 0, 1, 2))
+
+
+def hermite(z0, z1, z2, z3, w):
+    """The cubic Hermite interpolant between samples ``z1`` and ``z2`` with Catmull-Rom tangents, at the fraction
+    ``w`` in [0, 1] of the way (arrays of one shape, any units).
+
+    The tangents ``(z2 - z0) / 2`` and ``(z3 - z1) / 2`` (per sample spacing) are those of the neighbouring
+    samples ``z0`` and ``z3``, so adjacent pieces meet with the same slope. On a sine of ``N >= 16`` samples per
+    wavelength the height is within ``(2 pi / N)^3 / 60`` of the amplitude, and the slope within
+    ``(2 pi / N)^2 / 6`` of its peak (``tests/test_surfaces.py`` measures both).
+    """
+    m1, m2 = (z2 - z0) / 2, (z3 - z1) / 2
+    w2 = w * w
+    w3 = w2 * w
+    return (2 * w3 - 3 * w2 + 1) * z1 + (w3 - 2 * w2 + w) * m1 + (3 * w2 - 2 * w3) * z2 + (w3 - w2) * m2
 
 
 def profile_slope(height, xi):
@@ -92,8 +125,8 @@ def flat() -> Surface:
 def sine(amplitude: float, wavelength: float, points_per_wavelength: int = 1024) -> Surface:
     """Sinusoidal grating ``z = amplitude * sin(2 pi xi / wavelength)``.
 
-    The piecewise-linear table has a relative error below
-    ``(pi / points_per_wavelength)^2 / 2`` (5e-6 at the default).
+    The interpolated table (:func:`hermite`) is within ``(2 pi / N)^3 / 60`` of the amplitude in height (3.9e-9
+    at the default ``N`` = 1024 points per wavelength) and ``(2 pi / N)^2 / 6`` in slope (6.3e-6), relative.
     """
     n = int(points_per_wavelength)
     xi = np.arange(n) * (wavelength / n)
@@ -226,11 +259,23 @@ class SurfaceSlopeWarning(UserWarning):
 
 
 def steepest_slope(surf: Surface) -> tuple[float, float]:
-    """``(|dz/dx|, x)``: the steepest slope of the tabulated profile and the material coordinate (m) where it is."""
+    """``(|dz/dx|, x)``: the steepest slope of the interpolated profile (:meth:`Surface.height`) and the material
+    coordinate (m) where it is.
+
+    On each piece the slope is a quadratic in the fraction ``w``: its largest magnitude is at an end or at its
+    vertex, which are all evaluated.
+    """
     z = np.asarray(surf.z, dtype=float)
-    d = np.diff(np.append(z, z[0]) if surf.periodic else z) / float(surf.dx)
-    i = int(np.argmax(np.abs(d)))
-    return float(abs(d[i])), float(surf.x0) + (i + 0.5) * float(surf.dx)
+    k = np.arange(z.size) if surf.periodic else np.arange(z.size - 1)
+    z0, z1, z2, z3 = _neighbours(np, z, k, surf.periodic)
+    m1, m2 = (z2 - z0) / 2, (z3 - z1) / 2
+    a, b = 6 * z1 + 3 * m1 - 6 * z2 + 3 * m2, -6 * z1 - 4 * m1 + 6 * z2 - 2 * m2   # dz/dw = a w^2 + b w + m1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        wv = np.where(a != 0, np.clip(-b / (2 * a), 0.0, 1.0), 0.0)
+    w = np.stack([np.zeros_like(wv), np.ones_like(wv), wv])
+    d = np.abs(a * w * w + b * w + m1) / float(surf.dx)
+    j, i = np.unravel_index(int(np.argmax(d)), d.shape)
+    return float(d[j, i]), float(surf.x0) + (k[i] + w[j, i]) * float(surf.dx)
 
 
 def check_slope(cfg: SurfaceConfig, surf: Surface, frame: str = "small_slope") -> float:

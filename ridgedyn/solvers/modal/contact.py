@@ -34,8 +34,10 @@ iterative refinement with the same inverse, and otherwise the Jacobian is invert
 2n, :mod:`ridgedyn.solvers.modal.dense`, which says why not LAPACK). A refined inverse is carried on as it
 is; later iterations whose rows do not change use it unrefined, which can cost iterations, never accuracy. The Newton iteration is exact on
 every step (the answer never depends on the inverse's history, only the cost does). On a fixed
-pattern with Coulomb friction on a piecewise-linear profile the update is exact, so the residual
-drops to round-off in one iteration once the pattern is found. The inverse may be carried in single
+pattern with Coulomb friction on a flat profile the update is exact, so the residual drops to
+round-off in one iteration once the pattern is found; on a curved one the residual depends on the
+positions through the surface's height, and the iteration converges quadratically, since the profile's
+slope is continuous (:mod:`ridgedyn.physics.surfaces`: at a corner of a piecewise-linear table it stalled). The inverse may be carried in single
 precision (:data:`INVERSE_DTYPES`, the default): it is then a preconditioner accurate to about
 ``cond(J) eps32``, a fixed pattern takes one or two iterations, and the forces are those of the
 double-precision inverse to the tolerance.
