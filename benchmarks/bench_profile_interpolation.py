@@ -3,13 +3,14 @@
 A linearly interpolated table has a corner at every sample; a node pressed onto one stalls the modal contact
 solve's Newton iteration (docs/theory/modal.md). For each case, the step is compiled into one loop of
 ``--steps`` steps twice, once with :meth:`ridgedyn.physics.surfaces.Surface.height` (cubic Hermite with
-Catmull-Rom tangents) and once with the linear interpolation it replaced (:func:`linear_height`), both from one
+Catmull-Rom tangents) and once with the linear interpolation it replaced
+(:func:`ridgedyn.physics.surfaces.linear_height`), both from one
 state reached with the shipped profile. Printed per case: the Newton iterations a step, the steps that reach
 ``dynamic.modal_max_iter``, the largest residual over the load, and the cost of a step (best and median of
 ``--rounds`` loops each, the two interleaved), with their ratio.
 
 Cases as in ``profile_modal_step.py``: ``default``, ``section`` (the main job's dynamic stage) and ``fingertip``
-(run to ``--until`` s first; a fifth of the steps).
+(run to ``--until`` s first; a tenth of the steps, two rounds fewer).
 
 Run: python benchmarks/bench_profile_interpolation.py [--case default|section|fingertip|all] [--steps 2000]
 """
@@ -19,46 +20,29 @@ import argparse
 import time
 from unittest import mock
 
-import equinox as eqx
 import jax
 import jax.numpy as jnp
 import numpy as np
 
 import bench_modal
 import profile_modal_step
-from ridgedyn.physics.surfaces import Surface
-
-
-def linear_height(self, xi):
-    """The profile as it was interpolated before the C1 table: linearly between samples (periodic or clamped)."""
-    s = (jnp.asarray(xi) - self.x0) / self.dx
-    n = self.z.shape[0]
-    if self.periodic:
-        s = jnp.mod(s, n)
-        i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 1)
-        return (1 - (s - i)) * self.z[i] + (s - i) * self.z[(i + 1) % n]
-    s = jnp.clip(s, 0.0, n - 1.0)
-    i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 2)
-    return (1 - (s - i)) * self.z[i] + (s - i) * self.z[i + 1]
+from ridgedyn.physics.surfaces import Surface, linear_height
 
 
 def loops(system, state, steps: int):
-    """``{name: (timed loop, record loop)}`` for the two profiles: the loop of ``steps`` steps, and a scan that
-    records each step's Newton iterations, residual and total normal force."""
-    def step_loop():
-        return eqx.filter_jit(lambda m, s: jax.lax.fori_loop(0, steps, lambda i, s: m.step(s), s)).lower(system, state).compile()
-
+    """``{name: (timed loop, its arguments, record loop)}`` for the two profiles: the step loop of
+    ``profile_modal_step.step_loop``, and a scan that records each step's Newton iterations, residual and total
+    normal force."""
     def record_loop():
         def body(c, _):
-            s = c_system.step(c)
+            s = system.step(c)
             return s, (s.iters % 1000, s.resid, jnp.sum(s.fn))
-        c_system = system
         return jax.jit(lambda s: jax.lax.scan(body, s, None, length=steps)).lower(state).compile()
 
-    out = {"C1": (step_loop(), record_loop())}
+    out = {"C1": (*profile_modal_step.step_loop(system, state, steps), record_loop())}
     jax.clear_caches()   # the patched profile must trace afresh
     with mock.patch.object(Surface, "height", linear_height):
-        out["linear"] = (step_loop(), record_loop())
+        out["linear"] = (*profile_modal_step.step_loop(system, state, steps), record_loop())
     jax.clear_caches()
     return out
 
@@ -69,9 +53,9 @@ def compare(title: str, su, state, steps: int, rounds: int) -> None:
     print(f"\n{title}: {steps} steps a loop, dt {su.dt:.3g} s")
     times = {k: [] for k in compiled}
     for _ in range(rounds):
-        for k, (loop, _) in compiled.items():
-            times[k].append(bench_modal._per_step(loop, (system, state), steps))
-    for k, (_, record) in compiled.items():
+        for k, (loop, args, _) in compiled.items():
+            times[k].append(bench_modal._per_step(loop, args, steps))
+    for k, (_, _, record) in compiled.items():
         it, res, fn = (np.asarray(a) for a in record(state)[1])
         print(f"  {k:6s}: {np.mean(it):.2f} Newton iterations a step, {int(np.sum(it >= system.max_iter))} of {steps} "
               f"steps at dynamic.modal_max_iter = {system.max_iter}, largest residual / load "
@@ -83,22 +67,15 @@ def compare(title: str, su, state, steps: int, rounds: int) -> None:
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--case", choices=("default", "section", "fingertip", "all"), default="all")
-    ap.add_argument("--steps", type=int, default=2000, help="steps of each loop (default 2000; the fingertip a fifth)")
+    ap.add_argument("--case", choices=profile_modal_step.CASES + ("all",), default="all")
+    ap.add_argument("--steps", type=int, default=2000, help="steps of each loop (default 2000; the fingertip a tenth)")
     ap.add_argument("--rounds", type=int, default=7, help="timed loops of each profile, interleaved (default 7)")
     ap.add_argument("--until", type=float, default=0.03, help="fingertip: simulated s before the loops (default 0.03)")
     a = ap.parse_args()
     print(f"# bench_profile_interpolation on {jax.local_device_count()} CPU device(s), "
           f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
-    if a.case in ("default", "all"):
-        compare("default mesh, steady sliding", *profile_modal_step.default_state(), a.steps, a.rounds)
-    if a.case in ("section", "all"):
-        compare("the main job's section (fingertip_section), steady sliding", *profile_modal_step.section_state(),
-                a.steps, a.rounds)
-    if a.case in ("fingertip", "all"):
-        compare(f"fingertip preset at {a.until * 1e3:g} ms", *profile_modal_step.fingertip_state(a.until),
-                max(1, a.steps // 10), max(3, a.rounds - 2))
-
+    for label, su, st, fingertip in profile_modal_step.states(a.case, a.until):
+        compare(label, su, st, *((max(1, a.steps // 10), max(3, a.rounds - 2)) if fingertip else (a.steps, a.rounds)))
 
 if __name__ == "__main__":
     import _report

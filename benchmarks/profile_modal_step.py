@@ -68,6 +68,20 @@ def fingertip_state(until: float):
     return su, st
 
 
+CASES = ("default", "section", "fingertip")
+
+
+def states(case: str, until: float):
+    """``(label, setup, state, fingertip)`` for each case named by ``case`` (one of :data:`CASES`, or "all"): the
+    steady states above, the fingertip's at ``until`` s (``fingertip`` True for it: callers run it fewer steps)."""
+    if case in ("default", "all"):
+        yield ("default mesh, steady sliding", *default_state(), False)
+    if case in ("section", "all"):
+        yield ("the main job's section (fingertip_section), steady sliding", *section_state(), False)
+    if case in ("fingertip", "all"):
+        yield (f"fingertip preset at {until * 1e3:g} ms", *fingertip_state(until), True)
+
+
 def step_loop(system, state, steps: int):
     """The step compiled into one loop of ``steps`` steps, the system's arrays an argument; and those arguments."""
     arrays, static = eqx.partition(system, eqx.is_array)
@@ -122,7 +136,7 @@ def report(label: str, su, state, steps: int, top: int, per_thunk: float):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--case", choices=("default", "section", "fingertip", "all"), default="all")
+    ap.add_argument("--case", choices=CASES + ("all",), default="all")
     ap.add_argument("--steps", type=int, default=1000, help="steps of the compiled loop (default 1000)")
     ap.add_argument("--until", type=float, default=0.03, help="fingertip: simulated s before the profile (default 0.03)")
     ap.add_argument("--top", type=int, default=20, help="rows of the function and line tables (default 20)")
@@ -131,15 +145,8 @@ def main():
     per_thunk, n = dispatch_floor()
     print(f"\nthe floor of a thunk: {per_thunk * 1e6:.2f} us each, untraced (a loop whose trips run {n:.0f} thunks of "
           "small dependent reductions over 200 numbers)")
-    if a.case in ("default", "all"):
-        su, st = default_state()
-        report("default mesh, steady sliding", su, st, a.steps, a.top, per_thunk)
-    if a.case in ("section", "all"):
-        su, st = section_state()
-        report("the main job's section (fingertip_section), steady sliding", su, st, a.steps, a.top, per_thunk)
-    if a.case in ("fingertip", "all"):
-        su, st = fingertip_state(a.until)
-        report(f"fingertip preset at {a.until * 1e3:g} ms", su, st, max(1, a.steps // 5), a.top, per_thunk)
+    for label, su, st, fingertip in states(a.case, a.until):
+        report(label, su, st, max(1, a.steps // 5) if fingertip else a.steps, a.top, per_thunk)
 
 
 if __name__ == "__main__":

@@ -169,17 +169,6 @@ CASES = {
 }
 
 
-def _linear_height(self, xi):
-    """:meth:`Surface.height` as it was when the reference was written: the table interpolated linearly."""
-    import jax.numpy as jnp
-
-    s = jnp.mod((jnp.asarray(xi) - self.x0) / self.dx, self.z.shape[0]) if self.periodic else None
-    assert s is not None, "the reference cases use periodic tables"
-    i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, self.z.shape[0] - 1)
-    w = s - i
-    return (1 - w) * self.z[i] + w * self.z[(i + 1) % self.z.shape[0]]
-
-
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case, monkeypatch):
     """Regression detector: ``material.model = 'elastic'`` gives the outputs of the solver before the Prony and
@@ -192,11 +181,11 @@ def test_elastic_model_reproduces_the_solver_before_viscoelasticity(case, monkey
     the other profile is reused."""
     import jax
 
-    from ridgedyn.physics.surfaces import Surface
+    from ridgedyn.physics.surfaces import Surface, linear_height
 
     ref = np.load(GOLDEN)
     jax.clear_caches()
-    monkeypatch.setattr(Surface, "height", _linear_height)
+    monkeypatch.setattr(Surface, "height", linear_height)
     try:
         ds = run_dynamic(load_config(preset="dynamic", overrides={**CASES[case], "dynamic.solver": "explicit",
                                                                   "dynamic.sampling": "instant"}), progress=False)

@@ -12,7 +12,7 @@ JAX (the time loop). The interpolant passes through the table's heights and its
 slope is continuous. A piecewise-linear table has a corner at every sample, and a
 node pressed onto a corner stalls the modal solver's Newton iteration: the
 solution sits on the kink, where neither segment's slope gives a step that lands
-on it (docs/theory/modal.md, "Steps that stop at the iteration limit").
+on it (docs/theory/modal.md, "Steps that stopped at the iteration limit").
 """
 from __future__ import annotations
 
@@ -58,16 +58,8 @@ class Surface(eqx.Module):
         (:func:`hermite`): it passes through every sample and its slope is continuous. A clamped table's end pieces
         take the end segments' slopes as the end tangents, and it holds its end heights beyond its ends.
         """
-        xi = jnp.asarray(xi)
-        s = (xi - self.x0) / self.dx
-        n = self.z.shape[0]
-        if self.periodic:
-            s = jnp.mod(s, n)
-            i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 1)
-        else:
-            s = jnp.clip(s, 0.0, n - 1.0)
-            i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 2)
-        return hermite(*_neighbours(jnp, self.z, i, self.periodic), s - i)
+        i, w = _piece(self, xi)
+        return hermite(*_neighbours(jnp, self.z, i, self.periodic), w)
 
     def height_np(self, xi) -> np.ndarray:
         """NumPy version of :meth:`height`."""
@@ -81,6 +73,29 @@ class Surface(eqx.Module):
     def slope_np(self, xi) -> np.ndarray:
         """NumPy version of :meth:`slope`."""
         return np.asarray(self.slope(jnp.asarray(xi, dtype=jnp.float64)))
+
+
+def _piece(surf: Surface, xi):
+    """``(i, w)``: the table's piece ``i`` (int) under the material coordinates ``xi`` (m), and the fraction ``w`` in
+    [0, 1] of the way along it; wrapped on a periodic table, held at the end pieces' ends on a clamped one."""
+    s = (jnp.asarray(xi) - surf.x0) / surf.dx
+    n = surf.z.shape[0]
+    if surf.periodic:
+        s = jnp.mod(s, n)
+        i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 1)
+    else:
+        s = jnp.clip(s, 0.0, n - 1.0)
+        i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 2)
+    return i, s - i
+
+
+def linear_height(surf: Surface, xi):
+    """The height (m) of ``surf``'s table interpolated *linearly* at ``xi`` (m): how :meth:`Surface.height` evaluated
+    profiles before it became C1 (2026-12-25). Kept to compare with results computed that way (patch it in as
+    ``Surface.height``); no solver uses it."""
+    i, w = _piece(surf, xi)
+    _, z1, z2, _ = _neighbours(jnp, surf.z, i, surf.periodic)
+    return (1 - w) * z1 + w * z2
 
 
 def _neighbours(xp, z, i, periodic: bool):
