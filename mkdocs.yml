@@ -66,6 +66,7 @@ nav:
   - Theory and methods:
       - Quasi-static thesis cascade: theory/cascade.md
       - Event-driven cascade: theory/event-driven.md
+      - Surface profiles: theory/surfaces.md
       - Explicit dynamics and kinematic contact: theory/explicit-dynamics.md
       - Energy accounting: theory/energy.md
       - Recording the signals: theory/sampling.md

@@ -17,7 +17,9 @@ mean of a record taken at every step, where the mean of the 20 kHz instants was 
 ``dynamic_force.toml``), and when the surface's table became a C1 interpolant (cubic Hermite, 2026-12-25: the
 random-surface examples' mean normal force moved by +0.043 % and +0.066 % (slip events -9 and +16), the
 force-controlled grating's by -0.006 % (one more slip event, of 462), the other gratings' by 6e-7 and 9e-7,
-the linear table's own error).
+the linear table's own error), and when a random surface's table went from 8 to 32 points per shortest
+wavelength (``surface.points_per_lambda_min``, 2026-12-25: the two random-surface examples' mean normal force moved
+by +4.0e-5 and +1.5e-5, slip events -3 and +1).
 
 Tolerance (:data:`REL`). How far rounding alone moves these numbers was measured by rerunning every
 example with one-ulp changes of its inputs (Young's modulus up and down, the kinetic friction
@@ -51,9 +53,9 @@ QUASISTATIC = {
 DYNAMIC = {
     "dynamic_force.toml": dict(mean_normal_force=0.46726905329157664, stick_fraction=0.5953488372093023, slip_events=462),
     "dynamic_grating.toml": dict(mean_normal_force=1.155168324893648, stick_fraction=0.012688614540466393, slip_events=483),
-    "dynamic_random.toml": dict(mean_normal_force=1.0506764100265549, stick_fraction=0.11710631494804156, slip_events=1191),
+    "dynamic_random.toml": dict(mean_normal_force=1.0507182352264908, stick_fraction=0.11750599520383694, slip_events=1188),
     "dynamic_reversal.toml": dict(mean_normal_force=1.045578240044797, stick_fraction=0.0015057721264848587, slip_events=167),
-    "dynamic_smooth.toml": dict(mean_normal_force=1.3298659698569055, stick_fraction=0.0, slip_events=1020),
+    "dynamic_smooth.toml": dict(mean_normal_force=1.3298860210411014, stick_fraction=0.0, slip_events=1021),
     "dynamic_vshape.toml": dict(mean_normal_force=1.3609401564916321, stick_fraction=0.18562681276184337, slip_events=594),
 }
 

@@ -166,6 +166,8 @@ def test_time_step_rule_boundary():
     ({"surface.kind": "random", "surface.lambda_min": 3e-3}, "surface.lambda_min"),
     ({"surface.kind": "random", "surface.lambda_max": 0.05}, "surface.lambda_max"),
     ({"surface.kind": "random", "surface.lambda_min": 1e-9, "surface.lambda_max": 2e-9}, "surface.lambda_min"),
+    ({"surface.kind": "random", "surface.lambda_min": 1e-5, "surface.length": 1.0, "surface.points_per_lambda_min": 1024},
+     "surface.lambda_min must be at least 6.1e-05 m for surface.length = 1 m and surface.points_per_lambda_min = 1024"),
     ({"surface.kind": "file"}, "surface.file"),
     ({"geometry.ridge_profile": "trapezoid", "mesh.size": 1e-2}, "mesh.size"),
     ({"geometry.ridge_profile": "trapezoid", "geometry.top_width": 1e-5}, "geometry.top_width"),

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from ridgedyn.config import ConfigError, SurfaceConfig
-from ridgedyn.physics.surfaces import Surface, flat, from_file, make_surface, random_selfaffine, sine, steepest_slope
+from ridgedyn.physics.random_surface import fourier_height, random_selfaffine, selfaffine_modes
+from ridgedyn.physics.surfaces import Surface, flat, from_file, make_surface, sine, steepest_slope
 
 
 def test_flat_is_zero():
@@ -82,11 +83,47 @@ def test_random_rms_mean_seed_and_band():
     np.testing.assert_allclose(a.height_np(x + kw["length"]), a.height_np(x), atol=1e-15)
 
 
+#: the fingertip preset's texture
+FINE = dict(rms=0.5e-6, hurst=0.8, lambda_min=0.1e-3, lambda_max=0.4e-3, length=0.02, seed=0)
+
+
+def test_the_random_table_holds_its_fourier_series_at_every_resolution():
+    """Every table point is the series' height, so tables of any resolution are one profile; its modes carry the
+    rms exactly."""
+    modes = selfaffine_modes(**FINE)
+    assert np.sqrt(np.sum(modes[1] ** 2) / 2) == pytest.approx(FINE["rms"], rel=1e-12)
+    coarse, fine = random_selfaffine(**FINE, points_per_lambda_min=8), random_selfaffine(**FINE, points_per_lambda_min=64)
+    for s in (coarse, fine):
+        x = np.arange(s.z.shape[0]) * float(s.dx)
+        np.testing.assert_allclose(np.asarray(s.z), fourier_height(modes, x)[0], rtol=0, atol=1e-12 * FINE["rms"])
+    np.testing.assert_allclose(np.asarray(fine.z)[::8], np.asarray(coarse.z), rtol=0, atol=1e-12 * FINE["rms"])
+
+
+def test_the_random_table_converges_to_its_series_at_third_order_in_height_and_second_in_slope():
+    """Measured on this texture: rms errors, relative to the profile's rms height and slope, of 6.7e-4 / 1.3e-2 at
+    8 points per lambda_min (the table before surface.points_per_lambda_min) and 8.8e-6 / 8.2e-4 at the default 32."""
+    modes = selfaffine_modes(**FINE)
+    x = np.random.default_rng(1).uniform(0.0, FINE["length"], 20000)
+    z, dz = fourier_height(modes, x)
+    ppl = np.array([8, 16, 32, 64, 128])
+    eh, es = [], []
+    for p in ppl:
+        s = random_selfaffine(**FINE, points_per_lambda_min=int(p))
+        eh.append(np.std(s.height_np(x) - z) / np.std(z))
+        es.append(np.std(s.slope_np(x) - dz) / np.std(dz))
+    assert -np.polyfit(np.log(ppl), np.log(eh), 1)[0] == pytest.approx(3.0, abs=0.2)
+    assert -np.polyfit(np.log(ppl), np.log(es), 1)[0] == pytest.approx(2.0, abs=0.05)
+    assert es[2] < 1e-3 and eh[2] < 1e-5
+    assert es[0] > 1e-2                                              # what the 8-point table was off by
+
+
 def test_random_rejects_bad_cutoffs():
     with pytest.raises(ConfigError, match="surface.lambda_min"):
         random_selfaffine(1e-6, 0.8, 2e-3, 1e-3, 0.02)
     with pytest.raises(ConfigError, match="surface.lambda_max"):
         random_selfaffine(1e-6, 0.8, 1e-4, 0.05, 0.02)
+    with pytest.raises(ConfigError, match="surface.points_per_lambda_min"):
+        random_selfaffine(1e-6, 0.8, 1e-4, 1e-3, 0.02, points_per_lambda_min=2)
 
 
 def test_file_round_trip(tmp_path):

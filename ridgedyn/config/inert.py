@@ -63,7 +63,7 @@ def _one_of(*values):
 #: Every switch of a model variant, the keys only that variant reads, and the stages that read them.
 RULES: tuple[InertRule, ...] = (
     InertRule("surface", ("amplitude", "wavelength"), "kind", _one_of("sine"), "surface.kind = 'sine'"),
-    InertRule("surface", ("rms", "hurst", "lambda_min", "lambda_max", "length", "seed"), "kind", _one_of("random"),
+    InertRule("surface", ("rms", "hurst", "lambda_min", "lambda_max", "length", "seed", "points_per_lambda_min"), "kind", _one_of("random"),
               "surface.kind = 'random'"),
     InertRule("surface", ("file", "fill"), "kind", _one_of("file"), "surface.kind = 'file'"),
     InertRule("loading", ("normal_force", "core_mass"), "mode", _one_of("force"), "loading.mode = 'force'"),

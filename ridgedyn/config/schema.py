@@ -225,6 +225,9 @@ class SurfaceConfig(_Section):
     lambda_max: float = _p(2e-3, "m", "long cutoff wavelength of the random surface", lo=0, lo_open=True, hi=10)
     length: float = _p(0.02, "m", "length of the generated random profile", lo=0, lo_open=True, hi=100)
     seed: int = _p(0, "-", "random seed (reproducible surfaces)", lo=0, hi=2**32 - 1)
+    points_per_lambda_min: int = _p(32, "-", "table points per lambda_min of the random surface, rounded up to a power "
+                                    "of two over the length (the C1 table's slope error at lambda_min is "
+                                    "(2 pi / N)^2 / 6: 0.64 % at 32)", lo=4, hi=1024)
     file: str = _p("", "-", "CSV of x,z (m) for kind = file: x increasing, heights in metres")
     fill: str = _p("none", "-", "missing (NaN/empty) heights of the file: none (refused, naming the line) or interpolate "
                    "(linear from the neighbours, with a warning giving the count)", choices=("none", "interpolate"))

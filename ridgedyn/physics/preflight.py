@@ -190,7 +190,8 @@ def check_surface(cfg: Config):
     Surface
     """
     from ridgedyn.physics.scan import scan_of
-    from ridgedyn.physics.surfaces import check_slope, make_surface
+    from ridgedyn.physics.random_surface import table_points
+    from ridgedyn.physics.surfaces import MAX_TABLE_POINTS, check_slope, make_surface
 
     s = cfg.surface
     if s.kind == "random":
@@ -200,12 +201,12 @@ def check_surface(cfg: Config):
         if s.lambda_max > s.length:
             raise ConfigError(f"surface.lambda_max must be in (surface.lambda_min, surface.length={s.length:g}], "
                               f"got {s.lambda_max!r}")
-        # the table has 8 points per lambda_min over the length, rounded up to a power of two
-        n = 2.0 ** np.ceil(np.log2(8 * s.length / s.lambda_min))
-        if n > 2 ** 26:
-            raise ConfigError(f"surface.lambda_min must be at least {8 * s.length / 2**26:.3g} m for "
-                              f"surface.length = {s.length:g} m (the table would have {n:.3g} points), "
-                              f"got {s.lambda_min!r}")
+        n = table_points(s.length, s.lambda_min, s.points_per_lambda_min)
+        if n > MAX_TABLE_POINTS:
+            raise ConfigError(f"surface.lambda_min must be at least "
+                              f"{s.points_per_lambda_min * s.length / MAX_TABLE_POINTS:.3g} m "
+                              f"for surface.length = {s.length:g} m and surface.points_per_lambda_min = "
+                              f"{s.points_per_lambda_min} (the table would have {n:.3g} points), got {s.lambda_min!r}")
     if s.kind == "file" and not s.file:
         raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
     surf = make_surface(s)

@@ -12,7 +12,9 @@ JAX (the time loop). The interpolant passes through the table's heights and its
 slope is continuous. A piecewise-linear table has a corner at every sample, and a
 node pressed onto a corner stalls the modal solver's Newton iteration: the
 solution sits on the kink, where neither segment's slope gives a step that lands
-on it (docs/theory/modal.md, "Steps that stopped at the iteration limit").
+on it (docs/theory/modal.md, "Steps that stopped at the iteration limit"). The
+random profile is a Fourier series, tabulated finely enough that its slope is
+read to 0.1 % (``surface.points_per_lambda_min``; docs/theory/surfaces.md).
 """
 from __future__ import annotations
 
@@ -148,51 +150,12 @@ def sine(amplitude: float, wavelength: float, points_per_wavelength: int = 1024)
     return Surface(0.0, wavelength / n, jnp.asarray(amplitude * np.sin(2 * np.pi * xi / wavelength)))
 
 
-def random_selfaffine(rms: float, hurst: float, lambda_min: float, lambda_max: float, length: float,
-                      seed: int = 0, points_per_lambda_min: int = 8) -> Surface:
-    """Gaussian, periodic, self-affine random profile.
-
-    Power spectrum ``C(q) ~ q^-(1 + 2 H)`` for ``2 pi / lambda_max <= q <= 2 pi / lambda_min``,
-    zero elsewhere (1D profile of a self-affine fractal with Hurst exponent ``H``);
-    random phases with ``numpy.random.default_rng(seed)``; scaled to the exact ``rms``.
-
-    Parameters
-    ----------
-    rms : float
-        Root-mean-square height (m).
-    hurst : float
-        Hurst exponent in (0, 1].
-    lambda_min, lambda_max : float
-        Short and long cut-off wavelengths (m), ``lambda_min < lambda_max <= length``.
-    length : float
-        Period of the profile (m).
-    seed : int
-    """
-    if not lambda_min < lambda_max:
-        raise ConfigError(f"surface.lambda_min must be in (0, surface.lambda_max={lambda_max:g}), got {lambda_min!r}")
-    if lambda_max > length:
-        raise ConfigError(f"surface.lambda_max must be in (surface.lambda_min, surface.length={length:g}], got {lambda_max!r}")
-    n = int(2 ** np.ceil(np.log2(points_per_lambda_min * length / lambda_min)))
-    dx = length / n
-    q = 2 * np.pi * np.fft.rfftfreq(n, d=dx)
-    band = (q >= 2 * np.pi / lambda_max * (1 - 1e-12)) & (q <= 2 * np.pi / lambda_min * (1 + 1e-12))
-    amp = np.zeros_like(q)
-    amp[band] = q[band] ** (-(1 + 2 * hurst) / 2)
-    rng = np.random.default_rng(seed)
-    phase = rng.uniform(0, 2 * np.pi, q.size)
-    z = np.fft.irfft(amp * np.exp(1j * phase), n)
-    z -= z.mean()
-    s = np.sqrt(np.mean(z**2))
-    z = z * (rms / s) if s > 0 else z
-    return Surface(0.0, dx, jnp.asarray(z))
-
-
 #: Largest peak-to-valley height (m) and x span (m) a measured profile may have: beyond them the
 #: numbers are almost certainly not metres (a profile in um or mm read as m).
 MAX_PROFILE_HEIGHT = 1e-2
 MAX_PROFILE_SPAN = 1.0
 
-#: Largest number of points of the uniform table a measured profile is resampled on.
+#: Largest number of points of a profile's uniform table (a measured profile's resampling, a random one's table).
 MAX_TABLE_POINTS = 1 << 24
 
 
@@ -338,7 +301,10 @@ def make_surface(cfg: SurfaceConfig) -> Surface:
     if cfg.kind == "sine":
         return sine(cfg.amplitude, cfg.wavelength)
     if cfg.kind == "random":
-        return random_selfaffine(cfg.rms, cfg.hurst, cfg.lambda_min, cfg.lambda_max, cfg.length, cfg.seed)
+        from ridgedyn.physics.random_surface import random_selfaffine
+
+        return random_selfaffine(cfg.rms, cfg.hurst, cfg.lambda_min, cfg.lambda_max, cfg.length, cfg.seed,
+                                 cfg.points_per_lambda_min)
     if cfg.kind == "file":
         if not cfg.file:
             raise ConfigError("surface.file must name a CSV of x,z when surface.kind = 'file', got ''")
