@@ -1,14 +1,13 @@
-"""The surface profile's interpolation in the modal step: how the C1 table is read, and the linear table it replaced.
+"""The surface profile's interpolation in the modal step: the C1 cubic Hermite table against the linear one.
 
 A linearly interpolated table has a corner at every sample; a node pressed onto one stalls the modal contact
-solve's Newton iteration (docs/theory/modal.md). The C1 table (cubic Hermite with Catmull-Rom tangents) is read
-either from each piece's cubic (:attr:`ridgedyn.physics.surfaces.Surface.coef`, one gathered row: the shipped
-:meth:`~ridgedyn.physics.surfaces.Surface.height`) or from its four samples
-(:func:`ridgedyn.physics.surfaces.hermite_height`, the same interpolant to round-off). For each case, the step is
-compiled into one loop of ``--steps`` steps with each profile (:data:`PROFILES`), all from one state reached with
-the shipped profile. Printed per case and profile: the Newton iterations a step, the steps that reach
+solve's Newton iteration (docs/theory/modal.md). For each case, the step is compiled into one loop of
+``--steps`` steps twice, once with :meth:`ridgedyn.physics.surfaces.Surface.height` (cubic Hermite with
+Catmull-Rom tangents) and once with the linear interpolation it replaced
+(:func:`ridgedyn.physics.surfaces.linear_height`), both from one
+state reached with the shipped profile. Printed per case: the Newton iterations a step, the steps that reach
 ``dynamic.modal_max_iter``, the largest residual over the load, and the cost of a step (best and median of
-``--rounds`` loops each, all interleaved), with the ratios to the shipped profile.
+``--rounds`` loops each, the two interleaved), with their ratio.
 
 Cases as in ``profile_modal_step.py``: ``default``, ``section`` (the main job's dynamic stage) and ``fingertip``
 (run to ``--until`` s first; a tenth of the steps, two rounds fewer).
@@ -18,7 +17,6 @@ Run: python benchmarks/bench_profile_interpolation.py [--case default|section|fi
 from __future__ import annotations
 
 import argparse
-import contextlib
 import time
 from unittest import mock
 
@@ -28,14 +26,11 @@ import numpy as np
 
 import bench_modal
 import profile_modal_step
-from ridgedyn.physics.surfaces import Surface, hermite_height, linear_height
-
-#: ``{name: replacement of Surface.height, or None for the shipped one}``; the first is the reference of the ratios
-PROFILES = {"C1, cubics": None, "C1, four samples": hermite_height, "linear": linear_height}
+from ridgedyn.physics.surfaces import Surface, linear_height
 
 
 def loops(system, state, steps: int):
-    """``{name: (timed loop, its arguments, record loop)}`` for each profile of :data:`PROFILES`: the step loop of
+    """``{name: (timed loop, its arguments, record loop)}`` for the two profiles: the step loop of
     ``profile_modal_step.step_loop``, and a scan that records each step's Newton iterations, residual and total
     normal force."""
     def record_loop():
@@ -44,11 +39,10 @@ def loops(system, state, steps: int):
             return s, (s.iters % 1000, s.resid, jnp.sum(s.fn))
         return jax.jit(lambda s: jax.lax.scan(body, s, None, length=steps)).lower(state).compile()
 
-    out = {}
-    for name, height in PROFILES.items():
-        jax.clear_caches()   # a patched profile must trace afresh
-        with mock.patch.object(Surface, "height", height) if height else contextlib.nullcontext():
-            out[name] = (*profile_modal_step.step_loop(system, state, steps), record_loop())
+    out = {"C1": (*profile_modal_step.step_loop(system, state, steps), record_loop())}
+    jax.clear_caches()   # the patched profile must trace afresh
+    with mock.patch.object(Surface, "height", linear_height):
+        out["linear"] = (*profile_modal_step.step_loop(system, state, steps), record_loop())
     jax.clear_caches()
     return out
 
@@ -61,16 +55,14 @@ def compare(title: str, su, state, steps: int, rounds: int) -> None:
     for _ in range(rounds):
         for k, (loop, args, _) in compiled.items():
             times[k].append(bench_modal._per_step(loop, args, steps))
-    ref = next(iter(PROFILES))
     for k, (_, _, record) in compiled.items():
         it, res, fn = (np.asarray(a) for a in record(state)[1])
-        print(f"  {k:16s}: {np.mean(it):.2f} Newton iterations a step, {int(np.sum(it >= system.max_iter))} of {steps} "
+        print(f"  {k:6s}: {np.mean(it):.2f} Newton iterations a step, {int(np.sum(it >= system.max_iter))} of {steps} "
               f"steps at dynamic.modal_max_iter = {system.max_iter}, largest residual / load "
               f"{np.max(res / np.maximum(fn, 1e-30)):.2g}; a step {min(times[k]) * 1e6:.1f} us best, "
               f"{np.median(times[k]) * 1e6:.1f} us median")
-    for k in list(compiled)[1:]:
-        print(f"  {k} / {ref}: {min(times[k]) / min(times[ref]):.2f}x best, "
-              f"{np.median(times[k]) / np.median(times[ref]):.2f}x median")
+    print(f"  linear / C1: {min(times['linear']) / min(times['C1']):.2f}x best, "
+          f"{np.median(times['linear']) / np.median(times['C1']):.2f}x median")
 
 
 def main():

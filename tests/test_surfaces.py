@@ -4,8 +4,7 @@ import pytest
 
 from ridgedyn.config import ConfigError, SurfaceConfig
 from ridgedyn.physics.random_surface import fourier_height, random_selfaffine, selfaffine_modes
-from ridgedyn.physics.surfaces import (Surface, flat, from_file, hermite_height, make_surface, profile_slope, sine,
-                                      steepest_slope)
+from ridgedyn.physics.surfaces import Surface, flat, from_file, make_surface, sine, steepest_slope
 
 
 def test_flat_is_zero():
@@ -51,20 +50,6 @@ def test_the_profile_passes_through_its_samples_with_a_continuous_slope(periodic
     assert np.abs(right - left).max() <= 1e-6 * scale
     # the piecewise-linear table's slope jumps by this much at the same samples
     assert np.abs(np.diff(np.diff(z))).max() / 1e-5 > 0.5 * scale
-
-
-@pytest.mark.parametrize("periodic", [True, False])
-def test_the_pieces_cubics_are_the_hermite_interpolant(periodic):
-    """Surface.height reads each piece's cubic from Surface.coef; it is the four-sample Hermite formula, in height
-    and slope, inside the table and beyond a clamped table's ends."""
-    import jax.numpy as jnp
-
-    z = np.random.default_rng(7).normal(size=64) * 1e-6
-    s = Surface(0.0, 1e-5, z, periodic=periodic)
-    x = jnp.asarray(np.random.default_rng(8).uniform(-3e-5, 67e-5, 2000))
-    np.testing.assert_allclose(s.height_np(x), np.asarray(hermite_height(s, x)), rtol=0, atol=1e-14 * 1e-6)
-    np.testing.assert_allclose(s.slope_np(x), np.asarray(profile_slope(lambda q: hermite_height(s, q), x)),
-                               rtol=0, atol=1e-13 * 1e-6 / 1e-5)
 
 
 def test_the_steepest_slope_is_that_of_the_interpolant():
@@ -185,7 +170,7 @@ def test_a_clamped_tables_end_tangents_are_its_end_segments_slopes():
     eps = 1e-9 * dx
     assert s.slope_np([eps])[0] == pytest.approx((z[1] - z[0]) / dx, rel=1e-6)
     assert s.slope_np([39 * dx - eps])[0] == pytest.approx((z[39] - z[38]) / dx, rel=1e-6)
-    assert s.height_np([-1e-3])[0] == z[0] and s.height_np([1.0])[0] == pytest.approx(z[-1], rel=1e-14, abs=0)
+    assert s.height_np([-1e-3])[0] == z[0] and s.height_np([1.0])[0] == z[-1]
     x = np.linspace(0, 0.03, 3001)
     steep = steepest_slope(Surface(0.0, x[1], 2e-3 * np.sin(2 * np.pi * x / 5e-4), periodic=False))[0]
     assert steep == pytest.approx(2 * np.pi * 2e-3 / 5e-4, rel=(2 * np.pi / 50) ** 2 / 6)

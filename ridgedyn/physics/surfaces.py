@@ -42,22 +42,12 @@ class Surface(eqx.Module):
         Heights (m), positive towards the skin.
     periodic : bool
         Wrap around with period ``n * dx`` (else clamp at the ends).
-    coef : array, shape (n, 4)
-        The cubic of each piece ``i`` (from sample ``i`` to ``i + 1``) in the fraction ``w`` of the way along it,
-        ``z = c0 + c1 w + c2 w^2 + c3 w^3`` (m): :func:`hermite_coefficients` of ``z``, so that a read gathers one
-        row (a clamped table's last row is unused).
     """
 
-    x0: jnp.ndarray
-    dx: jnp.ndarray
-    z: jnp.ndarray
-    periodic: bool = eqx.field(static=True)
-    coef: jnp.ndarray
-
-    def __init__(self, x0, dx, z, periodic: bool = True):
-        self.x0, self.dx, self.z = jnp.asarray(x0), jnp.asarray(dx), jnp.asarray(z)
-        self.periodic = periodic
-        self.coef = hermite_coefficients(self.z, periodic)
+    x0: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    dx: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    z: jnp.ndarray = eqx.field(converter=jnp.asarray)
+    periodic: bool = eqx.field(static=True, default=True)
 
     @property
     def period(self) -> float:
@@ -67,13 +57,11 @@ class Surface(eqx.Module):
         """Height (m) at material coordinates ``xi`` (m), any shape; JAX-traceable.
 
         Cubic Hermite interpolation of the table with Catmull-Rom tangents ``(z[i+1] - z[i-1]) / 2``
-        (:func:`hermite`), read from the pieces' cubics :attr:`coef`: it passes through every sample and its slope is
-        continuous. A clamped table's end pieces take the end segments' slopes as the end tangents, and it holds its
-        end heights beyond its ends.
+        (:func:`hermite`): it passes through every sample and its slope is continuous. A clamped table's end pieces
+        take the end segments' slopes as the end tangents, and it holds its end heights beyond its ends.
         """
         i, w = _piece(self, xi)
-        c = self.coef[i]
-        return ((c[..., 3] * w + c[..., 2]) * w + c[..., 1]) * w + c[..., 0]
+        return hermite(*_neighbours(jnp, self.z, i, self.periodic), w)
 
     def height_np(self, xi) -> np.ndarray:
         """NumPy version of :meth:`height`."""
@@ -89,15 +77,6 @@ class Surface(eqx.Module):
         return np.asarray(self.slope(jnp.asarray(xi, dtype=jnp.float64)))
 
 
-def hermite_coefficients(z, periodic: bool = True):
-    """The cubic of every piece of the table ``z`` (shape (n,), m), shape (n, 4): ``c0 + c1 w + c2 w^2 + c3 w^3``
-    is :func:`hermite` of the piece's four samples (:func:`_neighbours`) at the fraction ``w``; JAX-traceable."""
-    i = jnp.arange(z.shape[0])
-    z0, z1, z2, z3 = _neighbours(jnp, z, i, periodic)
-    m1, m2 = (z2 - z0) / 2, (z3 - z1) / 2
-    return jnp.stack([z1, m1, 3 * (z2 - z1) - 2 * m1 - m2, 2 * (z1 - z2) + m1 + m2], axis=-1)
-
-
 def _piece(surf: Surface, xi):
     """``(i, w)``: the table's piece ``i`` (int) under the material coordinates ``xi`` (m), and the fraction ``w`` in
     [0, 1] of the way along it; wrapped on a periodic table, held at the end pieces' ends on a clamped one."""
@@ -110,14 +89,6 @@ def _piece(surf: Surface, xi):
         s = jnp.clip(s, 0.0, n - 1.0)
         i = jnp.clip(jnp.floor(s).astype(jnp.int32), 0, n - 2)
     return i, s - i
-
-
-def hermite_height(surf: Surface, xi):
-    """The height (m) of ``surf``'s C1 interpolant at ``xi`` (m) from its four samples (:func:`hermite` of
-    :func:`_neighbours`), as :meth:`Surface.height` evaluated it before it read the pieces' cubics :attr:`Surface.coef`
-    (2026-12-25): the reference the cubics are tested against and timed against; no solver uses it."""
-    i, w = _piece(surf, xi)
-    return hermite(*_neighbours(jnp, surf.z, i, surf.periodic), w)
 
 
 def linear_height(surf: Surface, xi):
