@@ -33,7 +33,7 @@ def test_main_job_writes_every_stage_and_traces_its_spectrum(tmp_path, capsys, m
     bounce = [r for r in spec["lines"] if r["sources"] and r["sources"][0].startswith("held-contact mode 1 ")]
     assert len(bounce) == 1 and bounce[0]["share"] > 0.1
     assert all(r["explained"] for r in spec["lines"] if r["share"] > 0.01)
-    assert spec["band_fraction"] > 0.5          # measured 0.74: the texture's band reaches the Pacinian band
+    assert spec["band_fraction"] > 0.5          # measured 0.73: the texture's band reaches the Pacinian band
     pac = json.loads((out / "spectrum" / "pac" / "spectrum.json").read_text())
     assert pac["sensor"] == "biotac" and pac["fs"] == 2200.0 and "PAC channel (2200 Hz, pac/)" in text
     dyn = json.loads((out / "dynamic" / "summary.json").read_text())

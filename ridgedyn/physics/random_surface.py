@@ -63,7 +63,7 @@ def selfaffine_modes(rms: float, hurst: float, lambda_min: float, lambda_max: fl
     return q, (a * (rms / norm) if norm > 0 else a), phi
 
 
-def fourier_height(modes: tuple[np.ndarray, np.ndarray, np.ndarray], xi) -> np.ndarray:
+def fourier_height(modes: tuple[np.ndarray, np.ndarray, np.ndarray], xi) -> tuple[np.ndarray, np.ndarray]:
     """``(z, dz/dxi)``: the height (m) and slope (-) of the Fourier series ``modes`` (:func:`selfaffine_modes`) at
     ``xi`` (m, any shape), summed exactly: the profile a table of it interpolates."""
     q, a, phi = modes
