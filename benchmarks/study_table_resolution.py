@@ -72,23 +72,30 @@ def measure(ds, t0: float) -> dict:
     return out
 
 
+def run_case(case: str, points: int, duration: float | None = None, overrides: dict | None = None) -> dict:
+    """One run of ``case`` (:data:`CASES`) on a table of ``points`` points per lambda_min, ``duration`` s (None: the
+    preset's, or 50 ms for ``fingertip``), with further ``overrides``: :func:`measure` of it, with its wall time (s)."""
+    preset, extra = CASES[case]
+    over = {**extra, "surface.points_per_lambda_min": points, **(overrides or {})}
+    if duration or case == "fingertip":
+        over["dynamic.duration"] = duration or 0.05
+    t = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        cfg = load_config(preset=preset, overrides=over)
+        ds = run_dynamic(cfg, progress=False, warn_stick=False)
+    out = measure(ds, cfg.spectrum.start_time or float(ds.attrs["steady_from"]))
+    return {**out, "wall": time.perf_counter() - t}
+
+
 def dynamic(case: str, points: list[int], fingertip_duration: float) -> None:
     """Part 2: one run per table resolution; every output relative to the finest table's."""
-    preset, extra = CASES[case]
     rows = {}
     for p in points:
-        over = {**extra, "surface.points_per_lambda_min": p}
-        if case == "fingertip":
-            over["dynamic.duration"] = fingertip_duration
-        t = time.perf_counter()
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            cfg = load_config(preset=preset, overrides=over)
-            ds = run_dynamic(cfg, progress=False, warn_stick=False)
-        rows[p] = measure(ds, cfg.spectrum.start_time or float(ds.attrs["steady_from"]))
-        print(f"{case}: {p} points per lambda_min in {time.perf_counter() - t:.0f} s", flush=True)
+        rows[p] = run_case(case, p, fingertip_duration if case == "fingertip" else None)
+        print(f"{case}: {p} points per lambda_min in {rows[p]['wall']:.0f} s", flush=True)
     ref = rows[max(points)]
-    print(f"\n{case} (preset {preset}), relative to {max(points)} points per lambda_min:")
+    print(f"\n{case} (preset {CASES[case][0]}), relative to {max(points)} points per lambda_min:")
     print("| points per lambda_min | " + " | ".join(f"{s}, 60-500 Hz" for s in SIGNALS) +
           " | pressure peak (Hz) | mean Fn | mean Ft | stick fraction | slip events |")
     print("|---|" + "---|" * (len(SIGNALS) + 5))
