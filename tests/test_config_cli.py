@@ -93,6 +93,22 @@ def test_bad_values_raise_config_error_naming_the_field(data):
     assert f"{section}.{f.name}" in str(exc.value)
 
 
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_section_check_is_the_constructor_check(data):
+    """``Section.check(key, value)``, which library functions use for a key's value passed as an argument,
+    refuses what construction refuses with the same message, and passes a default through."""
+    section, f = data.draw(st.sampled_from(ALL_KEYS))
+    cls = SECTIONS[section]
+    assert cls.check(f.name, getattr(cls(), f.name)) == getattr(cls(), f.name)
+    value = data.draw(_bad_value_for(f))
+    with pytest.raises(ConfigError) as built:
+        cls(**{f.name: value})
+    with pytest.raises(ConfigError) as checked:
+        cls.check(f.name, value)
+    assert str(checked.value) == str(built.value) and str(built.value).startswith(f"{section}.{f.name} ")
+
+
 @settings(max_examples=60, deadline=None)
 @given(data=st.data())
 def test_cli_bad_input_exits_2_with_one_line(data):

@@ -122,8 +122,13 @@ def test_random_rejects_bad_cutoffs():
         random_selfaffine(1e-6, 0.8, 2e-3, 1e-3, 0.02)
     with pytest.raises(ConfigError, match="surface.lambda_max"):
         random_selfaffine(1e-6, 0.8, 1e-4, 0.05, 0.02)
-    with pytest.raises(ConfigError, match="surface.points_per_lambda_min"):
-        random_selfaffine(1e-6, 0.8, 1e-4, 1e-3, 0.02, points_per_lambda_min=2)
+    with pytest.raises(ConfigError, match=r"surface.lambda_min must be in \(0, "):
+        random_selfaffine(1e-6, 0.8, -1e-4, 1e-3, 0.02)
+    for n in (2, 2000, 32.5):      # the schema's declared range and type, not a copy of it
+        with pytest.raises(ConfigError, match=r"surface.points_per_lambda_min must be an integer in \[4, 1024\]"
+                           if n == 32.5 else r"surface.points_per_lambda_min must be in \[4, 1024\], got"):
+            random_selfaffine(1e-6, 0.8, 1e-4, 1e-3, 0.02, points_per_lambda_min=n)
+    assert random_selfaffine(1e-6, 0.8, 1e-4, 1e-3, 0.02, points_per_lambda_min=4.0).z.shape == (1024,)
 
 
 def test_file_round_trip(tmp_path):

@@ -101,6 +101,13 @@ class _Section:
             v = _check_value(f"{self._name}.{f.name}", getattr(self, f.name), f.metadata)
             object.__setattr__(self, f.name, v)
 
+    @classmethod
+    def check(cls, key: str, value: Any) -> Any:
+        """Validate one ``value`` of this section's ``key`` against its declared type and range, as construction
+        does; return it coerced, or raise ConfigError naming ``section.key``. For library functions that take a
+        key's value as an argument, so that the range is declared once, in the schema."""
+        return _check_value(f"{cls._name}.{key}", value, cls.__dataclass_fields__[key].metadata)
+
 
 @dataclass(frozen=True)
 class GeometryConfig(_Section):

@@ -190,17 +190,12 @@ def check_surface(cfg: Config):
     Surface
     """
     from ridgedyn.physics.scan import scan_of
-    from ridgedyn.physics.random_surface import table_points
+    from ridgedyn.physics.random_surface import check_band, table_points
     from ridgedyn.physics.surfaces import MAX_TABLE_POINTS, check_slope, make_surface
 
     s = cfg.surface
     if s.kind == "random":
-        if not s.lambda_min < s.lambda_max:
-            raise ConfigError(f"surface.lambda_min must be in (0, surface.lambda_max={s.lambda_max:g}), "
-                              f"got {s.lambda_min!r}")
-        if s.lambda_max > s.length:
-            raise ConfigError(f"surface.lambda_max must be in (surface.lambda_min, surface.length={s.length:g}], "
-                              f"got {s.lambda_max!r}")
+        check_band(s.lambda_min, s.lambda_max, s.length)      # before the table's size is computed from them
         n = table_points(s.length, s.lambda_min, s.points_per_lambda_min)
         if n > MAX_TABLE_POINTS:
             raise ConfigError(f"surface.lambda_min must be at least "

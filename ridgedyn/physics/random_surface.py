@@ -49,10 +49,7 @@ def selfaffine_modes(rms: float, hurst: float, lambda_min: float, lambda_max: fl
     phi : ndarray, shape (m,)
         Phases (rad).
     """
-    if not lambda_min < lambda_max:
-        raise ConfigError(f"surface.lambda_min must be in (0, surface.lambda_max={lambda_max:g}), got {lambda_min!r}")
-    if lambda_max > length:
-        raise ConfigError(f"surface.lambda_max must be in (surface.lambda_min, surface.length={length:g}], got {lambda_max!r}")
+    check_band(lambda_min, lambda_max, length)
     k_lo = int(np.ceil(length / lambda_max * (1 - 1e-12)))
     k_hi = int(np.floor(length / lambda_min * (1 + 1e-12)))
     k = np.arange(k_lo, k_hi + 1)
@@ -61,6 +58,14 @@ def selfaffine_modes(rms: float, hurst: float, lambda_min: float, lambda_max: fl
     phi = np.random.default_rng(seed).uniform(0, 2 * np.pi, k_hi + 1)[k_lo:]
     norm = np.sqrt(np.sum(a**2) / 2)
     return q, (a * (rms / norm) if norm > 0 else a), phi
+
+
+def check_band(lambda_min: float, lambda_max: float, length: float) -> None:
+    """Refuse cut-offs that are not ``0 < lambda_min < lambda_max <= length`` (m), naming the ``surface`` key."""
+    if not 0 < lambda_min < lambda_max:
+        raise ConfigError(f"surface.lambda_min must be in (0, surface.lambda_max={lambda_max:g}), got {lambda_min!r}")
+    if lambda_max > length:
+        raise ConfigError(f"surface.lambda_max must be in (surface.lambda_min, surface.length={length:g}], got {lambda_max!r}")
 
 
 def fourier_height(modes: tuple[np.ndarray, np.ndarray, np.ndarray], xi) -> tuple[np.ndarray, np.ndarray]:
@@ -84,10 +89,9 @@ def random_selfaffine(rms: float, hurst: float, lambda_min: float, lambda_max: f
     rms, hurst, lambda_min, lambda_max, length, seed
         As :func:`selfaffine_modes`.
     points_per_lambda_min : int
-        Table points per shortest wavelength, at least 4 (``surface.points_per_lambda_min``).
+        Table points per shortest wavelength, in the range ``surface.points_per_lambda_min`` declares.
     """
-    if not 4 <= points_per_lambda_min <= 1024:
-        raise ConfigError(f"surface.points_per_lambda_min must be in [4, 1024], got {points_per_lambda_min!r}")
+    points_per_lambda_min = SurfaceConfig.check("points_per_lambda_min", points_per_lambda_min)
     q, a, phi = selfaffine_modes(rms, hurst, lambda_min, lambda_max, length, seed)
     n = table_points(length, lambda_min, points_per_lambda_min)
     k = np.rint(q * length / (2 * np.pi)).astype(int)
