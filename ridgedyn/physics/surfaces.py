@@ -103,13 +103,18 @@ def linear_height(surf: Surface, xi):
 def _neighbours(xp, z, i, periodic: bool):
     """The samples ``z[i - 1], z[i], z[i + 1], z[i + 2]`` of the pieces ``i`` (any int array), with ``xp`` the array
     module (``numpy`` or ``jax.numpy``): wrapped on a periodic table; on a clamped one, the points outside it
-    continue its end segments (``2 z[0] - z[1]``, ``2 z[-1] - z[-2]``), so an end tangent is the end segment's slope."""
+    continue its end segments (``2 z[0] - z[1]``, ``2 z[-1] - z[-2]``), so an end tangent is the end segment's slope.
+
+    The four are read in one gather of shape ``i.shape + (4,)``: four gathers of ``i``'s shape made the explicit
+    step 1.34x dearer on the default mesh (docs/performance/index.md)."""
     n = z.shape[0]
+    i = xp.asarray(i)
+    j = i[..., None] + xp.arange(-1, 3, dtype=i.dtype)
     if periodic:
-        return tuple(z[(i + k) % n] for k in (-1, 0, 1, 2))
-    before, after = 2 * z[0] - z[1], 2 * z[n - 1] - z[n - 2]
-    return tuple(xp.where(i + k < 0, before, xp.where(i + k > n - 1, after, z[xp.clip(i + k, 0, n - 1)]))
-                 for k in (-1, 0, 1, 2))
+        zz = z[j % n]
+    else:
+        zz = xp.where(j < 0, 2 * z[0] - z[1], xp.where(j > n - 1, 2 * z[n - 1] - z[n - 2], z[xp.clip(j, 0, n - 1)]))
+    return tuple(zz[..., k] for k in range(4))
 
 
 def hermite(z0, z1, z2, z3, w):
