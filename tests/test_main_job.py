@@ -40,6 +40,8 @@ def test_main_job_writes_every_stage_and_traces_its_spectrum(tmp_path, capsys, m
     c = json.loads(dyn["provenance"]["config"])
     assert (c["surface"]["kind"], c["dynamic"]["solver"], c["core"]["model"]) == ("random", "modal", "fluid")
     assert not (out / "dynamic" / "dynamic.ckpt.npz").exists()
+    # between the 5 % at which a prescribed indentation warns and the 20 % at which a force-controlled run stops
+    assert 0.05 < dyn["max_compression"] < 0.06, dyn["max_compression"]       # the 5.5 % the docs state
     # `ridgedyn spectrum --lines` on the run file gives the same account
     again = tmp_path / "again"
     assert main(["spectrum", str(out / "dynamic" / "dynamic.nc"), "--lines", "-o", str(again)]) == 0

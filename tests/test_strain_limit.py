@@ -8,7 +8,8 @@ import pytest
 
 from cli_capture import run_cli
 from ridgedyn.config import load_config
-from ridgedyn.physics.strain import MAX_NOMINAL_STRAIN, over_compressed, skin_compression, slab_height
+from ridgedyn.physics.strain import (MAX_NOMINAL_STRAIN, compression_share, over_compressed, skin_compression,
+                                    slab_height)
 from ridgedyn.results.io import read_netcdf
 
 
@@ -43,6 +44,19 @@ def test_a_fluid_core_counts_the_skin_not_the_fluid():
     assert over_compressed(cfg, _samples([0.0, lim + 2.1e-4], p))[0] == 1
 
 
+def test_the_largest_compression_is_the_samples_in_force_control_and_the_indentation_else():
+    """``summary.json``'s ``max_compression``: the share of the slab that the skin is compressed by at most."""
+    cfg = load_config(overrides={"loading.mode": "force", "core.model": "fluid", "core.fluid_bulk_modulus": 1e6,
+                                 "core.fluid_thickness": 2e-3})
+    h = slab_height(cfg)
+    # the core travels 0.1, 0.3, 0.25 mm; 1e5 Pa thins the layer by 0.2 mm at the second sample: the skin 0.1 mm there
+    share = compression_share(cfg, [1e-4, 3e-4, 2.5e-4], [0.0, 1e5, 0.0])
+    assert share == pytest.approx(2.5e-4 / h, rel=1e-12)
+    assert np.isnan(compression_share(cfg, [1e-4, np.nan], [0.0, 0.0])) and compression_share(cfg, [], []) == 0.0
+    disp = load_config(overrides={"loading.indentation": 5e-5})
+    assert compression_share(disp, [1e-3], [0.0]) == pytest.approx(5e-5 / slab_height(disp), rel=1e-12)
+
+
 def test_an_overloaded_force_controlled_run_stops_with_its_samples(tmp_path, modal_cache):
     """20 N on the main job's section: it stops within the load ramp, exit 1, one error line naming
     loading.normal_force, the samples up to it written; the section's own load runs on (the main job's test)."""
@@ -61,6 +75,8 @@ def test_an_overloaded_force_controlled_run_stops_with_its_samples(tmp_path, mod
     c = ds["core_position"].values
     h = slab_height(load_config(preset="fingertip_section"))
     assert c[-1] > MAX_NOMINAL_STRAIN * h and np.all(c[:-1] <= MAX_NOMINAL_STRAIN * h)
+    skin = skin_compression(load_config(preset="fingertip_section"), c, ds["pressure"].values)   # less the fluid's
+    assert ds.attrs["max_compression"] == pytest.approx(skin.max() / h, rel=1e-12) and ds.attrs["max_compression"] > 0.2
 
 
 def test_a_batch_returns_a_stopped_point_instead_of_raising(modal_cache):

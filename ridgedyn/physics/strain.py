@@ -8,7 +8,8 @@ The skin is linear elastic (small strain). Its compression is measured against t
 - in force control it is an outcome of the load, so a dynamic run checks it as it goes
   (:func:`over_compressed`): a run whose skin is compressed by more than :data:`MAX_NOMINAL_STRAIN` of ``h``
   stops there, its samples kept, with a message naming ``loading.normal_force``. Between 5 and 20 % a force-controlled
-  run is not warned: the main job's section sits at 5.5 % (its core moves 99 um), which the docs state.
+  run is not warned: the main job's section sits at 5.5 % (its core moves 99 um), which the docs state. Every run's
+  ``summary.json`` gives its largest compression instead (``max_compression``, :func:`compression_share`).
 
 For scale, an incompressible neo-Hookean solid in uniaxial compression carries 5.3 % more nominal stress than the
 linear law at 5 % strain, 11.5 % more at 10 % and 27 % more at 20 %.
@@ -22,7 +23,7 @@ import numpy as np
 from ridgedyn.config import Config, ConfigError
 
 __all__ = ["MAX_NOMINAL_STRAIN", "WARN_NOMINAL_STRAIN", "LargeStrainWarning", "slab_height", "check_strain",
-           "skin_compression", "over_compressed"]
+           "skin_compression", "compression_share", "over_compressed"]
 
 #: An indentation of more than this share of the slab's height is refused (a 1 mm indentation of the 1.79 mm default
 #: slab, 56 %, had run at 579 N with every contact node touching, as if linear elasticity held there), and a
@@ -73,6 +74,29 @@ def skin_compression(cfg: Config, core_position, pressure) -> np.ndarray:
     if cfg.core.model == "fluid":
         u = u - cfg.core.fluid_thickness * np.asarray(pressure, dtype=float) / cfg.core.fluid_bulk_modulus
     return u
+
+
+def compression_share(cfg: Config, core_position, pressure) -> float:
+    """The skin's largest compression over a run, as a share (-) of the slab's height (:func:`slab_height`).
+
+    In force control the largest :func:`skin_compression` of the run's samples (NaN if a sample is NaN, 0 for no
+    samples); in displacement control the prescribed ``loading.indentation``. A force-controlled run between
+    :data:`WARN_NOMINAL_STRAIN` and :data:`MAX_NOMINAL_STRAIN` is not warned, so its ``summary.json`` reports this
+    (``max_compression``) for the reader to weigh.
+
+    Parameters
+    ----------
+    cfg : Config
+    core_position, pressure : array_like, shape (n,)
+        The run's ``core_position`` (m) and ``pressure`` (Pa) samples.
+    """
+    h = slab_height(cfg)
+    if cfg.loading.mode != "force":
+        return float(cfg.loading.indentation / h)
+    c = skin_compression(cfg, core_position, pressure)
+    if c.size == 0:
+        return 0.0
+    return float(np.max(c) / h) if np.all(np.isfinite(c)) else float("nan")
 
 
 def over_compressed(cfg: Config, samples: dict) -> tuple[int, str] | None:

@@ -135,7 +135,8 @@ def to_dataset(setup: DynamicSetup, outs: dict, complete: bool, final: State | N
                  material_model=cfg.material.model, core_model=cfg.core.model,
                  prony_g_inf=setup.prony.g_inf if getattr(setup, "prony", None) is not None else 1.0,
                  fluid_kappa=getattr(setup, "fluid_kappa", 0.0), solver=getattr(setup, "solver", "explicit"),
-                 sampling=cfg.dynamic.sampling)
+                 sampling=cfg.dynamic.sampling,
+                 max_compression=strain.compression_share(cfg, outs.get("core_position", np.zeros(0)), outs["pressure"]))
     if attrs["solver"] == "modal":
         attrs.update(n_modes=int(setup.basis.n_modes), modal_cutoff=float(cfg.dynamic.modal_cutoff),
                      contact_candidates=int(setup.candidates.size), modal_setup_seconds=float(setup.setup_seconds),
@@ -493,7 +494,9 @@ def summarize(ds: xr.Dataset) -> dict:
         holds to round-off when the integrator and its energies are consistent (same scale); energies (J);
         ``max_penetration`` (m, after the first step) and ``initial_overlap`` (m, of the undeformed skin
         with the surface at t = 0); ``dt``, ``dt_stable`` (s), ``steps``, ``samples``, ``complete``;
-        ``added_mass_fraction`` (selective mass scaling, 0 when off); ``stick_phase_steps``, the mean stick phase in
+        ``added_mass_fraction`` (selective mass scaling, 0 when off); ``max_compression``, the skin's largest
+        compression as a share of the slab's height (:func:`ridgedyn.physics.strain.compression_share`);
+        ``stick_phase_steps``, the mean stick phase in
         time steps over the steady window, and ``stick_onsets`` there (:func:`ridgedyn.solvers.resolution.stick_phase_steps`).
     """
     t = ds["time"].values
@@ -540,6 +543,7 @@ def summarize(ds: xr.Dataset) -> dict:
         dt=float(ds.attrs["dt"]), dt_stable=float(ds.attrs["dt_stable"]), steps=int(ds.attrs["steps"]),
         samples=int(t.size), complete=bool(ds.attrs.get("complete", 1)),
         added_mass_fraction=float(ds.attrs.get("added_mass_fraction", 0.0)),
+        max_compression=float(ds.attrs.get("max_compression", float("nan"))),
         **dict(zip(("stick_phase_steps", "stick_onsets"), resolution.stick_phase_steps(ds, steady))),
     )
 
