@@ -57,8 +57,9 @@ def _chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: in
 
 
 @eqx.filter_jit
-def run_chunk(system: ExplicitSystem, sampler, st: State, n_sub: int, n_samples: int, mean: bool = False):
-    """``(state, outputs)`` after ``n_samples`` samples of ``n_sub`` steps (jitted; cached per shapes).
+def run_chunk(system: ExplicitSystem, sampler, st: State, n_sub, n_samples: int, mean: bool = False):
+    """``(state, outputs)`` after ``n_samples`` samples of ``n_sub`` steps (jitted; cached per shapes; ``n_sub`` an
+    int, compiled in, or an int32 scalar array, traced).
 
     Each sample records ``sampler(system, state)`` at the start of its interval,
     then advances ``n_sub`` steps; the step that flags a blow-up is the last one
@@ -85,8 +86,13 @@ def run_chunk_batch(K: ElementOperator, systems: ExplicitSystem, sampler, states
 
 
 def make_chunk_runner(system: ExplicitSystem, sampler, n_sub: int, n_samples: int, mean: bool = False):
-    """``run(state) -> (state, outputs)``: :func:`run_chunk` with everything else bound."""
-    return lambda st: run_chunk(system, sampler, st, n_sub, n_samples, mean)
+    """``run(state) -> (state, outputs)``: :func:`run_chunk` with everything else bound.
+
+    ``n_sub`` is passed as an array, so it is traced rather than compiled in: runs that differ only in their time
+    step or sample rate (a dt-convergence study, a sweep over either) share one compiled chunk.
+    """
+    steps = jnp.asarray(n_sub, dtype=jnp.int32)
+    return lambda st: run_chunk(system, sampler, st, steps, n_samples, mean)
 
 
 # ------------------------------------------------------------- diffrax driver

@@ -77,7 +77,7 @@ class OscillatorStep(eqx.Module):
     Qv: jnp.ndarray
     Qw: jnp.ndarray
     g_arm: jnp.ndarray
-    h: float = eqx.field(static=True)
+    h: jnp.ndarray = eqx.field(converter=jnp.asarray)   # traced: runs that differ in their step share one program
     hold: str = eqx.field(static=True)
     g_inf: float = eqx.field(static=True, default=1.0)
 

@@ -124,7 +124,7 @@ class ModalSystem(eqx.Module):
         y-displacement of the remaining contact nodes (reach check); ``other`` their indices.
     X0, Y0 : (nc,) reference positions of every contact node (m).
     fluid : FluidCoupling or None (a rigid core); ``force_mode`` (static): the core carries a prescribed force.
-    reach_every : int (static), the steps between checks that no node outside the candidates touches (a
+    reach_every : int, the steps between checks that no node outside the candidates touches (a
         first touch is flagged as a bad step at the first check after it: the output sample holding it).
     grip : (n,) float or None, a factor on each candidate's friction coefficient: 0 for a node whose
         x-DOF a side wall holds (the end nodes of a smooth skin on the fluid core, which cannot slide:
@@ -132,7 +132,7 @@ class ModalSystem(eqx.Module):
     inverse_dtype : str (static), the precision of the carried contact inverse (:data:`contact.INVERSE_DTYPES`).
     slots : int (static), the candidates the contact solve holds at once (:mod:`ridgedyn.solvers.modal.slots`);
         0 (or ``n_cand``) solves every candidate.
-    force_scale : float (static), the run's force scale (N) against which an unconverged contact residual
+    force_scale : float, the run's force scale (N) against which an unconverged contact residual
         is judged when the contact forces are still smaller (the first touch): the prescribed load in
         force control, the force that presses one node by the indentation otherwise.
     Load columns: candidates' x, candidates' y, the core (force mode), the fluid (fluid core).
@@ -162,9 +162,9 @@ class ModalSystem(eqx.Module):
     force_mode: bool = eqx.field(static=True)
     tol: float = eqx.field(static=True)
     max_iter: int = eqx.field(static=True)
-    reach_every: int = eqx.field(static=True, default=1)
+    reach_every: jnp.ndarray = eqx.field(converter=jnp.asarray, default=1)     # traced, as the steps a sample are
     grip: jnp.ndarray | None = None
-    force_scale: float = eqx.field(static=True, default=0.0)
+    force_scale: jnp.ndarray = eqx.field(converter=jnp.asarray, default=0.0)
     inverse_dtype: str = eqx.field(static=True, default="float64")
     slots: int = eqx.field(static=True, default=0)
 
@@ -352,7 +352,7 @@ class ModalSystem(eqx.Module):
         energy, reach, unconverged = (bool(a) for a in self._faults(st.n, st.v, st.e0, st.w_ext, st.pen_other,
                                                                     st.resid, load))
         return {"energy": energy, "reach": reach, "unconverged": unconverged, "pen_other": float(st.pen_other),
-                "resid": float(st.resid), "load": max(float(load), self.force_scale)}
+                "resid": float(st.resid), "load": max(float(load), float(self.force_scale))}
 
     @property
     def slot_row_width(self) -> int:
