@@ -89,7 +89,7 @@ def make_chunk_runner(system: ExplicitSystem, sampler, n_sub: int, n_samples: in
     """``run(state) -> (state, outputs)``: :func:`run_chunk` with everything else bound.
 
     ``n_sub`` is passed as an array, so it is traced rather than compiled in: runs that differ only in their time
-    step or sample rate (a dt-convergence study, a sweep over either) share one compiled chunk.
+    step (a dt-convergence study, a sweep over dt) share one compiled chunk.
     """
     steps = jnp.asarray(n_sub, dtype=jnp.int32)
     return lambda st: run_chunk(system, sampler, st, steps, n_samples, mean)
