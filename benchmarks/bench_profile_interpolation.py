@@ -28,7 +28,6 @@ import numpy as np
 
 import bench_modal
 import profile_modal_step
-from ridgedyn.config import load_config
 from ridgedyn.physics.surfaces import Surface, linear_height
 
 
@@ -74,20 +73,12 @@ def compare(title: str, su, state, steps: int, rounds: int) -> None:
           f"{np.median(times['linear']) / np.median(times['C1']):.2f}x median")
 
 
-def explicit_state():
-    """The explicit solver's system on the default mesh and a state in steady sliding (``bench_modal.steady``)."""
-    cfg = load_config(preset="dynamic", overrides={**bench_modal.DEFAULT, "dynamic.duration": 1.0,
-                                                   "dynamic.chunk_samples": 40})
-    su, _, _, st = bench_modal.steady(cfg)
-    return su, st
-
-
 def cases(case: str, until: float):
     """``profile_modal_step.states`` of ``case``, and the explicit step's for ``explicit`` or ``all``."""
     if case != "explicit":
         yield from profile_modal_step.states(case, until)
     if case in ("explicit", "all"):
-        yield ("default mesh, explicit solver, steady sliding", *explicit_state(), False)
+        yield ("default mesh, explicit solver, steady sliding", *profile_modal_step.default_state("explicit"), False)
 
 
 def main():

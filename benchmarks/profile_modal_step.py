@@ -32,10 +32,10 @@ from ridgedyn.solvers.modal import slots
 from ridgedyn.solvers.run import build_any_setup, make_runner
 
 
-def default_state():
-    """The default mesh's modal system and a state in steady sliding (``bench_modal.steady``)."""
+def default_state(solver: str = "modal"):
+    """The default mesh's system of ``solver`` and a state in steady sliding (``bench_modal.steady``)."""
     cfg = load_config(preset="dynamic", overrides={**bench_modal.DEFAULT, "dynamic.duration": 1.0,
-                                                   "dynamic.chunk_samples": 40, "dynamic.solver": "modal"})
+                                                   "dynamic.chunk_samples": 40, "dynamic.solver": solver})
     su, _, _, st = bench_modal.steady(cfg)
     return su, st
 
